@@ -1,0 +1,13 @@
+//! `sand`: a 2D Discrete Element Method (DEM) editor and viewer for granular flows.
+//!
+//! The crate follows SAND's cycle: particle geometry, contact detection, physical laws,
+//! visualisation. Its modules depend on one another in one direction only:
+//!
+//! - [`sim`]: the DEM core (discs, walls, NBS contact detection, the Cundall-Strack law, the
+//!   integrator). It knows nothing of files, Lua or the GUI.
+//! - [`scene`]: the user's document (JSON): load, validate, save, and build a [`sim::World`].
+//! - [`io`]: exports of a run (CSV frames).
+
+pub mod io;
+pub mod scene;
+pub mod sim;

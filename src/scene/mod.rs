@@ -1,0 +1,1 @@
+//! The scene: the user's document.
