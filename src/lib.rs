@@ -7,7 +7,9 @@
 //!   integrator). It knows nothing of files, Lua or the GUI.
 //! - [`scene`]: the user's document (JSON): load, validate, save, and build a [`sim::World`].
 //! - [`io`]: exports of a run (CSV frames).
+//! - [`run`]: the headless run loop.
 
 pub mod io;
+pub mod run;
 pub mod scene;
 pub mod sim;

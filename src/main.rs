@@ -1,1 +1,184 @@
-fn main() {}
+//! The `sand` command: the GUI (to come; for now the default scene headless) and the headless
+//! subcommands.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sand::io::csv;
+use sand::run::{Goal, run};
+use sand::scene::{Scene, SceneError, build, state};
+use sand::sim::SimError;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The scene `sand` opens with no argument.
+const DEFAULT_SCENE: &str = include_str!("../assets/scenes/settling_box.json");
+
+#[derive(Parser)]
+#[command(
+    name = "sand",
+    version,
+    about = "2D DEM editor and viewer for granular flows"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene headless.
+    Run(RunArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Scene file (JSON).
+    scene: PathBuf,
+    /// Run until this simulated time (s).
+    #[arg(long, conflicts_with = "steps")]
+    time: Option<f64>,
+    /// Run this many steps.
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Write the end state as a scene, which reopens and continues.
+    #[arg(long = "final", value_name = "OUT.json")]
+    final_state: Option<PathBuf>,
+    /// Write a frame every K steps (needs --out).
+    #[arg(long, value_name = "K", requires = "out")]
+    every: Option<u64>,
+    /// Folder for frames.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// No progress bar, whatever the terminal.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// How a run ended, for the exit code.
+enum Failure {
+    BadInput(anyhow::Error),
+    Diverged(anyhow::Error),
+    Other(anyhow::Error),
+}
+
+impl From<SimError> for Failure {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Diverged(_) => Failure::Diverged(e.into()),
+            SimError::StepAboveCritical { .. } => Failure::BadInput(e.into()),
+        }
+    }
+}
+
+fn load(path: &Path) -> Result<Scene, Failure> {
+    let scene = Scene::load(path).map_err(|e| match e {
+        SceneError::Io { .. } => Failure::BadInput(anyhow::Error::new(e)),
+        _ => Failure::BadInput(anyhow::anyhow!("{}: {e}", path.display())),
+    })?;
+    Ok(scene)
+}
+
+fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
+    let mut world = build(scene).map_err(|e| match e {
+        SceneError::Sim(SimError::Diverged(d)) => Failure::Diverged(anyhow::anyhow!("{name}: {d}")),
+        e => Failure::BadInput(anyhow::anyhow!("{name}: {e}")),
+    })?;
+    let goal = match (args.time, args.steps) {
+        (Some(t), _) => Goal::Time(t),
+        (_, Some(n)) => Goal::Steps(n),
+        (None, None) => Goal::Time(world.time + 1.0),
+    };
+    let steps = goal.steps_from(&world);
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating {}", dir.display()))
+            .map_err(Failure::Other)?;
+    }
+    let show = !args.quiet && std::io::stderr().is_terminal();
+    let bar = ProgressBar::with_draw_target(
+        Some(steps),
+        if show {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} steps  {per_sec}  eta {eta}")
+            .expect("a valid template"),
+    );
+    let every = args.every.unwrap_or(0);
+    let mut frame = 0usize;
+    let dir = args.out.clone();
+    let mut write = |w: &sand::sim::World| -> Result<(), Failure> {
+        if let Some(dir) = &dir {
+            csv::save_frame(w, dir, frame)
+                .with_context(|| format!("writing a frame into {}", dir.display()))
+                .map_err(Failure::Other)?;
+            frame += 1;
+        }
+        Ok(())
+    };
+    if every > 0 {
+        write(&world)?;
+    }
+    let result = run(
+        &mut world,
+        steps,
+        every,
+        |w, _| write(w),
+        |k| bar.set_position(k),
+    );
+    bar.finish_and_clear();
+    let summary = result?;
+    if let Some(out) = &args.final_state {
+        state::capture(scene, &world)
+            .save(out)
+            .map_err(|e| Failure::Other(e.into()))?;
+    }
+    println!("{summary}");
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        None => {
+            eprintln!(
+                "sand: the GUI is not built yet; running the built-in default scene (a box of \
+                 discs settling) headless for 0.2 s instead."
+            );
+            let scene = Scene::from_json(DEFAULT_SCENE).expect("the default scene parses");
+            let args = RunArgs {
+                scene: "default".into(),
+                time: Some(0.2),
+                steps: None,
+                final_state: None,
+                every: None,
+                out: None,
+                quiet: false,
+            };
+            run_scene(&scene, "default scene", &args)
+        }
+        Some(Command::Run(args)) => {
+            load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))
+        }
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::BadInput(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Diverged(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(3)
+        }
+        Err(Failure::Other(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}

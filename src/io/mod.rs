@@ -1,1 +1,3 @@
-//! Exports of a run.
+//! Exports of a run: frames as CSV.
+
+pub mod csv;

@@ -1,1 +1,449 @@
-//! The scene: the user's document.
+//! The scene: the user's document, as JSON.
+//!
+//! A [`Scene`] holds materials, discs, walls, generators and run settings. It is loaded and
+//! checked here ([`Scene::from_json`], [`validate`]), compiled into a [`crate::sim::World`]
+//! ([`build`]), and written back ([`Scene::to_json`]); a saved state of a run is a scene too
+//! ([`state::capture`]), with positions, velocities, the time and the contact history filled in,
+//! so it reopens, edits and continues. The format is documented in `docs/scene-format.md`.
+
+pub mod build;
+pub mod error;
+pub mod state;
+pub mod validate;
+
+pub use build::build;
+pub use error::SceneError;
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Version of the format this build writes and reads.
+pub const VERSION: u32 = 1;
+
+/// The whole document.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Format version; must be [`VERSION`].
+    pub version: u32,
+    /// Gravity (m/s^2).
+    #[serde(default = "default_gravity")]
+    pub gravity: DVec2,
+    /// Run settings.
+    #[serde(default)]
+    pub settings: RunSettings,
+    /// Materials by name.
+    pub materials: BTreeMap<String, MaterialSpec>,
+    /// Explicit parameters for pairs of materials, overriding the mixing rule.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pairs: Vec<PairSpec>,
+    /// Discs placed one by one.
+    #[serde(default)]
+    pub discs: Vec<DiscSpec>,
+    /// Walls.
+    #[serde(default)]
+    pub walls: Vec<WallSpec>,
+    /// Lattice generators, expanded after `discs` in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub generators: Vec<GeneratorSpec>,
+    /// Run state (time and contact history) of a saved run; absent in a fresh scene.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub state: Option<StateSpec>,
+}
+
+fn default_gravity() -> DVec2 {
+    DVec2::new(0.0, -9.81)
+}
+
+fn default_safety() -> f64 {
+    0.1
+}
+
+fn default_true() -> bool {
+    true
+}
+
+fn default_max_overlap() -> f64 {
+    0.5
+}
+
+fn default_initial_overlap() -> f64 {
+    0.05
+}
+
+/// Settings of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSettings {
+    /// Time step (s); absent: `dt_safety` times the critical step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Fraction of the critical step used when `dt` is absent.
+    #[serde(default = "default_safety")]
+    pub dt_safety: f64,
+    /// Allow a `dt` above the critical step (to study divergence).
+    #[serde(default)]
+    pub allow_unstable_dt: bool,
+    /// `"clamped"` (no attraction, default) or `"tension"` (the dashpot may pull).
+    #[serde(default)]
+    pub normal_model: NormalModelSpec,
+    /// Exact treatment of contact onset within a step (default on).
+    #[serde(default = "default_true")]
+    pub onset: bool,
+    /// Divergence: largest overlap as a fraction of the smaller radius.
+    #[serde(default = "default_max_overlap")]
+    pub max_overlap: f64,
+    /// Divergence: largest motion in one step as a fraction of the radius.
+    #[serde(default = "default_max_overlap")]
+    pub max_step_motion: f64,
+    /// Divergence: largest speed (m/s); absent: no bound.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_speed: Option<f64>,
+    /// Largest overlap allowed at the start, as a fraction of the smaller radius.
+    #[serde(default = "default_initial_overlap")]
+    pub max_initial_overlap: f64,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self {
+            dt: None,
+            dt_safety: default_safety(),
+            allow_unstable_dt: false,
+            normal_model: NormalModelSpec::default(),
+            onset: true,
+            max_overlap: default_max_overlap(),
+            max_step_motion: default_max_overlap(),
+            max_speed: None,
+            max_initial_overlap: default_initial_overlap(),
+        }
+    }
+}
+
+/// The normal force model, as written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NormalModelSpec {
+    /// Force clamped at zero.
+    #[default]
+    Clamped,
+    /// Tension allowed.
+    Tension,
+}
+
+/// A material.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// Density (kg/m^3).
+    pub density: f64,
+    /// Normal stiffness (N/m).
+    pub kn: f64,
+    /// Tangential stiffness (N/m).
+    pub kt: f64,
+    /// Friction coefficient.
+    pub friction: f64,
+    /// Restitution, in (0, 1].
+    pub restitution: f64,
+    /// Rolling resistance coefficient; 0 (default) turns it off.
+    #[serde(default)]
+    pub rolling_friction: f64,
+}
+
+/// Explicit parameters for one pair of materials; absent values follow the mixing rule.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairSpec {
+    /// The two material names.
+    pub materials: [String; 2],
+    /// Normal stiffness.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// Tangential stiffness.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt: Option<f64>,
+    /// Friction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Restitution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// Rolling friction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
+fn is_zero_vec(v: &DVec2) -> bool {
+    *v == DVec2::ZERO
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+fn is_zero_u32(x: &u32) -> bool {
+    *x == 0
+}
+
+/// One disc.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiscSpec {
+    /// Centre (m).
+    pub pos: DVec2,
+    /// Radius (m).
+    pub radius: f64,
+    /// Material name.
+    pub material: String,
+    /// Density (kg/m^3); absent: the material's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<f64>,
+    /// Velocity (m/s).
+    #[serde(default, skip_serializing_if = "is_zero_vec")]
+    pub vel: DVec2,
+    /// Angular velocity (rad/s).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub omega: f64,
+    /// Rotation angle (rad).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub angle: f64,
+    /// A fixed disc never moves.
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub fixed: bool,
+    /// Layer tag (stratigraphy).
+    #[serde(default, skip_serializing_if = "is_zero_u32")]
+    pub layer: u32,
+    /// Force of the last evaluation (saved states only: the integrator's state).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force: Option<DVec2>,
+    /// Torque of the last evaluation (saved states only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque: Option<f64>,
+}
+
+/// The kinds of wall.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WallKind {
+    /// A segment `a`-`b`.
+    Segment,
+    /// A polyline through `points`, `closed` for a polygon.
+    Polyline,
+    /// An arc: `center`, `radius`, `start`, `sweep` (radians, counter-clockwise).
+    Arc,
+    /// A half-space: `point`, `normal`.
+    Plane,
+}
+
+/// One wall. The fields that apply depend on `type`; the others must be absent.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// The kind of wall.
+    #[serde(rename = "type")]
+    pub kind: WallKind,
+    /// Material name.
+    pub material: String,
+    /// A name for the user (probes refer to walls by index or name).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Segment: first end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<DVec2>,
+    /// Segment: second end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b: Option<DVec2>,
+    /// Polyline: vertices.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<DVec2>>,
+    /// Polyline: closed into a polygon.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed: Option<bool>,
+    /// Arc: centre.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<DVec2>,
+    /// Arc: radius.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Arc: start angle (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+    /// Arc: angular extent (rad), counter-clockwise, in (0, 2 pi].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<f64>,
+    /// Plane: a point on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<DVec2>,
+    /// Plane: normal towards the free side.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<DVec2>,
+    /// The wall exists from this time (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from: Option<f64>,
+    /// The wall exists until this time (s): a gate removed then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+    /// Prescribed motion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<MotionSpec>,
+}
+
+/// Prescribed rigid motion of a wall.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSpec {
+    /// Velocity (m/s).
+    #[serde(default)]
+    pub velocity: DVec2,
+    /// Angular velocity (rad/s) about `pivot`.
+    #[serde(default)]
+    pub omega: f64,
+    /// Pivot of the rotation, in the wall's starting position.
+    #[serde(default)]
+    pub pivot: DVec2,
+    /// Start of the motion (s).
+    #[serde(default)]
+    pub from: f64,
+    /// End of the motion (s); absent: never.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub until: Option<f64>,
+}
+
+/// Lattice arrangement, as written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LatticeKindSpec {
+    /// Square lattice.
+    Regular,
+    /// Hexagonal lattice.
+    Dense,
+}
+
+/// A lattice generator (SAND's Figure 4.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeneratorSpec {
+    /// `"regular"` or `"dense"`.
+    pub kind: LatticeKindSpec,
+    /// Columns.
+    pub n: usize,
+    /// Rows.
+    pub m: usize,
+    /// Centre of the first disc.
+    pub origin: DVec2,
+    /// `[Rmin, Rmax]`.
+    pub radius: [f64; 2],
+    /// `[rho_min, rho_max]`; absent: the material's density.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub density: Option<[f64; 2]>,
+    /// Material name.
+    pub material: String,
+    /// Seed of the random radii and densities.
+    #[serde(default)]
+    pub seed: u64,
+    /// Initial velocity of every disc.
+    #[serde(default, skip_serializing_if = "is_zero_vec")]
+    pub vel: DVec2,
+    /// Layer tag of every disc.
+    #[serde(default, skip_serializing_if = "is_zero_u32")]
+    pub layer: u32,
+}
+
+/// The state of a run in progress, in a saved scene.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateSpec {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps done.
+    #[serde(default)]
+    pub step: u64,
+    /// Disc-disc contacts with their history.
+    #[serde(default)]
+    pub contacts: Vec<ContactSpec>,
+    /// Disc-wall contacts with their history.
+    #[serde(default)]
+    pub wall_contacts: Vec<WallContactSpec>,
+}
+
+/// A disc-disc contact's history.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// First disc (index in the scene's discs).
+    pub i: usize,
+    /// Second disc.
+    pub j: usize,
+    /// Tangential spring force (N).
+    pub ft: f64,
+    /// Rolling moment (N m).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub mr: f64,
+    /// Dashpot coefficient (N s/m).
+    pub damp: f64,
+}
+
+/// A disc-wall contact's history.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallContactSpec {
+    /// Disc index.
+    pub disc: usize,
+    /// Wall index.
+    pub wall: usize,
+    /// Segment of the wall (0 but for polylines).
+    #[serde(default)]
+    pub segment: usize,
+    /// Tangential spring force (N).
+    pub ft: f64,
+    /// Rolling moment (N m).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub mr: f64,
+    /// Dashpot coefficient (N s/m).
+    pub damp: f64,
+}
+
+impl Scene {
+    /// Parses a scene from JSON text; syntax and type errors carry line and column.
+    pub fn from_json(text: &str) -> Result<Self, SceneError> {
+        serde_json::from_str(text).map_err(|e| SceneError::Parse {
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Reads and parses a scene file (not validated: see [`validate::validate`]).
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Self::from_json(&text)
+    }
+
+    /// The scene as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a scene always serialises")
+    }
+
+    /// Writes the scene to `path` through a temporary file and a rename, so that a crash never
+    /// leaves half a file.
+    pub fn save(&self, path: &Path) -> Result<(), SceneError> {
+        let io = |e: std::io::Error| SceneError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        };
+        let mut tmp = path.as_os_str().to_owned();
+        tmp.push(".tmp");
+        let tmp = std::path::PathBuf::from(tmp);
+        std::fs::write(&tmp, self.to_json()).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+}

@@ -23,6 +23,8 @@ pub struct Discs {
     pub torque: Vec<f64>,
     /// Radii (m).
     pub radius: Vec<f64>,
+    /// Densities as given (kg/m^3); masses derive from them.
+    pub density: Vec<f64>,
     /// Masses (kg).
     pub mass: Vec<f64>,
     /// Inverse masses; zero for fixed discs.
@@ -80,6 +82,7 @@ impl Discs {
         self.force.push(DVec2::ZERO);
         self.torque.push(0.0);
         self.radius.push(d.radius);
+        self.density.push(d.density);
         self.mass.push(mass);
         self.inv_mass.push(if d.fixed { 0.0 } else { 1.0 / mass });
         self.inv_inertia
@@ -98,11 +101,6 @@ impl Discs {
     /// Moment of inertia of disc `i`.
     pub fn inertia(&self, i: usize) -> f64 {
         0.5 * self.mass[i] * self.radius[i] * self.radius[i]
-    }
-
-    /// Density of disc `i`, recovered from its mass and radius.
-    pub fn density(&self, i: usize) -> f64 {
-        self.mass[i] / (PI * self.radius[i] * self.radius[i])
     }
 
     /// Kinetic energy, translational plus rotational (J).

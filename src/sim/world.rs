@@ -101,9 +101,10 @@ pub struct World {
 }
 
 impl World {
-    /// A world at time `time`, with forces evaluated so that [`World::step`] can start.
-    /// `disc_contacts` and `wall_contacts` carry tangential history from a saved state (sorted
-    /// by pair; empty for a fresh start).
+    /// A world at time `time`, ready for [`World::step`]. `disc_contacts` and `wall_contacts`
+    /// carry tangential history from a saved state (sorted by pair; empty for a fresh start).
+    /// When `evaluated`, the discs' forces and torques are those of the last evaluation of a
+    /// saved run and are kept, so the run continues exactly; otherwise they are evaluated.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         discs: Discs,
@@ -114,6 +115,7 @@ impl World {
         time: f64,
         disc_contacts: Vec<Contact>,
         wall_contacts: Vec<Contact>,
+        evaluated: bool,
     ) -> Result<Self, SimError> {
         let (prims, wall_prims) = compile(&walls);
         let prim_ref = prims.iter().map(|p| p.shape).collect();
@@ -135,9 +137,13 @@ impl World {
             prim_ref,
             scratch: Scratch::default(),
         };
-        w.scratch.pred_vel = w.discs.vel.clone();
-        w.scratch.pred_omega = w.discs.omega.clone();
-        w.evaluate()?;
+        if evaluated {
+            w.place_walls();
+        } else {
+            w.scratch.pred_vel = w.discs.vel.clone();
+            w.scratch.pred_omega = w.discs.omega.clone();
+            w.evaluate()?;
+        }
         Ok(w)
     }
 

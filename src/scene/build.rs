@@ -1,0 +1,322 @@
+//! Scene -> World: materials to indices, generators expanded, walls compiled, the time step
+//! chosen, initial overlaps refused, and a saved state's history restored.
+
+use super::validate::validate;
+use super::{LatticeKindSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
+use crate::sim::detect::{Candidates, DetectInput, Nbs};
+use crate::sim::discs::DiscInit;
+use crate::sim::lattice::{Lattice, LatticeKind};
+use crate::sim::timestep::critical_step;
+use crate::sim::walls::{Motion, compile};
+use crate::sim::{
+    Discs, Material, NormalModel, PairTable, Settings, Shape, SimError, Wall, World,
+    contact::Contact,
+};
+use glam::DVec2;
+use std::collections::BTreeMap;
+
+/// How many overlapping pairs an error lists before it says "and N more".
+const LISTED_PAIRS: usize = 10;
+
+/// Index of each material name (materials are kept in name order).
+pub fn material_indices(scene: &Scene) -> BTreeMap<&str, u16> {
+    scene
+        .materials
+        .keys()
+        .enumerate()
+        .map(|(k, name)| (name.as_str(), k as u16))
+        .collect()
+}
+
+fn normal_model(scene: &Scene) -> NormalModel {
+    match scene.settings.normal_model {
+        NormalModelSpec::Clamped => NormalModel::Clamped,
+        NormalModelSpec::Tension => NormalModel::Tension,
+    }
+}
+
+fn materials(scene: &Scene) -> Vec<Material> {
+    scene
+        .materials
+        .iter()
+        .map(|(name, m)| Material {
+            name: name.clone(),
+            density: m.density,
+            kn: m.kn,
+            kt: m.kt,
+            friction: m.friction,
+            restitution: m.restitution,
+            rolling_friction: m.rolling_friction,
+        })
+        .collect()
+}
+
+fn pair_table(
+    scene: &Scene,
+    mats: &[Material],
+    index: &BTreeMap<&str, u16>,
+) -> Result<PairTable, SceneError> {
+    let model = normal_model(scene);
+    let unreachable = |at: String, e: f64| {
+        SceneError::invalid(
+            at,
+            format!("restitution {e} cannot be reached by the normal model"),
+        )
+    };
+    let mut table = PairTable::new(mats, model).map_err(|e| unreachable("materials".into(), e))?;
+    for (k, p) in scene.pairs.iter().enumerate() {
+        let (a, b) = (
+            index[p.materials[0].as_str()] as usize,
+            index[p.materials[1].as_str()] as usize,
+        );
+        let base = *table.get(a, b);
+        let params = PairTable::params(
+            p.kn.unwrap_or(base.kn),
+            p.kt.unwrap_or(base.kt),
+            p.friction.unwrap_or(base.mu),
+            p.restitution.unwrap_or(base.restitution),
+            p.rolling_friction.unwrap_or(base.mu_roll),
+            model,
+        )
+        .map_err(|e| unreachable(format!("pairs[{k}].restitution"), e))?;
+        table.set(a, b, params);
+    }
+    Ok(table)
+}
+
+/// The discs of the scene: `discs` first, then each generator's, in order.
+pub fn discs(scene: &Scene, index: &BTreeMap<&str, u16>) -> Discs {
+    let mut out = Discs::default();
+    for d in &scene.discs {
+        let material = index[d.material.as_str()];
+        out.push(DiscInit {
+            pos: d.pos,
+            vel: d.vel,
+            omega: d.omega,
+            angle: d.angle,
+            radius: d.radius,
+            density: d.density.unwrap_or(scene.materials[&d.material].density),
+            material,
+            fixed: d.fixed,
+            layer: d.layer,
+        });
+        let i = out.len() - 1;
+        out.force[i] = d.force.unwrap_or(DVec2::ZERO);
+        out.torque[i] = d.torque.unwrap_or(0.0);
+    }
+    for g in &scene.generators {
+        let rho = scene.materials[&g.material].density;
+        let lattice = Lattice {
+            kind: match g.kind {
+                LatticeKindSpec::Regular => LatticeKind::Regular,
+                LatticeKindSpec::Dense => LatticeKind::Dense,
+            },
+            n: g.n,
+            m: g.m,
+            origin: g.origin,
+            radius: g.radius,
+            density: g.density.unwrap_or([rho, rho]),
+            seed: g.seed,
+        };
+        for d in lattice.discs() {
+            out.push(DiscInit {
+                pos: d.pos,
+                vel: g.vel,
+                omega: 0.0,
+                angle: 0.0,
+                radius: d.radius,
+                density: d.density,
+                material: index[g.material.as_str()],
+                fixed: false,
+                layer: g.layer,
+            });
+        }
+    }
+    out
+}
+
+/// The core's wall for a (validated) wall of the scene.
+pub fn wall(w: &WallSpec, material: u16) -> Wall {
+    let shape = match w.kind {
+        WallKind::Segment => Shape::Segment {
+            a: w.a.unwrap_or_default(),
+            b: w.b.unwrap_or_default(),
+        },
+        WallKind::Polyline => Shape::Polyline {
+            points: w.points.clone().unwrap_or_default(),
+            closed: w.closed.unwrap_or(false),
+        },
+        WallKind::Arc => Shape::Arc {
+            center: w.center.unwrap_or_default(),
+            radius: w.radius.unwrap_or_default(),
+            start: w.start.unwrap_or_default(),
+            sweep: w.sweep.unwrap_or_default(),
+        },
+        WallKind::Plane => Shape::Plane {
+            point: w.point.unwrap_or_default(),
+            normal: w.normal.unwrap_or(DVec2::Y).normalize(),
+        },
+    };
+    Wall {
+        shape,
+        material,
+        motion: w.motion.as_ref().map(|m| Motion {
+            velocity: m.velocity,
+            omega: m.omega,
+            pivot: m.pivot,
+            from: m.from,
+            until: m.until.unwrap_or(f64::INFINITY),
+        }),
+        from: w.from.unwrap_or(f64::NEG_INFINITY),
+        until: w.until.unwrap_or(f64::INFINITY),
+    }
+}
+
+/// Refuses discs that overlap each other or a wall by more than `fraction` of the (smaller)
+/// radius, listing the pairs.
+fn check_overlaps(
+    discs: &Discs,
+    walls: &[Wall],
+    time: f64,
+    fraction: f64,
+) -> Result<(), SceneError> {
+    let (mut prims, _) = compile(walls);
+    for p in &mut prims {
+        if let Some(m) = &walls[p.wall as usize].motion {
+            p.shape = p.shape.placed(m, time);
+        }
+    }
+    let active: Vec<bool> = prims
+        .iter()
+        .map(|p| walls[p.wall as usize].is_present(time))
+        .collect();
+    let mut cand = Candidates::default();
+    Nbs::new().detect(
+        &DetectInput {
+            pos: &discs.pos,
+            radius: &discs.radius,
+            prims: &prims,
+            active: &active,
+            margin: 0.0,
+        },
+        &mut cand,
+    );
+    cand.sort();
+    let mut bad = Vec::new();
+    for &[i, j] in &cand.discs {
+        let (i, j) = (i as usize, j as usize);
+        let r = discs.radius[i].min(discs.radius[j]);
+        let overlap = discs.radius[i] + discs.radius[j] - discs.pos[i].distance(discs.pos[j]);
+        if overlap > fraction * r {
+            bad.push(format!("discs {i} and {j} by {:.1}%", 100.0 * overlap / r));
+        }
+    }
+    for &[i, p] in &cand.walls {
+        let i = i as usize;
+        let r = discs.radius[i];
+        let overlap = r - prims[p as usize].shape.foot(discs.pos[i]).distance;
+        let w = prims[p as usize].wall;
+        let line = format!("disc {i} and wall {w} by {:.1}%", 100.0 * overlap / r);
+        if overlap > fraction * r && !bad.contains(&line) {
+            bad.push(line);
+        }
+    }
+    if bad.is_empty() {
+        return Ok(());
+    }
+    let more = bad.len().saturating_sub(LISTED_PAIRS);
+    bad.truncate(LISTED_PAIRS);
+    let mut message = format!(
+        "overlap above {:.1}% of the smaller radius at the start: {}",
+        100.0 * fraction,
+        bad.join("; ")
+    );
+    if more > 0 {
+        message.push_str(&format!("; and {more} more"));
+    }
+    message.push_str(" (raise settings.max_initial_overlap to accept them)");
+    Err(SceneError::invalid("discs", message))
+}
+
+/// Builds the world of a scene, after validating it.
+pub fn build(scene: &Scene) -> Result<World, SceneError> {
+    validate(scene)?;
+    let index = material_indices(scene);
+    let mats = materials(scene);
+    let pairs = pair_table(scene, &mats, &index)?;
+    let discs = discs(scene, &index);
+    let walls: Vec<Wall> = scene
+        .walls
+        .iter()
+        .map(|w| wall(w, index[w.material.as_str()]))
+        .collect();
+    let wall_materials: Vec<u16> = walls.iter().map(|w| w.material).collect();
+    let critical = critical_step(&discs, &pairs, &wall_materials);
+    let s = &scene.settings;
+    let dt = match s.dt {
+        Some(dt) if dt > critical && !s.allow_unstable_dt => {
+            return Err(SimError::StepAboveCritical { dt, critical }.into());
+        }
+        Some(dt) => dt,
+        None => s.dt_safety * critical,
+    };
+    let state = scene.state.clone().unwrap_or_default();
+    if scene.state.is_none() {
+        check_overlaps(&discs, &walls, 0.0, s.max_initial_overlap)?;
+    }
+    let settings = Settings {
+        gravity: scene.gravity,
+        dt,
+        model: normal_model(scene),
+        onset: s.onset,
+        max_overlap: s.max_overlap,
+        max_step_motion: s.max_step_motion,
+        max_speed: s.max_speed.unwrap_or(f64::INFINITY),
+    };
+    let (_, ranges) = compile(&walls);
+    let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64| Contact {
+        i: i as u32,
+        j: j as u32,
+        ft,
+        mr,
+        fn_: 0.0,
+        normal: DVec2::ZERO,
+        point: DVec2::ZERO,
+        overlap: 0.0,
+        damp,
+    };
+    let mut disc_contacts: Vec<Contact> = state
+        .contacts
+        .iter()
+        .map(|c| contact(c.i, c.j, c.ft, c.mr, c.damp))
+        .collect();
+    let mut wall_contacts = Vec::with_capacity(state.wall_contacts.len());
+    for (k, c) in state.wall_contacts.iter().enumerate() {
+        let range = &ranges[c.wall];
+        if c.segment >= range.len() {
+            return Err(SceneError::invalid(
+                format!("state.wall_contacts[{k}].segment"),
+                format!("wall {} has {} segments", c.wall, range.len()),
+            ));
+        }
+        wall_contacts.push(contact(c.disc, range.start + c.segment, c.ft, c.mr, c.damp));
+    }
+    disc_contacts.sort_by_key(|c| (c.i, c.j));
+    wall_contacts.sort_by_key(|c| (c.i, c.j));
+    // A saved state carries the forces of its last evaluation: the integrator continues from
+    // them exactly. A fresh scene evaluates them.
+    let evaluated = scene.state.is_some() && scene.discs.iter().all(|d| d.force.is_some());
+    let mut world = World::new(
+        discs,
+        walls,
+        mats,
+        pairs,
+        settings,
+        state.time,
+        disc_contacts,
+        wall_contacts,
+        evaluated,
+    )?;
+    world.steps = state.step;
+    Ok(world)
+}
