@@ -68,6 +68,8 @@ pub struct LawInput<'a> {
     pub mr: f64,
     /// When false, the naive law sampled at the step (for measurement only).
     pub onset: bool,
+    /// `1 / m*` of the pair (a wall: `1 / m`).
+    pub inv_mass: f64,
 }
 
 /// What the law gives.
@@ -97,13 +99,18 @@ fn positive_part(lo: f64, hi: f64, a: f64, b: f64) -> (f64, f64) {
     }
 }
 
-/// Mean normal force over the step and the fraction of it spent in contact.
+/// Mean normal force over the step and the fraction of it spent in contact. `inv_mass` is
+/// `1 / m*`: the force's own rate of change, `kn rate + damp rate'`, includes the dashpot's
+/// response to the deceleration that the force itself causes, `rate' = -f inv_mass`, which
+/// dominates near the end of a strongly damped contact.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn normal_force(
     overlap: f64,
     rate: f64,
     kn: f64,
     damp: f64,
+    inv_mass: f64,
     dt: f64,
     model: NormalModel,
     onset: bool,
@@ -124,16 +131,17 @@ pub fn normal_force(
         return (0.0, 0.0);
     }
     let frac = (hi - lo) / dt;
-    // The law along the interval: kn (overlap + rate tau) + damp rate, linear in tau.
+    // The law along the interval, linear in tau.
     let f0 = kn * overlap + damp * rate;
+    let slope = kn * rate - damp * inv_mass * f0;
     let (lo, hi) = match model {
-        NormalModel::Clamped => positive_part(lo, hi, f0, kn * rate),
+        NormalModel::Clamped => positive_part(lo, hi, f0, slope),
         NormalModel::Tension => (lo, hi),
     };
     if hi <= lo {
         return (0.0, frac);
     }
-    let mean = f0 + kn * rate * 0.5 * (lo + hi);
+    let mean = f0 + slope * 0.5 * (lo + hi);
     (mean * (hi - lo) / dt, frac)
 }
 
@@ -142,7 +150,9 @@ pub fn normal_force(
 pub fn law(c: &LawInput) -> LawOutput {
     let p = c.params;
     let rate = -c.v_rel.dot(c.normal);
-    let (fn_, frac) = normal_force(c.overlap, rate, p.kn, c.damp, c.dt, c.model, c.onset);
+    let (fn_, frac) = normal_force(
+        c.overlap, rate, p.kn, c.damp, c.inv_mass, c.dt, c.model, c.onset,
+    );
     if frac == 0.0 {
         return LawOutput {
             fn_: 0.0,
@@ -173,7 +183,7 @@ mod tests {
 
     #[test]
     fn mean_force_inside_a_contact_is_the_sampled_force() {
-        let (f, frac) = normal_force(1e-4, 0.5, K, 10.0, 1e-5, NormalModel::Clamped, true);
+        let (f, frac) = normal_force(1e-4, 0.5, K, 10.0, 1.0, 1e-5, NormalModel::Clamped, true);
         assert_eq!(frac, 1.0);
         assert!((f - (K * 1e-4 + 10.0 * 0.5)).abs() < 1e-9);
     }
@@ -183,21 +193,21 @@ mod tests {
         // Overlap 0 at the middle of the step, closing at 1 m/s, no dashpot: over [-h, h] the
         // spring acts on [0, h] with mean kn * (h/2) over that half, i.e. kn h / 4 overall.
         let dt = 1e-5;
-        let (f, frac) = normal_force(0.0, 1.0, K, 0.0, dt, NormalModel::Tension, true);
+        let (f, frac) = normal_force(0.0, 1.0, K, 0.0, 1.0, dt, NormalModel::Tension, true);
         assert!((frac - 0.5).abs() < 1e-12);
         assert!((f - K * 0.5 * dt / 4.0).abs() < 1e-9);
         // A dashpot alone acts for the fraction of the step in contact.
-        let (f, _) = normal_force(0.0, 1.0, 0.0, 7.0, dt, NormalModel::Tension, true);
+        let (f, _) = normal_force(0.0, 1.0, 0.0, 7.0, 0.0, dt, NormalModel::Tension, true);
         assert!((f - 3.5).abs() < 1e-12);
     }
 
     #[test]
     fn clamped_mean_drops_the_pull() {
         // Separating fast with little overlap: spring plus dashpot is negative all step.
-        let (f, frac) = normal_force(1e-7, -1.0, K, 100.0, 1e-5, NormalModel::Clamped, true);
+        let (f, frac) = normal_force(1e-7, -1.0, K, 100.0, 1.0, 1e-5, NormalModel::Clamped, true);
         assert_eq!(f, 0.0);
         assert!(frac > 0.0);
-        let (f, _) = normal_force(1e-7, -1.0, K, 100.0, 1e-5, NormalModel::Tension, true);
+        let (f, _) = normal_force(1e-7, -1.0, K, 100.0, 1.0, 1e-5, NormalModel::Tension, true);
         assert!(f < 0.0);
     }
 
@@ -224,6 +234,7 @@ mod tests {
             ft: 0.0,
             mr: 0.0,
             onset: true,
+            inv_mass: 1.0,
         });
         assert!((out.fn_ - 100.0).abs() < 1e-9);
         // Sliding towards -x: the friction force points to +x, that is along -perp(n).

@@ -86,6 +86,24 @@ pub fn restitution_clamped(zeta: f64) -> f64 {
     clamped_end(zeta).1
 }
 
+/// Overlap (in units of `v0 / w0`) left when the clamped force vanishes: the discs then part
+/// in free flight with that overlap still to close.
+pub fn overlap_clamped_end(zeta: f64) -> f64 {
+    let t = clamped_end(zeta).0;
+    if zeta <= 0.0 {
+        0.0
+    } else if zeta < 1.0 - 1e-9 {
+        let wd = (1.0 - zeta * zeta).sqrt();
+        (-zeta * t).exp() * (wd * t).sin() / wd
+    } else if zeta <= 1.0 + 1e-9 {
+        t * (-t).exp()
+    } else {
+        let r = (zeta * zeta - 1.0).sqrt();
+        let (s1, s2) = (-zeta + r, -zeta - r);
+        ((s1 * t).exp() - (s2 * t).exp()) / (s1 - s2)
+    }
+}
+
 /// Time (in units of `1/w0`) at which `x + 2 zeta x'` vanishes for `x'' + 2 zeta x' + x = 0`,
 /// `x(0) = 0`, `x'(0) = 1`, and `-x'` then.
 fn clamped_end(zeta: f64) -> (f64, f64) {

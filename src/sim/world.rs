@@ -62,6 +62,7 @@ struct Scratch {
     cand: Candidates,
     pred_vel: Vec<DVec2>,
     pred_omega: Vec<f64>,
+
     disc_contacts: Vec<Contact>,
     wall_contacts: Vec<Contact>,
     hits: Vec<WallHit>,
@@ -152,6 +153,43 @@ impl World {
         self.disc_contacts.len() + self.wall_contacts.len()
     }
 
+    /// Energy stored in the contact springs (J): `kn delta^2 / 2` normal, `ft^2 / (2 kt)`
+    /// tangential, `mr^2 / (2 kr)` rolling.
+    pub fn elastic_energy(&self) -> f64 {
+        let d = &self.discs;
+        let spring = |c: &Contact, a: u16, b: u16, r_eff: f64| {
+            let p = self.pairs.get(a as usize, b as usize);
+            let mut e = 0.5 * p.kn * c.overlap.max(0.0).powi(2);
+            if p.kt > 0.0 {
+                e += 0.5 * c.ft * c.ft / p.kt;
+            }
+            let kr = p.kt * r_eff * r_eff;
+            if kr > 0.0 {
+                e += 0.5 * c.mr * c.mr / kr;
+            }
+            e
+        };
+        let discs: f64 = self
+            .disc_contacts
+            .iter()
+            .map(|c| {
+                let (i, j) = (c.i as usize, c.j as usize);
+                let r_eff = d.radius[i] * d.radius[j] / (d.radius[i] + d.radius[j]);
+                spring(c, d.material[i], d.material[j], r_eff)
+            })
+            .sum();
+        let walls: f64 = self
+            .wall_contacts
+            .iter()
+            .map(|c| {
+                let i = c.i as usize;
+                let w = self.prims[c.j as usize].wall as usize;
+                spring(c, d.material[i], self.walls[w].material, d.radius[i])
+            })
+            .sum();
+        discs + walls
+    }
+
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.settings.dt;
@@ -160,6 +198,7 @@ impl World {
         let s = &mut self.scratch;
         s.pred_vel.resize(d.len(), DVec2::ZERO);
         s.pred_omega.resize(d.len(), 0.0);
+
         for i in 0..d.len() {
             if d.inv_mass[i] == 0.0 {
                 s.pred_vel[i] = DVec2::ZERO;
@@ -390,6 +429,7 @@ impl World {
                 ft: prev.map_or(0.0, |c| c.ft),
                 mr: prev.map_or(0.0, |c| c.mr),
                 onset: self.settings.onset,
+                inv_mass: d.inv_mass[iu] + d.inv_mass[ju],
             });
             if out.frac == 0.0 {
                 continue;
@@ -499,6 +539,7 @@ impl World {
                     ft: prev.map_or(0.0, |c| c.ft),
                     mr: prev.map_or(0.0, |c| c.mr),
                     onset: self.settings.onset,
+                    inv_mass: self.discs.inv_mass[iu],
                 });
                 if out.frac == 0.0 {
                     continue;

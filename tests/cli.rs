@@ -1,0 +1,574 @@
+//! The `sand` command line, through the real binary: example scenes run and print their summary,
+//! frames are written as asked, a `--final` state reopens and continues to the bit, a diverging
+//! run exits with code 3, and `sand` alone runs the default scene.
+
+use serde_json::{Value, json};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// A fresh folder under the system's temporary directory, removed when the test passes (kept
+/// when it fails, to look at).
+struct Scratch {
+    dir: PathBuf,
+}
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        static COUNT: AtomicUsize = AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "sand-cli-{}-{}-{name}",
+            std::process::id(),
+            COUNT.fetch_add(1, Ordering::Relaxed)
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("creating a scratch folder");
+        Self { dir }
+    }
+
+    fn path(&self, file: &str) -> PathBuf {
+        self.dir.join(file)
+    }
+
+    fn write(&self, file: &str, scene: &Value) -> PathBuf {
+        let path = self.path(file);
+        std::fs::write(&path, serde_json::to_string_pretty(scene).unwrap())
+            .expect("writing a scene");
+        path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
+fn sand(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sand"))
+        .args(args)
+        .output()
+        .expect("running sand")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// `sand run SCENE ARGS... --quiet`, which must succeed; returns stdout.
+fn run_ok(scene: &Path, args: &[&str]) -> String {
+    let scene = scene.to_str().unwrap();
+    let mut all = vec!["run", scene, "--quiet"];
+    all.extend_from_slice(args);
+    let out = sand(&all);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "sand {all:?} failed\nstderr: {}\nstdout: {}",
+        text(&out.stderr),
+        text(&out.stdout)
+    );
+    text(&out.stdout)
+}
+
+fn assets() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes")
+}
+
+fn example_scenes() -> Vec<PathBuf> {
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(assets())
+        .expect("assets/scenes")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    scenes.sort();
+    assert!(!scenes.is_empty(), "no scene in assets/scenes");
+    scenes
+}
+
+/// The summary printed by a run, as label -> first word of the value.
+fn summary(stdout: &str) -> BTreeMap<String, String> {
+    const LABELS: [&str; 7] = [
+        "steps",
+        "simulated time",
+        "wall time",
+        "particle-steps/s",
+        "discs",
+        "contacts",
+        "kinetic energy",
+    ];
+    let mut found = BTreeMap::new();
+    for line in stdout.lines() {
+        for label in LABELS {
+            if let Some(rest) = line.strip_prefix(label)
+                && rest.starts_with(' ')
+            {
+                let value = rest.split_whitespace().next().unwrap_or("").to_string();
+                found.insert(label.to_string(), value);
+            }
+        }
+    }
+    for label in LABELS {
+        assert!(
+            found.contains_key(label),
+            "no `{label}` in the summary:\n{stdout}"
+        );
+    }
+    found
+}
+
+fn number(summary: &BTreeMap<String, String>, label: &str) -> f64 {
+    summary[label]
+        .parse()
+        .unwrap_or_else(|_| panic!("`{label}` is not a number: {}", summary[label]))
+}
+
+fn load(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).expect("reading a saved state");
+    serde_json::from_str(&text).expect("a saved state is JSON")
+}
+
+fn bits(v: &Value, what: &str) -> u64 {
+    v.as_f64()
+        .unwrap_or_else(|| panic!("{what} is not a number: {v}"))
+        .to_bits()
+}
+
+/// The vector `field` of a disc; a zero velocity is not written.
+fn pair(disc: &Value, field: &str) -> [f64; 2] {
+    match disc.get(field) {
+        None => [0.0, 0.0],
+        Some(v) => [0, 1].map(|c| {
+            v[c].as_f64()
+                .unwrap_or_else(|| panic!("{field} is not a vector: {v}"))
+        }),
+    }
+}
+
+/// Asserts that two saved states are the same to the bit: every disc's position, velocity,
+/// spin, angle, force and torque, the time and step, and the contact history.
+fn assert_same_state(a: &Value, b: &Value, what: &str) {
+    let (sa, sb) = (&a["state"], &b["state"]);
+    assert_eq!(
+        bits(&sa["time"], "state.time"),
+        bits(&sb["time"], "state.time"),
+        "{what}: state.time {} vs {}",
+        sa["time"],
+        sb["time"]
+    );
+    assert_eq!(sa["step"], sb["step"], "{what}: state.step");
+    let (da, db) = (
+        a["discs"].as_array().expect("discs"),
+        b["discs"].as_array().expect("discs"),
+    );
+    assert_eq!(da.len(), db.len(), "{what}: number of discs");
+    for (k, (x, y)) in da.iter().zip(db).enumerate() {
+        for field in ["pos", "vel", "force"] {
+            let (p, q) = (pair(x, field), pair(y, field));
+            for c in 0..2 {
+                assert_eq!(
+                    p[c].to_bits(),
+                    q[c].to_bits(),
+                    "{what}: discs[{k}].{field}: {p:?} vs {q:?}"
+                );
+            }
+        }
+        for field in ["omega", "angle", "torque"] {
+            // Zero spin and angle are not written.
+            let (p, q) = (
+                x.get(field).cloned().unwrap_or(json!(0.0)),
+                y.get(field).cloned().unwrap_or(json!(0.0)),
+            );
+            assert_eq!(
+                bits(&p, field),
+                bits(&q, field),
+                "{what}: discs[{k}].{field}: {p} vs {q}"
+            );
+        }
+    }
+    assert_eq!(sa["contacts"], sb["contacts"], "{what}: state.contacts");
+    assert_eq!(
+        sa["wall_contacts"], sb["wall_contacts"],
+        "{what}: state.wall_contacts"
+    );
+    // And nothing else differs either.
+    assert_eq!(a, b, "{what}: the saved states differ");
+}
+
+#[test]
+fn every_example_scene_runs_and_prints_its_summary() {
+    for scene in example_scenes() {
+        let stdout = run_ok(&scene, &["--time", "0.05"]);
+        let s = summary(&stdout);
+        let name = scene.display();
+        let steps = number(&s, "steps");
+        let time = number(&s, "simulated time");
+        assert!(steps >= 1.0, "{name}: {stdout}");
+        // The run stops at the first step at or after the goal.
+        let dt = time / steps;
+        assert!(
+            time >= 0.05 * (1.0 - 1e-9) && time < 0.05 + 1.01 * dt,
+            "{name}: {stdout}"
+        );
+        assert!(number(&s, "wall time") >= 0.0, "{name}: {stdout}");
+        assert!(number(&s, "particle-steps/s") > 0.0, "{name}: {stdout}");
+        assert!(number(&s, "discs") > 0.0, "{name}: {stdout}");
+        assert!(number(&s, "contacts") >= 0.0, "{name}: {stdout}");
+        // Everything starts at rest and falls: energy appears, and stays finite.
+        let ke = number(&s, "kinetic energy");
+        assert!(ke.is_finite() && ke > 0.0, "{name}: {stdout}");
+    }
+}
+
+/// Rows of a frame file, checking the header.
+fn frame_rows(path: &Path) -> Vec<Vec<f64>> {
+    let content = std::fs::read_to_string(path).expect("reading a frame");
+    let mut lines = content.lines();
+    assert_eq!(
+        lines.next(),
+        Some("id,x,y,vx,vy,omega,radius"),
+        "{}",
+        path.display()
+    );
+    lines
+        .map(|l| {
+            let row: Vec<f64> = l.split(',').map(|x| x.parse().expect("a number")).collect();
+            assert_eq!(row.len(), 7, "{}: {l}", path.display());
+            row
+        })
+        .collect()
+}
+
+#[test]
+fn frames_every_k_steps() {
+    let scratch = Scratch::new("frames");
+    let scene = assets().join("settling_box.json");
+    let out = scratch.path("frames");
+    let out_s = out.to_str().unwrap();
+    let final_path = scratch.path("final.json");
+    run_ok(
+        &scene,
+        &[
+            "--steps",
+            "50",
+            "--every",
+            "10",
+            "--out",
+            out_s,
+            "--final",
+            final_path.to_str().unwrap(),
+        ],
+    );
+    let state = load(&final_path);
+    let discs = state["discs"].as_array().unwrap();
+    assert_eq!(discs.len(), 600, "the box is a 30 x 20 lattice");
+    // The start and one frame every 10 steps: 0, 10, ..., 50.
+    let mut files: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    files.sort();
+    let expected: Vec<String> = (0..=5).map(|k| format!("frame_{k:06}.csv")).collect();
+    assert_eq!(files, expected);
+    for f in &files {
+        let rows = frame_rows(&out.join(f));
+        assert_eq!(rows.len(), discs.len(), "{f}");
+        for (i, row) in rows.iter().enumerate() {
+            assert_eq!(row[0], i as f64, "{f}: ids in order");
+            assert!(row[6] > 0.0, "{f}: radius");
+        }
+    }
+    // The first frame is the scene as generated (at rest), the last the final state, to the
+    // bit: the CSV writes each number in its shortest exact form.
+    let first = frame_rows(&out.join(&files[0]));
+    assert!(
+        first
+            .iter()
+            .all(|r| r[3] == 0.0 && r[4] == 0.0 && r[5] == 0.0)
+    );
+    let last = frame_rows(&out.join(&files[5]));
+    for (i, (row, d)) in last.iter().zip(discs).enumerate() {
+        let omega = d.get("omega").and_then(Value::as_f64).unwrap_or(0.0);
+        let (pos, vel) = (pair(d, "pos"), pair(d, "vel"));
+        let want = [
+            pos[0],
+            pos[1],
+            vel[0],
+            vel[1],
+            omega,
+            d["radius"].as_f64().unwrap(),
+        ];
+        for (c, w) in want.iter().enumerate() {
+            assert_eq!(row[c + 1].to_bits(), w.to_bits(), "disc {i}, column {c}");
+        }
+    }
+}
+
+#[test]
+fn frames_when_k_does_not_divide_the_steps() {
+    let scratch = Scratch::new("frames_partial");
+    let out = scratch.path("f");
+    run_ok(
+        &assets().join("column_collapse.json"),
+        &[
+            "--steps",
+            "25",
+            "--every",
+            "10",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let mut files: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    files.sort();
+    // Steps 0, 10, 20; no half-written temporary file left behind.
+    assert_eq!(
+        files,
+        ["frame_000000.csv", "frame_000001.csv", "frame_000002.csv"]
+    );
+    for f in &files {
+        assert_eq!(frame_rows(&out.join(f)).len(), 16 * 38, "{f}");
+    }
+}
+
+#[test]
+fn every_needs_out() {
+    let scene = assets().join("settling_box.json");
+    let out = sand(&["run", scene.to_str().unwrap(), "--every", "5", "--quiet"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("--out"), "{}", text(&out.stderr));
+    let out = sand(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--time",
+        "0.1",
+        "--steps",
+        "5",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+}
+
+/// Runs `scene` for `2 n` steps straight, and for `n` steps then `n` more from the saved state,
+/// and asserts that both end states are the same to the bit.
+fn assert_restart_exact(scratch: &Scratch, scene: &Path, n: u64) {
+    let (n1, n2) = (n.to_string(), (2 * n).to_string());
+    let [straight, half, resumed] =
+        ["straight.json", "half.json", "resumed.json"].map(|f| scratch.path(f));
+    let p = |x: &PathBuf| x.to_str().unwrap().to_string();
+    run_ok(scene, &["--steps", &n2, "--final", &p(&straight)]);
+    run_ok(scene, &["--steps", &n1, "--final", &p(&half)]);
+    run_ok(&half, &["--steps", &n1, "--final", &p(&resumed)]);
+    let (a, h, b) = (load(&straight), load(&half), load(&resumed));
+    assert_eq!(h["state"]["step"], json!(n), "steps of the first half");
+    assert!(h.get("generators").is_none(), "generators are expanded");
+    assert_eq!(b["state"]["step"], json!(2 * n));
+    assert_same_state(&a, &b, &scene.display().to_string());
+}
+
+#[test]
+fn restart_from_final_is_exact_on_the_column_collapse() {
+    // About 5050 steps to the gate's removal at 0.4 s: the second half of the run crosses it,
+    // with a packed column full of lasting contacts at the restart.
+    let scratch = Scratch::new("restart_column");
+    assert_restart_exact(&scratch, &assets().join("column_collapse.json"), 3000);
+}
+
+#[test]
+fn restart_from_final_is_exact_on_every_example_scene() {
+    for scene in example_scenes() {
+        let scratch = Scratch::new("restart_examples");
+        assert_restart_exact(&scratch, &scene, 400);
+    }
+}
+
+/// A small scene with every kind of element: every wall type, a moving wall, walls that appear
+/// and disappear, a fixed disc, explicit discs with spin, density override and layer, a pair
+/// override, rolling friction and the tension model.
+fn everything_scene() -> Value {
+    json!({
+        "version": 1,
+        "gravity": [0.0, -9.81],
+        "settings": {"normal_model": "tension", "dt_safety": 0.15},
+        "materials": {
+            "sand": {"density": 2600, "kn": 1e5, "kt": 5e4, "friction": 0.5,
+                     "restitution": 0.6, "rolling_friction": 0.05},
+            "steel": {"density": 7800, "kn": 2e5, "kt": 1e5, "friction": 0.3, "restitution": 0.8}
+        },
+        "pairs": [{"materials": ["sand", "steel"], "friction": 0.4, "restitution": 0.5}],
+        "discs": [
+            {"pos": [0.07, 0.025], "radius": 0.01, "material": "steel", "fixed": true},
+            {"pos": [0.25, 0.15], "radius": 0.006, "material": "sand", "density": 5000,
+             "vel": [-0.3, 0.8], "omega": 10.0, "layer": 2},
+            {"pos": [0.23, 0.19], "radius": 0.005, "material": "steel", "angle": 0.5}
+        ],
+        "walls": [
+            {"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0], "material": "steel",
+             "name": "floor"},
+            {"type": "segment", "a": [0.0, 0.0], "b": [0.0, 0.3], "material": "steel"},
+            {"type": "segment", "a": [0.3, 0.0], "b": [0.3, 0.3], "material": "steel"},
+            {"type": "polyline", "points": [[0.2, 0.02], [0.26, 0.02], [0.23, 0.06]],
+             "closed": true, "material": "steel", "name": "rock"},
+            {"type": "polyline", "points": [[0.16, 0.12], [0.2, 0.1], [0.24, 0.09]],
+             "material": "sand"},
+            {"type": "arc", "center": [0.23, 0.2], "radius": 0.03, "start": 3.141592653589793,
+             "sweep": 3.141592653589793, "material": "steel", "name": "cup"},
+            {"type": "segment", "a": [0.14, 0.0], "b": [0.14, 0.3], "material": "steel",
+             "name": "gate", "until": 0.015},
+            {"type": "segment", "a": [0.0, 0.25], "b": [0.3, 0.25], "material": "steel",
+             "name": "lid", "from": 0.03},
+            {"type": "segment", "a": [0.16, 0.004], "b": [0.16, 0.06], "material": "steel",
+             "name": "paddle",
+             "motion": {"velocity": [-0.4, 0.0], "omega": 1.0, "pivot": [0.16, 0.004],
+                        "from": 0.02, "until": 0.05}}
+        ],
+        "generators": [
+            {"kind": "regular", "n": 10, "m": 8, "origin": [0.02, 0.05],
+             "radius": [0.004, 0.006], "density": [2400, 2800], "material": "sand", "seed": 5,
+             "vel": [0.1, 0.0], "layer": 1}
+        ]
+    })
+}
+
+#[test]
+fn restart_from_final_is_exact_with_every_kind_of_element() {
+    let scratch = Scratch::new("restart_everything");
+    let scene = scratch.write("everything.json", &everything_scene());
+    // Find dt from a first run, to split the run in the middle of the paddle's motion.
+    let s = summary(&run_ok(&scene, &["--steps", "10"]));
+    let dt = number(&s, "simulated time") / 10.0;
+    let n = (0.035 / dt).round() as u64;
+    assert!(n > 50, "dt = {dt}");
+    assert_restart_exact(&scratch, &scene, n);
+}
+
+#[test]
+fn a_final_state_reloads_and_keeps_its_discs() {
+    let scratch = Scratch::new("reload");
+    let fin = scratch.path("final.json");
+    run_ok(
+        &assets().join("debris_slope.json"),
+        &["--steps", "20", "--final", fin.to_str().unwrap()],
+    );
+    let state = load(&fin);
+    // Two 19 x 14 lattices, written out as discs, each with the saved-state extras.
+    let discs = state["discs"].as_array().unwrap();
+    assert_eq!(discs.len(), 2 * 19 * 14);
+    assert!(
+        discs
+            .iter()
+            .all(|d| d.get("force").is_some() && d.get("torque").is_some())
+    );
+    assert_eq!(state["state"]["step"], json!(20));
+    let stdout = run_ok(&fin, &["--steps", "10"]);
+    let s = summary(&stdout);
+    assert_eq!(number(&s, "discs"), discs.len() as f64);
+    assert_eq!(number(&s, "steps"), 10.0);
+    // The time goes on from the saved one, not from zero.
+    let t0 = state["state"]["time"].as_f64().unwrap();
+    assert!(number(&s, "simulated time") > t0, "{stdout}");
+}
+
+/// Three discs resting on a floor (1% overlap) with time step `dt`.
+fn floor_scene(dt: f64, allow_unstable: bool) -> Value {
+    let r = 0.01;
+    json!({
+        "version": 1,
+        "settings": {"dt": dt, "allow_unstable_dt": allow_unstable},
+        "materials": {
+            "sand": {"density": 2650, "kn": 1e5, "kt": 5e4, "friction": 0.5, "restitution": 0.5}
+        },
+        "discs": [
+            {"pos": [0.0, 0.99 * r], "radius": r, "material": "sand"},
+            {"pos": [0.05, 0.99 * r], "radius": r, "material": "sand"},
+            {"pos": [0.1, 0.99 * r], "radius": r, "material": "sand"}
+        ],
+        "walls": [{"type": "segment", "a": [-1.0, 0.0], "b": [1.0, 0.0], "material": "sand"}]
+    })
+}
+
+#[test]
+fn a_diverging_scene_exits_3() {
+    let scratch = Scratch::new("diverge");
+    // The critical step, as the refusal of a far too large step gives it.
+    let refused = scratch.write("refused.json", &floor_scene(1.0, false));
+    let out = sand(&["run", refused.to_str().unwrap(), "--steps", "10", "--quiet"]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let critical: f64 = stderr
+        .split("critical step ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no critical step in: {stderr}"));
+    // Below it the same scene is quiet...
+    let stable = scratch.write("stable.json", &floor_scene(0.5 * critical, true));
+    run_ok(&stable, &["--steps", "200"]);
+    // ...and 20 times above it, allowed, the run blows up and says where and why.
+    let unstable = scratch.write("unstable.json", &floor_scene(20.0 * critical, true));
+    let out = sand(&[
+        "run",
+        unstable.to_str().unwrap(),
+        "--steps",
+        "200",
+        "--quiet",
+    ]);
+    let stderr = text(&out.stderr);
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "stderr: {stderr}\nstdout: {}",
+        text(&out.stdout)
+    );
+    assert!(
+        !text(&out.stdout).contains("steps"),
+        "no summary on divergence"
+    );
+    let after = stderr
+        .split("diverged at step ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no step in: {stderr}"));
+    let step: u64 = after
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .expect("a step number");
+    assert!((1..=200).contains(&step), "{stderr}");
+    let disc: usize = after
+        .split("disc ")
+        .nth(1)
+        .and_then(|s| s.split(':').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no disc in: {stderr}"));
+    assert!(disc < 3, "{stderr}");
+    let reason = after.split_once(": ").map(|(_, r)| r.trim()).unwrap_or("");
+    assert!(
+        ["of its radius", "overlap", "speed", "not a number"]
+            .iter()
+            .any(|k| reason.contains(k)),
+        "no reason in: {stderr}"
+    );
+}
+
+#[test]
+fn sand_alone_runs_the_default_scene() {
+    let out = sand(&[]);
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "stderr: {}\nstdout: {stdout}",
+        text(&out.stderr)
+    );
+    let s = summary(&stdout);
+    // The built-in default is the settling box, run for 0.2 s.
+    assert_eq!(number(&s, "discs"), 600.0, "{stdout}");
+    let time = number(&s, "simulated time");
+    assert!((0.2..0.21).contains(&time), "{stdout}");
+}
