@@ -4,6 +4,7 @@
 
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
+use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -402,9 +403,13 @@ fn everything_scene() -> Value {
         },
         "pairs": [{"materials": ["sand", "steel"], "friction": 0.4, "restitution": 0.5}],
         "discs": [
-            {"pos": [0.07, 0.025], "radius": 0.01, "material": "steel", "fixed": true},
-            {"pos": [0.25, 0.15], "radius": 0.006, "material": "sand", "density": 5000,
-             "vel": [-0.3, 0.8], "omega": 10.0, "layer": 2},
+            // A fixed disc above the pile, with a disc resting on it, a little off centre.
+            {"pos": [0.074, 0.085], "radius": 0.006, "material": "steel", "fixed": true},
+            {"pos": [0.075, 0.09595], "radius": 0.005, "material": "sand"},
+            // Thrown up with spin, into the lid that appears at 0.03 s.
+            {"pos": [0.28, 0.12], "radius": 0.006, "material": "sand", "density": 5000,
+             "vel": [0.0, 0.8], "omega": 10.0, "layer": 2},
+            // Falls into the cup.
             {"pos": [0.23, 0.19], "radius": 0.005, "material": "steel", "angle": 0.5}
         ],
         "walls": [
@@ -416,19 +421,20 @@ fn everything_scene() -> Value {
              "closed": true, "material": "steel", "name": "rock"},
             {"type": "polyline", "points": [[0.16, 0.12], [0.2, 0.1], [0.24, 0.09]],
              "material": "sand"},
-            {"type": "arc", "center": [0.23, 0.2], "radius": 0.03, "start": 3.141592653589793,
-             "sweep": 3.141592653589793, "material": "steel", "name": "cup"},
+            // The lower half circle: from angle pi, counter-clockwise by pi.
+            {"type": "arc", "center": [0.23, 0.2], "radius": 0.03, "start": PI, "sweep": PI,
+             "material": "steel", "name": "cup"},
             {"type": "segment", "a": [0.14, 0.0], "b": [0.14, 0.3], "material": "steel",
              "name": "gate", "until": 0.015},
-            {"type": "segment", "a": [0.0, 0.25], "b": [0.3, 0.25], "material": "steel",
+            {"type": "segment", "a": [0.265, 0.15], "b": [0.3, 0.15], "material": "steel",
              "name": "lid", "from": 0.03},
-            {"type": "segment", "a": [0.16, 0.004], "b": [0.16, 0.06], "material": "steel",
+            {"type": "segment", "a": [0.15, 0.004], "b": [0.15, 0.06], "material": "steel",
              "name": "paddle",
-             "motion": {"velocity": [-0.4, 0.0], "omega": 1.0, "pivot": [0.16, 0.004],
+             "motion": {"velocity": [-0.5, 0.0], "omega": 1.0, "pivot": [0.15, 0.004],
                         "from": 0.02, "until": 0.05}}
         ],
         "generators": [
-            {"kind": "regular", "n": 10, "m": 8, "origin": [0.02, 0.05],
+            {"kind": "regular", "n": 10, "m": 6, "origin": [0.02, 0.0065],
              "radius": [0.004, 0.006], "density": [2400, 2800], "material": "sand", "seed": 5,
              "vel": [0.1, 0.0], "layer": 1}
         ]
