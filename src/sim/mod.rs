@@ -11,6 +11,7 @@ pub mod geometry;
 pub mod lattice;
 pub mod material;
 pub mod polyline;
+pub mod spline;
 pub mod timestep;
 pub mod walls;
 pub mod world;
