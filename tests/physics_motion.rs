@@ -70,8 +70,8 @@ fn bounce_heights() {
     }
 }
 
-/// Oblique impact on a wall in the sliding regime (`vt > 3 mu (1 + e) vn`): `vt' = vt - mu (1
-/// + e) vn` and `w' = 2 mu (1 + e) vn / r` (clockwise for a disc moving to +x). The closed form
+/// Oblique impact on a wall in the sliding regime (`vt > 3 mu (1 + e) vn`):
+/// `vt' = vt - mu (1 + e) vn` and `w' = 2 mu (1 + e) vn / r` (clockwise for a disc moving +x). The closed form
 /// is the rigid-body limit: with a finite tangential spring the friction lags the cap for the
 /// time the spring takes to follow the dashpot's jump at onset, `mu c vn / (kt vt)`, a fraction
 /// below 1e-3 of the contact for the parameters here (e = 0.9, kt = kn). Then only the

@@ -38,9 +38,9 @@ fn scene(seed: u64) -> (Vec<DVec2>, Vec<f64>, Vec<Wall>, f64) {
     // size from it sit on cell edges.
     pos[1] = DVec2::ZERO;
     let cell = 2.0 * rmax + margin;
-    for k in 2..n.min(30) {
+    for p in pos.iter_mut().take(n.min(30)).skip(2) {
         let (i, j) = (rng.next_u64() % 4, rng.next_u64() % 4);
-        pos[k] = DVec2::new(i as f64 * cell, j as f64 * cell);
+        *p = DVec2::new(i as f64 * cell, j as f64 * cell);
     }
     // Two discs touching across a cell edge, exactly at reach.
     pos[30] = DVec2::new(cell, 2.0 * cell - 0.5 * rmin);
@@ -99,7 +99,7 @@ fn scene(seed: u64) -> (Vec<DVec2>, Vec<f64>, Vec<Wall>, f64) {
                 points: (0..8)
                     .map(|_| point(&mut rng, -0.2 * side, 1.2 * side))
                     .collect(),
-                closed: seed % 2 == 0,
+                closed: seed.is_multiple_of(2),
             },
             0,
         ),
@@ -113,7 +113,7 @@ fn scene(seed: u64) -> (Vec<DVec2>, Vec<f64>, Vec<Wall>, f64) {
         0,
     ));
     // One disc thrown far outside the cloud stretches the window.
-    if seed % 3 == 0 {
+    if seed.is_multiple_of(3) {
         pos[n - 1] = DVec2::new(1e3 * side, -1e3 * side);
     }
     (pos, radius, walls, margin)
