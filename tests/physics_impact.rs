@@ -31,6 +31,9 @@ struct Measured {
     e: f64,
     duration: f64,
     exact_duration: f64,
+    /// Closed-form time during which the force acts (shorter than `exact_duration` when
+    /// clamped: the discs part with an overlap still to close).
+    force_duration: f64,
     steps_per_contact: f64,
 }
 
@@ -93,17 +96,19 @@ fn impact(s: Setup) -> Measured {
     let (gap, speed) = gap_and_speed(&w, s.discs);
     // Free flight is exact in velocity Verlet: extrapolate back to where the gap closed.
     let end = w.time - gap / speed;
-    let exact_duration = if s.tension {
-        duration_tension(w0, zeta)
+    let (exact_duration, force_duration) = if s.tension {
+        (duration_tension(w0, zeta), duration_tension(w0, zeta))
     } else {
         let x = approach / w0 * overlap_clamped_end(zeta);
-        duration_clamped(w0, zeta) + x / (s.e * approach)
+        let t = duration_clamped(w0, zeta);
+        (t + x / (s.e * approach), t)
     };
     Measured {
         e: speed / approach,
         duration: end - start,
         exact_duration,
-        steps_per_contact: exact_duration / w.settings.dt,
+        force_duration,
+        steps_per_contact: force_duration / w.settings.dt,
     }
 }
 
@@ -130,13 +135,11 @@ fn sweep(discs: bool, tension: bool) {
             err_e < 2e-2 && err_t < 2e-2,
             "default step: {err_e:.3e} {err_t:.3e}"
         );
-        // At least 100 steps per contact. The remaining error is second order, led by the
-        // dashpot seeing the velocity predicted with the last step's force; its constant grows
-        // as (zeta w0 dt)^2, and at e = 0.1 (zeta = 0.59 with tension, 1.3 clamped) 100 steps
-        // leave about 2e-3: there the bound is asked at 200 steps per contact.
-        let per_contact = if e < 0.2 { 200.0 } else { 100.0 };
+        // At least 100 steps while the force acts: the error is second order, led by
+        // (w0 dt)^2 = 1e-3 there.
+        let per_contact = 100.0;
         let fine = impact(Setup {
-            dt: Some(m.exact_duration / per_contact),
+            dt: Some(m.force_duration / per_contact),
             ..base
         });
         let (fe, ft) = (rel(fine.e, e), rel(fine.duration, fine.exact_duration));
@@ -185,29 +188,40 @@ fn disc_on_disc_tension() {
     sweep(true, true);
 }
 
-/// The naive scheme (force sampled at the step, contact onset ignored) errs at first order
-/// at e = 0.5 and a tenth of the critical step; the onset treatment must beat it clearly.
+/// The naive scheme (force sampled at the step, contact onset ignored) errs at first order:
+/// the dashpot's jump `c v` at onset is applied for a wrong fraction of a step, about 4% at
+/// e = 0.5 and a tenth of the critical step. With the onset treatment the error is second
+/// order. Measured as the worst over onset phases at two steps: halving the step must about
+/// halve the naive error (ratio 1.5 to 2.7) and about quarter the treated one (above 3).
 #[test]
-fn onset_treatment_beats_naive_verlet() {
-    let mut worst = (0.0f64, 0.0f64);
-    // The onset error depends on where in the step the contact begins: sample gaps.
-    for k in 0..8 {
-        let s = Setup {
-            e: 0.5,
-            tension: true,
-            discs: false,
-            dt_safety: 0.1 * (1.0 + 0.0173 * k as f64),
-            dt: None,
-            onset: false,
-        };
-        let naive = impact(s);
-        let exact = impact(Setup { onset: true, ..s });
-        worst.0 = worst.0.max(rel(naive.e, 0.5));
-        worst.1 = worst.1.max(rel(exact.e, 0.5));
-    }
+fn onset_treatment_is_second_order_where_naive_verlet_is_first() {
+    let worst = |safety: f64, onset: bool| {
+        (0..12)
+            .map(|k| {
+                let m = impact(Setup {
+                    e: 0.5,
+                    tension: true,
+                    discs: false,
+                    dt_safety: safety * (1.0 + 0.0173 * k as f64),
+                    dt: None,
+                    onset,
+                });
+                rel(m.e, 0.5)
+            })
+            .fold(0.0, f64::max)
+    };
+    let (naive, naive_half) = (worst(0.1, false), worst(0.05, false));
+    let (onset, onset_half) = (worst(0.1, true), worst(0.05, true));
     println!(
-        "worst restitution error: naive {:.2e}, onset {:.2e}",
-        worst.0, worst.1
+        "restitution error at e = 0.5, default step and half: naive {naive:.2e} {naive_half:.2e}, onset {onset:.2e} {onset_half:.2e}"
     );
-    assert!(worst.1 < worst.0 / 10.0);
+    assert!(naive > 2e-2, "the naive error is the known first-order one");
+    let r = naive / naive_half;
+    assert!((1.5..2.7).contains(&r), "naive ratio {r}");
+    assert!(
+        onset / onset_half > 3.0,
+        "onset ratio {}",
+        onset / onset_half
+    );
+    assert!(onset < naive / 3.0);
 }

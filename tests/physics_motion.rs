@@ -287,24 +287,13 @@ fn gas_energy_drift(safety: f64, steps: u64) -> f64 {
     }
 }
 
-/// Half the default step: below 1e-2 over the same simulated time, and falling with the step.
+/// Below 1e-2 over 1e5 steps at the default step, and falling with the step (over the same
+/// simulated time at half the step).
 #[test]
 fn elastic_gas_conserves_energy() {
-    let half = gas_energy_drift(0.05, 200_000);
-    let quarter = gas_energy_drift(0.025, 400_000);
-    println!("energy error: half step {half:.2e}, quarter step {quarter:.2e}");
-    assert!(half < 1e-2);
-    assert!(quarter < half);
-}
-
-/// Known shortfall (issue 2): at the default step the energy drifts by about 2.6e-2 over 1e5
-/// steps. Each collision gains about 1e-3 of its energy (a bias of the onset treatment, which
-/// estimates the overlap's motion across a step from the predicted velocity), and the gains
-/// add up. Run with `--ignored` to see it.
-#[test]
-#[ignore]
-fn elastic_gas_at_default_step() {
     let coarse = gas_energy_drift(0.1, 100_000);
-    println!("energy error at the default step: {coarse:.2e}");
+    let half = gas_energy_drift(0.05, 200_000);
+    println!("energy error: default step {coarse:.2e}, half step {half:.2e}");
     assert!(coarse < 1e-2);
+    assert!(half < coarse);
 }

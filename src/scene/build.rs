@@ -274,12 +274,12 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
         max_speed: s.max_speed.unwrap_or(f64::INFINITY),
     };
     let (_, ranges) = compile(&walls);
-    let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64| Contact {
+    let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64, fn_: f64| Contact {
         i: i as u32,
         j: j as u32,
         ft,
         mr,
-        fn_: 0.0,
+        fn_,
         normal: DVec2::ZERO,
         point: DVec2::ZERO,
         overlap: 0.0,
@@ -288,7 +288,7 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
     let mut disc_contacts: Vec<Contact> = state
         .contacts
         .iter()
-        .map(|c| contact(c.i, c.j, c.ft, c.mr, c.damp))
+        .map(|c| contact(c.i, c.j, c.ft, c.mr, c.damp, c.fn_))
         .collect();
     let mut wall_contacts = Vec::with_capacity(state.wall_contacts.len());
     for (k, c) in state.wall_contacts.iter().enumerate() {
@@ -299,7 +299,14 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
                 format!("wall {} has {} segments", c.wall, range.len()),
             ));
         }
-        wall_contacts.push(contact(c.disc, range.start + c.segment, c.ft, c.mr, c.damp));
+        wall_contacts.push(contact(
+            c.disc,
+            range.start + c.segment,
+            c.ft,
+            c.mr,
+            c.damp,
+            c.fn_,
+        ));
     }
     disc_contacts.sort_by_key(|c| (c.i, c.j));
     wall_contacts.sort_by_key(|c| (c.i, c.j));

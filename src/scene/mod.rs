@@ -387,6 +387,9 @@ pub struct ContactSpec {
     pub mr: f64,
     /// Dashpot coefficient (N s/m).
     pub damp: f64,
+    /// Normal force of the last step (N): the implicit rate of the next step starts from it.
+    #[serde(rename = "fn", default)]
+    pub fn_: f64,
 }
 
 /// A disc-wall contact's history.
@@ -407,6 +410,9 @@ pub struct WallContactSpec {
     pub mr: f64,
     /// Dashpot coefficient (N s/m).
     pub damp: f64,
+    /// Normal force of the last step (N): the implicit rate of the next step starts from it.
+    #[serde(rename = "fn", default)]
+    pub fn_: f64,
 }
 
 impl Scene {

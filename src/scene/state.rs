@@ -32,6 +32,7 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
             ft: c.ft,
             mr: c.mr,
             damp: c.damp,
+            fn_: c.fn_,
         })
         .collect();
     let wall_contacts = world
@@ -46,6 +47,7 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
                 ft: c.ft,
                 mr: c.mr,
                 damp: c.damp,
+                fn_: c.fn_,
             }
         })
         .collect();

@@ -70,6 +70,8 @@ pub struct LawInput<'a> {
     pub onset: bool,
     /// `1 / m*` of the pair (a wall: `1 / m`).
     pub inv_mass: f64,
+    /// Normal force of this contact at the last step (0 for a new contact).
+    pub fn_old: f64,
 }
 
 /// What the law gives.
@@ -145,14 +147,52 @@ pub fn normal_force(
     (mean * (hi - lo) / dt, frac)
 }
 
+/// The normal force with the overlap rate of the instant, found together with the force.
+///
+/// The predicted velocities carry this contact's last force over the half step; the rate at the
+/// instant carries its new force instead: `rate = rate_pred + (fn_old - fn) dt/2 / m*`. Solving
+/// that with `fn` the mean force of the step (a fixed point, contracting by about
+/// `zeta w0 dt`) makes the dashpot implicit and the onset treatment symmetric in time: the same
+/// rate serves the approach and the separation, so collisions neither gain nor lose energy on
+/// average.
+fn implicit_normal_force(c: &LawInput) -> (f64, f64) {
+    let p = c.params;
+    let h = 0.5 * c.dt * c.inv_mass;
+    let base = -c.v_rel.dot(c.normal) + h * c.fn_old;
+    let force = |rate: f64| {
+        normal_force(
+            c.overlap, rate, p.kn, c.damp, c.inv_mass, c.dt, c.model, true,
+        )
+    };
+    // Inside a lasting contact with tension allowed the law is linear: solve it directly.
+    if c.model == NormalModel::Tension {
+        let rate = (base - h * p.kn * c.overlap) / (1.0 + h * c.damp);
+        let reach = 0.5 * c.dt * rate.abs();
+        if c.overlap > reach {
+            return force(rate);
+        }
+    }
+    let mut rate = base - h * c.fn_old;
+    let mut out = force(rate);
+    for _ in 0..4 {
+        rate = base - h * out.0;
+        out = force(rate);
+    }
+    out
+}
+
 /// The contact law for one contact over one step.
 #[inline]
 pub fn law(c: &LawInput) -> LawOutput {
     let p = c.params;
-    let rate = -c.v_rel.dot(c.normal);
-    let (fn_, frac) = normal_force(
-        c.overlap, rate, p.kn, c.damp, c.inv_mass, c.dt, c.model, c.onset,
-    );
+    let (fn_, frac) = if c.onset {
+        implicit_normal_force(c)
+    } else {
+        let rate = -c.v_rel.dot(c.normal);
+        normal_force(
+            c.overlap, rate, p.kn, c.damp, c.inv_mass, c.dt, c.model, false,
+        )
+    };
     if frac == 0.0 {
         return LawOutput {
             fn_: 0.0,
@@ -235,6 +275,7 @@ mod tests {
             mr: 0.0,
             onset: true,
             inv_mass: 1.0,
+            fn_old: 0.0,
         });
         assert!((out.fn_ - 100.0).abs() < 1e-9);
         // Sliding towards -x: the friction force points to +x, that is along -perp(n).

@@ -140,12 +140,37 @@ impl World {
         };
         if evaluated {
             w.place_walls();
+            w.restore_contact_geometry();
         } else {
             w.scratch.pred_vel = w.discs.vel.clone();
             w.scratch.pred_omega = w.discs.omega.clone();
             w.evaluate()?;
         }
         Ok(w)
+    }
+
+    /// Recomputes what a saved state does not carry (normals, contact points, overlaps, wall
+    /// forces) from the positions and the saved forces, so that a reopened state reports the
+    /// same contacts and loads as the run it came from.
+    fn restore_contact_geometry(&mut self) {
+        let d = &self.discs;
+        for c in &mut self.disc_contacts {
+            let (i, j) = (c.i as usize, c.j as usize);
+            let delta = d.pos[i] - d.pos[j];
+            let dist = delta.length();
+            c.normal = if dist > 0.0 { delta / dist } else { DVec2::Y };
+            c.overlap = d.radius[i] + d.radius[j] - dist;
+            c.point = d.pos[j] + c.normal * (d.radius[j] - 0.5 * c.overlap);
+        }
+        for c in &mut self.wall_contacts {
+            let i = c.i as usize;
+            let foot = self.prims[c.j as usize].shape.foot(d.pos[i]);
+            c.normal = foot.normal;
+            c.overlap = d.radius[i] - foot.distance;
+            c.point = foot.point;
+            let w = self.prims[c.j as usize].wall as usize;
+            self.wall_force[w] -= c.normal * c.fn_ + c.normal.perp() * c.ft;
+        }
     }
 
     /// Number of contacts now (disc-disc and disc-wall).
@@ -430,6 +455,7 @@ impl World {
                 mr: prev.map_or(0.0, |c| c.mr),
                 onset: self.settings.onset,
                 inv_mass: d.inv_mass[iu] + d.inv_mass[ju],
+                fn_old: prev.map_or(0.0, |c| c.fn_),
             });
             if out.frac == 0.0 {
                 continue;
@@ -540,6 +566,7 @@ impl World {
                     mr: prev.map_or(0.0, |c| c.mr),
                     onset: self.settings.onset,
                     inv_mass: self.discs.inv_mass[iu],
+                    fn_old: prev.map_or(0.0, |c| c.fn_),
                 });
                 if out.frac == 0.0 {
                     continue;
