@@ -705,3 +705,83 @@ fn state_contacts_out_of_range() {
         &["state.contacts[0]", "not a pair of the 3 discs"],
     );
 }
+
+#[test]
+fn a_version_2_file_with_new_fields_gets_the_version_message() {
+    refused(
+        "version_2_new_fields",
+        &scene(|s| {
+            s["version"] = json!(2);
+            s["probes"] = json!([]);
+        }),
+        &["version", "this build reads version 1, got 2"],
+    );
+}
+
+#[test]
+fn values_that_overflow_once_combined() {
+    refused(
+        "huge_radius",
+        &scene(|s| s["discs"][0]["radius"] = json!(1e200)),
+        &["discs[0]", "out of range"],
+    );
+    refused(
+        "huge_stiffness",
+        &scene(|s| s["materials"]["sand"]["kn"] = json!(1.7976931348623157e308)),
+        &["materials.sand", "overflow"],
+    );
+}
+
+#[test]
+fn wall_motion_ending_before_it_starts() {
+    refused(
+        "motion_backwards",
+        &scene(|s| {
+            s["walls"][0]["motion"] = json!({"velocity": [1.0, 0.0], "from": 0.5, "until": 0.1})
+        }),
+        &["walls[0].motion.until", "is not after motion.from"],
+    );
+}
+
+#[test]
+fn parse_errors_state_the_position_once() {
+    let err = refused(
+        "twice",
+        "{\"version\": 1,\n \"materials\": }",
+        &["line 2, column"],
+    );
+    assert!(!err.contains(" at line "), "{err}");
+}
+
+/// Not bad input: a scene where nothing can move (walls only, or fixed discs only) runs with
+/// a finite step and a finite time.
+#[test]
+fn a_scene_where_nothing_moves_runs() {
+    for (name, text) in [
+        ("walls_only", scene(|s| s["discs"] = json!([]))),
+        (
+            "fixed_only",
+            scene(|s| {
+                for k in 0..3 {
+                    s["discs"][k]["fixed"] = json!(true);
+                }
+            }),
+        ),
+    ] {
+        let scratch = Scratch::new(name);
+        let path = scratch.write(&format!("{name}.json"), &text);
+        let out = sand_run(&path);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            stdout.contains("simulated time   0.001000 s"),
+            "{name}: {stdout}"
+        );
+        assert!(!stdout.contains("-0.0"), "{name}: {stdout}");
+    }
+}

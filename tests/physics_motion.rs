@@ -297,3 +297,39 @@ fn elastic_gas_conserves_energy() {
     assert!(coarse < 1e-2);
     assert!(half < coarse);
 }
+
+/// Rolling resistance: a disc rolling on a floor against a rolling moment `mu_r r N`
+/// decelerates at `a = (2/3) mu_r g` (from `m a = -f` and `I a / r = f r - mu_r r m g` with
+/// `I = m r^2 / 2`) until it stops; without the term it keeps its speed. Rate within 1%.
+#[test]
+fn rolling_resistance_decelerates_at_two_thirds_mu_r_g() {
+    let (kn, mu_r, v0) = (1e7, 0.05, 0.5);
+    let m = disc_mass(R, RHO);
+    let y = R - m * G / kn;
+    let run = |mu_r: f64| {
+        let mut mat = material(kn, 0.5 * kn, 0.5, 0.5, RHO);
+        mat["rolling_friction"] = json!(mu_r);
+        let mut w = one_disc(
+            mat,
+            json!({"pos": [0.0, y], "radius": R, "material": "m", "vel": [v0, 0.0], "omega": -v0 / R}),
+            json!([floor()]),
+            [0.0, -G],
+            json!({}),
+        );
+        while w.time < 0.05 {
+            w.step().unwrap();
+        }
+        let (t1, v1) = (w.time, w.discs.vel[0].x);
+        while w.time < 0.25 {
+            w.step().unwrap();
+        }
+        (v1 - w.discs.vel[0].x) / (w.time - t1)
+    };
+    let a = run(mu_r);
+    println!(
+        "rolling resistance deceleration {a:.5} vs {:.5}",
+        2.0 / 3.0 * mu_r * G
+    );
+    assert!(rel(a, 2.0 / 3.0 * mu_r * G) < 1e-2);
+    assert!(run(0.0).abs() < 1e-6);
+}

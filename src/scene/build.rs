@@ -18,6 +18,47 @@ use std::collections::BTreeMap;
 /// How many overlapping pairs an error lists before it says "and N more".
 const LISTED_PAIRS: usize = 10;
 
+/// Time step of a scene in which nothing can move (no disc, or only fixed ones), when the user
+/// gives none (s).
+pub const STILL_SCENE_DT: f64 = 1e-4;
+
+/// Refuses values that are finite one by one but overflow once combined (a radius of 1e200
+/// gives an infinite mass; a stiffness near the largest float, an infinite pair stiffness).
+fn check_derived(scene: &Scene, discs: &Discs, pairs: &PairTable) -> Result<(), SceneError> {
+    for i in 0..discs.len() {
+        if !(discs.mass[i].is_finite() && discs.mass[i] > 0.0 && discs.inertia(i).is_finite()) {
+            let at = if i < scene.discs.len() {
+                format!("discs[{i}]")
+            } else {
+                format!("generated disc {i}")
+            };
+            return Err(SceneError::invalid(
+                at,
+                format!(
+                    "radius {} and density {} give a mass of {} kg: out of range",
+                    discs.radius[i], discs.density[i], discs.mass[i]
+                ),
+            ));
+        }
+    }
+    let names: Vec<&String> = scene.materials.keys().collect();
+    for a in 0..pairs.len() {
+        for b in a..pairs.len() {
+            let p = pairs.get(a, b);
+            if ![p.kn, p.kt, p.mu, p.zeta, p.mu_roll]
+                .iter()
+                .all(|x| x.is_finite())
+            {
+                return Err(SceneError::invalid(
+                    format!("materials.{} and materials.{}", names[a], names[b]),
+                    "their pair's parameters overflow: use physical values".to_string(),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Index of each material name (materials are kept in name order).
 pub fn material_indices(scene: &Scene) -> BTreeMap<&str, u16> {
     scene
@@ -251,9 +292,12 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
         .map(|w| wall(w, index[w.material.as_str()]))
         .collect();
     let wall_materials: Vec<u16> = walls.iter().map(|w| w.material).collect();
+    check_derived(scene, &discs, &pairs)?;
     let critical = critical_step(&discs, &pairs, &wall_materials);
     let s = &scene.settings;
     let dt = match s.dt {
+        // Nothing can move: any step will do; the user's, or the fallback.
+        None if critical.is_infinite() => STILL_SCENE_DT,
         Some(dt) if dt > critical && !s.allow_unstable_dt => {
             return Err(SimError::StepAboveCritical { dt, critical }.into());
         }

@@ -418,10 +418,31 @@ pub struct WallContactSpec {
 impl Scene {
     /// Parses a scene from JSON text; syntax and type errors carry line and column.
     pub fn from_json(text: &str) -> Result<Self, SceneError> {
-        serde_json::from_str(text).map_err(|e| SceneError::Parse {
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
+        serde_json::from_str(text).map_err(|e| {
+            // A file of another version fails on its new fields first: say why instead.
+            #[derive(Deserialize)]
+            struct Version {
+                version: u32,
+            }
+            if let Ok(v) = serde_json::from_str::<Version>(text)
+                && v.version != VERSION
+            {
+                return SceneError::invalid(
+                    "version",
+                    format!("this build reads version {VERSION}, got {}", v.version),
+                );
+            }
+            let message = e.to_string();
+            // serde_json ends its message with the position, which the error shows already.
+            let message = match message.rsplit_once(" at line ") {
+                Some((m, _)) => m.to_string(),
+                None => message,
+            };
+            SceneError::Parse {
+                line: e.line(),
+                column: e.column().max(1),
+                message,
+            }
         })
     }
 

@@ -187,8 +187,8 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
             return Err(SceneError::invalid(
                 format!("{at}.{field}"),
                 format!(
-                    "does not belong to a wall of type {:?} (its fields: {})",
-                    w.kind,
+                    "does not belong to a wall of type {} (its fields: {})",
+                    format!("{:?}", w.kind).to_lowercase(),
                     allowed.join(", ")
                 ),
             ));
@@ -271,6 +271,12 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
         finite(&format!("{at}.motion.from"), m.from)?;
         if let Some(u) = m.until {
             finite(&format!("{at}.motion.until"), u)?;
+            if u <= m.from {
+                return Err(SceneError::invalid(
+                    format!("{at}.motion.until"),
+                    format!("{u} is not after motion.from = {}", m.from),
+                ));
+            }
         }
     }
     Ok(())

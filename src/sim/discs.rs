@@ -111,7 +111,7 @@ impl Discs {
                 0.5 * self.mass[i] * self.vel[i].length_squared()
                     + 0.5 * self.inertia(i) * self.omega[i] * self.omega[i]
             })
-            .sum()
+            .fold(0.0, |a, b| a + b)
     }
 
     /// Largest radius, or 0 without discs.

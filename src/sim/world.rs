@@ -244,8 +244,10 @@ impl World {
         self.evaluate()?;
         let d = &mut self.discs;
         for i in 0..d.len() {
-            d.vel[i] += d.force[i] * (d.inv_mass[i] * h);
-            d.omega[i] += d.torque[i] * (d.inv_inertia[i] * h);
+            if d.inv_mass[i] > 0.0 {
+                d.vel[i] += d.force[i] * (d.inv_mass[i] * h);
+                d.omega[i] += d.torque[i] * (d.inv_inertia[i] * h);
+            }
         }
         self.check_motion()
     }
