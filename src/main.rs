@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::io::csv;
 use sand::run::{Goal, run};
-use sand::scene::{Scene, SceneError, build, state};
+use sand::scene::{Scene, SceneError, WallKind, build, spline, state};
 use sand::sim::SimError;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -85,6 +85,15 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         SceneError::Sim(SimError::Diverged(d)) => Failure::Diverged(anyhow::anyhow!("{name}: {d}")),
         e => Failure::BadInput(anyhow::anyhow!("{name}: {e}")),
     })?;
+    for (k, w) in scene.walls.iter().enumerate() {
+        if w.kind == WallKind::Spline {
+            let at = format!("walls[{k}]");
+            if let Ok(n) = spline::segment_count(&at, w) {
+                let points = w.points.as_ref().map_or(0, Vec::len);
+                println!("{at}: spline of {points} control points, {n} segments");
+            }
+        }
+    }
     let goal = match (args.time, args.steps) {
         (Some(t), _) => Goal::Time(t),
         (_, Some(n)) => Goal::Steps(n),

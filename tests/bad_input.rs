@@ -785,3 +785,50 @@ fn a_scene_where_nothing_moves_runs() {
         assert!(!stdout.contains("-0.0"), "{name}: {stdout}");
     }
 }
+
+fn with_spline(edit: impl FnOnce(&mut Value)) -> String {
+    scene(|s| {
+        let mut w = json!({"type": "spline", "material": "steel",
+                           "points": [[-0.5, 0.0], [0.0, -0.1], [0.5, 0.0]]});
+        edit(&mut w);
+        s["walls"] = json!([w]);
+    })
+}
+
+#[test]
+fn spline_with_fewer_than_two_points() {
+    refused(
+        "spline_one_point",
+        &with_spline(|w| w["points"] = json!([[0.0, -0.1]])),
+        &["walls[0].points", "at least 2 points"],
+    );
+}
+
+#[test]
+fn spline_with_a_repeated_point() {
+    refused(
+        "spline_repeat",
+        &with_spline(|w| w["points"] = json!([[-0.5, 0.0], [0.0, -0.1], [0.0, -0.1], [0.5, 0.0]])),
+        &["walls[0].points", "control point 2 repeats"],
+    );
+}
+
+#[test]
+fn spline_clamped_without_tangent() {
+    refused(
+        "spline_clamped",
+        &with_spline(|w| w["end_condition"] = json!("clamped")),
+        &["walls[0].end_tangent", "clamped end needs its tangent"],
+    );
+}
+
+#[test]
+fn spline_tolerance_zero_or_negative() {
+    for (name, t) in [("spline_tol_zero", 0.0), ("spline_tol_negative", -1e-3)] {
+        refused(
+            name,
+            &with_spline(|w| w["tolerance"] = json!(t)),
+            &["walls[0].tolerance", "tolerance must be positive"],
+        );
+    }
+}

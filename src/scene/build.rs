@@ -176,9 +176,13 @@ pub fn discs(scene: &Scene, index: &BTreeMap<&str, u16>) -> Discs {
     out
 }
 
-/// The core's wall for a (validated) wall of the scene.
-pub fn wall(w: &WallSpec, material: u16) -> Wall {
+/// The core's wall for a (validated) wall of the scene; `at` names it in errors.
+pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
     let shape = match w.kind {
+        WallKind::Spline => Shape::Polyline {
+            points: super::spline::polyline(at, w)?,
+            closed: w.closed.unwrap_or(false),
+        },
         WallKind::Segment => Shape::Segment {
             a: w.a.unwrap_or_default(),
             b: w.b.unwrap_or_default(),
@@ -198,7 +202,7 @@ pub fn wall(w: &WallSpec, material: u16) -> Wall {
             normal: w.normal.unwrap_or(DVec2::Y).normalize(),
         },
     };
-    Wall {
+    Ok(Wall {
         shape,
         material,
         motion: w.motion.as_ref().map(|m| Motion {
@@ -210,7 +214,7 @@ pub fn wall(w: &WallSpec, material: u16) -> Wall {
         }),
         from: w.from.unwrap_or(f64::NEG_INFINITY),
         until: w.until.unwrap_or(f64::INFINITY),
-    }
+    })
 }
 
 /// Refuses discs that overlap each other or a wall by more than `fraction` of the (smaller)
@@ -286,11 +290,12 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
     let mats = materials(scene);
     let pairs = pair_table(scene, &mats, &index)?;
     let discs = discs(scene, &index);
-    let walls: Vec<Wall> = scene
+    let walls = scene
         .walls
         .iter()
-        .map(|w| wall(w, index[w.material.as_str()]))
-        .collect();
+        .enumerate()
+        .map(|(k, w)| wall(&format!("walls[{k}]"), w, index[w.material.as_str()]))
+        .collect::<Result<Vec<Wall>, SceneError>>()?;
     let wall_materials: Vec<u16> = walls.iter().map(|w| w.material).collect();
     check_derived(scene, &discs, &pairs)?;
     let critical = critical_step(&discs, &pairs, &wall_materials);

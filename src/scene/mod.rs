@@ -8,6 +8,7 @@
 
 pub mod build;
 pub mod error;
+pub mod spline;
 pub mod state;
 pub mod validate;
 
@@ -239,6 +240,32 @@ pub enum WallKind {
     Arc,
     /// A half-space: `point`, `normal`.
     Plane,
+    /// A cubic spline through the control `points`, linearised into a polyline.
+    Spline,
+}
+
+/// An end condition of an open spline.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SplineEndSpec {
+    /// Second derivative zero at the end.
+    #[default]
+    Natural,
+    /// Tangent given by `start_tangent` / `end_tangent`.
+    Clamped,
+}
+
+/// How a spline's parameter runs along its control points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParametrisationSpec {
+    /// Cumulative chord length: any shape (overhangs, loops, closed curves).
+    #[default]
+    Chord,
+    /// Square root of the chord length: tighter around sharp turns.
+    Centripetal,
+    /// SAND's `y = F(x)`: x strictly increasing, the tridiagonal algorithm of the thesis.
+    FunctionOfX,
 }
 
 /// One wall. The fields that apply depend on `type`; the others must be absent.
@@ -262,9 +289,31 @@ pub struct WallSpec {
     /// Polyline: vertices.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<Vec<DVec2>>,
-    /// Polyline: closed into a polygon.
+    /// Polyline, spline: closed into a polygon, or a periodic spline.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closed: Option<bool>,
+    /// Spline: condition at the first point (open splines; default natural).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_condition: Option<SplineEndSpec>,
+    /// Spline: condition at the last point (open splines; default natural).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_condition: Option<SplineEndSpec>,
+    /// Spline: tangent at the first point, for a clamped start.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_tangent: Option<DVec2>,
+    /// Spline: tangent at the last point, for a clamped end.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_tangent: Option<DVec2>,
+    /// Spline: parametrisation (default chord length).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parametrisation: Option<ParametrisationSpec>,
+    /// Spline: largest gap between the curve and its segments (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// Spline: largest turning of the tangent along one segment (rad), SAND's curvature bound;
+    /// instead of `tolerance`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub curvature: Option<f64>,
     /// Arc: centre.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub center: Option<DVec2>,

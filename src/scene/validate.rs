@@ -160,6 +160,17 @@ fn wall_fields(kind: WallKind) -> &'static [&'static str] {
         WallKind::Polyline => &["points", "closed"],
         WallKind::Arc => &["center", "radius", "start", "sweep"],
         WallKind::Plane => &["point", "normal"],
+        WallKind::Spline => &[
+            "points",
+            "closed",
+            "start_condition",
+            "end_condition",
+            "start_tangent",
+            "end_tangent",
+            "parametrisation",
+            "tolerance",
+            "curvature",
+        ],
     }
 }
 
@@ -180,6 +191,13 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
         ("sweep", w.sweep.is_some()),
         ("point", w.point.is_some()),
         ("normal", w.normal.is_some()),
+        ("start_condition", w.start_condition.is_some()),
+        ("end_condition", w.end_condition.is_some()),
+        ("start_tangent", w.start_tangent.is_some()),
+        ("end_tangent", w.end_tangent.is_some()),
+        ("parametrisation", w.parametrisation.is_some()),
+        ("tolerance", w.tolerance.is_some()),
+        ("curvature", w.curvature.is_some()),
     ];
     let allowed = wall_fields(w.kind);
     for (field, present) in given {
@@ -241,6 +259,9 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
                     format!("must be at most 2 pi, got {sweep}"),
                 ));
             }
+        }
+        WallKind::Spline => {
+            super::spline::polyline(at, w)?;
         }
         WallKind::Plane => {
             point(&format!("{at}.point"), *require(at, "point", &w.point)?)?;
