@@ -9,6 +9,7 @@
 //! - [`io`]: exports of a run (CSV frames).
 //! - [`run`]: the headless run loop.
 
+pub mod app;
 pub mod io;
 pub mod run;
 pub mod scene;

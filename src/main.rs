@@ -1,9 +1,10 @@
-//! The `sand` command: the GUI (to come; for now the default scene headless) and the headless
-//! subcommands.
+//! The `sand` command: with no subcommand the GUI, on a scene file or the built-in default
+//! scene; `sand run` and the other subcommands work headless.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use sand::app::SandApp;
 use sand::io::csv;
 use sand::run::{Goal, run};
 use sand::scene::{Scene, SceneError, WallKind, build, spline, state};
@@ -11,9 +12,6 @@ use sand::sim::SimError;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-
-/// The scene `sand` opens with no argument.
-const DEFAULT_SCENE: &str = include_str!("../assets/scenes/settling_box.json");
 
 #[derive(Parser)]
 #[command(
@@ -24,6 +22,14 @@ const DEFAULT_SCENE: &str = include_str!("../assets/scenes/settling_box.json");
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Scene to open in the GUI (default: the built-in debris-flow slope).
+    scene: Option<PathBuf>,
+    /// GUI: start playing at once.
+    #[arg(long)]
+    play: bool,
+    /// GUI: show the force chains.
+    #[arg(long)]
+    forces: bool,
 }
 
 #[derive(Subcommand)]
@@ -151,26 +157,23 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Opens the GUI; a scene that fails to load is reported in the window, over the default.
+fn gui(scene: Option<&Path>, play: bool, forces: bool) -> Result<(), Failure> {
+    let mut app = SandApp::with_default_scene();
+    if let Some(p) = scene {
+        app.open(p);
+    }
+    app.overlays.forces = forces;
+    if play {
+        app.play();
+    }
+    sand::app::run(app).map_err(|e| Failure::Other(anyhow::anyhow!("the window failed: {e}")))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
-        None => {
-            eprintln!(
-                "sand: the GUI is not built yet; running the built-in default scene (a box of \
-                 discs settling) headless for 0.2 s instead."
-            );
-            let scene = Scene::from_json(DEFAULT_SCENE).expect("the default scene parses");
-            let args = RunArgs {
-                scene: "default".into(),
-                time: Some(0.2),
-                steps: None,
-                final_state: None,
-                every: None,
-                out: None,
-                quiet: false,
-            };
-            run_scene(&scene, "default scene", &args)
-        }
+        None => gui(cli.scene.as_deref(), cli.play, cli.forces),
         Some(Command::Run(args)) => {
             load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))
         }

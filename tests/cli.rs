@@ -1,6 +1,6 @@
 //! The `sand` command line, through the real binary: example scenes run and print their summary,
 //! frames are written as asked, a `--final` state reopens and continues to the bit, a diverging
-//! run exits with code 3, and `sand` alone runs the default scene.
+//! run exits with code 3, and `sand --help` lists the GUI's options.
 
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
@@ -562,19 +562,14 @@ fn a_diverging_scene_exits_3() {
     );
 }
 
+/// `sand` alone opens the GUI (tested headless in tests/gui.rs); its help lists the GUI's
+/// options and the subcommands.
 #[test]
-fn sand_alone_runs_the_default_scene() {
-    let out = sand(&[]);
+fn help_lists_the_gui_options_and_subcommands() {
+    let out = sand(&["--help"]);
     let stdout = text(&out.stdout);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "stderr: {}\nstdout: {stdout}",
-        text(&out.stderr)
-    );
-    let s = summary(&stdout);
-    // The built-in default is the settling box, run for 0.2 s.
-    assert_eq!(number(&s, "discs"), 600.0, "{stdout}");
-    let time = number(&s, "simulated time");
-    assert!((0.2..0.21).contains(&time), "{stdout}");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    for word in ["run", "--play", "--forces", "[SCENE]"] {
+        assert!(stdout.contains(word), "no {word} in: {stdout}");
+    }
 }

@@ -1,0 +1,237 @@
+//! The inspector panel: the selection's properties, the tool parameters, the materials and the
+//! run settings.
+
+use super::SandApp;
+use super::tools::{Selection, Tool};
+use crate::scene::{MaterialSpec, WallKind};
+use egui::{DragValue, Ui};
+
+/// A number field that edits `value` in place and reports a change.
+fn number(ui: &mut Ui, label: &str, value: &mut f64, speed: f64) -> bool {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        ui.add(DragValue::new(value).speed(speed).max_decimals(6))
+            .changed()
+    })
+    .inner
+}
+
+impl SandApp {
+    pub(super) fn inspector(&mut self, ui: &mut Ui) {
+        ui.heading("Selection");
+        self.selection_panel(ui);
+        ui.separator();
+        ui.heading("Tool");
+        self.tool_panel(ui);
+        ui.separator();
+        ui.heading("Materials");
+        self.materials_panel(ui);
+        ui.separator();
+        ui.heading("Run settings");
+        self.settings_panel(ui);
+        if let Some(i) = self.tracked {
+            ui.separator();
+            ui.label(format!("tracking disc {i}"));
+            if ui.button("Stop tracking").clicked() {
+                self.tracked = None;
+                self.track_path.clear();
+            }
+        }
+    }
+
+    fn selection_panel(&mut self, ui: &mut Ui) {
+        let editing = !self.loaded;
+        match self.selection {
+            Selection::Disc(i) if i < self.doc.discs.len() => {
+                let mut d = self.doc.discs[i].clone();
+                ui.label(format!("disc {i}"));
+                let mut changed = false;
+                changed |= number(ui, "x (m)", &mut d.pos.x, 1e-4);
+                changed |= number(ui, "y (m)", &mut d.pos.y, 1e-4);
+                changed |= number(ui, "radius (m)", &mut d.radius, 1e-5);
+                changed |= number(ui, "vx (m/s)", &mut d.vel.x, 1e-2);
+                changed |= number(ui, "vy (m/s)", &mut d.vel.y, 1e-2);
+                changed |= ui.checkbox(&mut d.fixed, "fixed").changed();
+                changed |= self.material_combo(ui, "disc material", &mut d.material);
+                if changed && editing {
+                    self.edit("edit disc", |s| s.discs[i] = d);
+                }
+                if ui.button("Delete").clicked() {
+                    self.delete_selection();
+                }
+            }
+            Selection::Wall(w) if w < self.doc.walls.len() => {
+                let mut spec = self.doc.walls[w].clone();
+                ui.label(format!(
+                    "wall {w}: {}",
+                    format!("{:?}", spec.kind).to_lowercase()
+                ));
+                let mut changed = false;
+                let mut name = spec.name.clone().unwrap_or_default();
+                ui.horizontal(|ui| {
+                    ui.label("name");
+                    changed |= ui.text_edit_singleline(&mut name).changed();
+                });
+                spec.name = (!name.is_empty()).then_some(name);
+                changed |= self.material_combo(ui, "wall material", &mut spec.material);
+                let mut gate = spec.until.is_some();
+                if ui.checkbox(&mut gate, "removed at a time (gate)").changed() {
+                    spec.until = gate.then_some(0.2);
+                    changed = true;
+                }
+                if let Some(t) = &mut spec.until {
+                    changed |= number(ui, "until (s)", t, 1e-3);
+                }
+                if matches!(spec.kind, WallKind::Polyline | WallKind::Spline) {
+                    let mut closed = spec.closed.unwrap_or(false);
+                    if ui.checkbox(&mut closed, "closed").changed() {
+                        spec.closed = Some(closed);
+                        changed = true;
+                    }
+                }
+                if spec.kind == WallKind::Spline {
+                    let mut tol = spec.tolerance.unwrap_or(1e-3);
+                    if number(ui, "largest gap (m)", &mut tol, 1e-5) {
+                        spec.tolerance = Some(tol.max(1e-9));
+                        changed = true;
+                    }
+                    match crate::scene::spline::segment_count("spline", &spec) {
+                        Ok(n) => ui.label(format!("{n} segments")),
+                        Err(e) => ui.colored_label(egui::Color32::LIGHT_RED, e.to_string()),
+                    };
+                }
+                if changed && editing {
+                    self.edit("edit wall", |s| s.walls[w] = spec);
+                }
+                if ui.button("Delete").clicked() {
+                    self.delete_selection();
+                }
+            }
+            _ => {
+                ui.label("nothing selected");
+            }
+        }
+    }
+
+    fn material_combo(&self, ui: &mut Ui, id: &str, material: &mut String) -> bool {
+        let mut changed = false;
+        egui::ComboBox::from_id_salt(id)
+            .selected_text(material.as_str())
+            .show_ui(ui, |ui| {
+                for name in self.doc.materials.keys() {
+                    changed |= ui
+                        .selectable_value(material, name.clone(), name.as_str())
+                        .changed();
+                }
+            });
+        changed
+    }
+
+    fn tool_panel(&mut self, ui: &mut Ui) {
+        ui.label(self.tool.hint());
+        let mut material = self.tools.material.clone();
+        if self.material_combo(ui, "tool material", &mut material) {
+            self.tools.material = material;
+        }
+        let t = &mut self.tools;
+        match self.tool {
+            Tool::Disc => {
+                number(ui, "radius (m)", &mut t.disc_radius, 1e-5);
+            }
+            Tool::Fill => {
+                ui.horizontal(|ui| {
+                    ui.radio_value(&mut t.dense, false, "regular");
+                    ui.radio_value(&mut t.dense, true, "dense");
+                });
+                number(ui, "Rmin (m)", &mut t.radius[0], 1e-5);
+                number(ui, "Rmax (m)", &mut t.radius[1], 1e-5);
+                number(ui, "density min", &mut t.density[0], 10.0);
+                number(ui, "density max", &mut t.density[1], 10.0);
+                t.radius[1] = t.radius[1].max(t.radius[0]).max(1e-6);
+                t.radius[0] = t.radius[0].clamp(1e-6, t.radius[1]);
+                t.density[1] = t.density[1].max(t.density[0]);
+                ui.horizontal(|ui| {
+                    ui.label("seed");
+                    ui.add(DragValue::new(&mut t.seed));
+                });
+            }
+            Tool::Polyline => {
+                ui.checkbox(&mut t.closed, "closed (polygon)");
+                ui.label(format!(
+                    "{} points; Enter or double-click finishes",
+                    t.points().len()
+                ));
+            }
+            Tool::Spline => {
+                ui.checkbox(&mut t.closed, "closed");
+                ui.checkbox(&mut t.clamped, "clamped ends (else natural)");
+                number(ui, "largest gap (m)", &mut t.spline_tolerance, 1e-5);
+                t.spline_tolerance = t.spline_tolerance.max(1e-9);
+                ui.label(format!(
+                    "{} points; Enter or double-click finishes",
+                    t.points().len()
+                ));
+            }
+            _ => {}
+        }
+    }
+
+    fn materials_panel(&mut self, ui: &mut Ui) {
+        let names: Vec<String> = self.doc.materials.keys().cloned().collect();
+        for name in names {
+            let mut m = self.doc.materials[&name].clone();
+            let mut changed = false;
+            egui::CollapsingHeader::new(&name).show(ui, |ui| {
+                changed |= number(ui, "density", &mut m.density, 10.0);
+                changed |= number(ui, "kn (N/m)", &mut m.kn, 1e3);
+                changed |= number(ui, "kt (N/m)", &mut m.kt, 1e3);
+                changed |= number(ui, "friction", &mut m.friction, 0.01);
+                changed |= number(ui, "restitution", &mut m.restitution, 0.01);
+                changed |= number(ui, "rolling friction", &mut m.rolling_friction, 0.001);
+            });
+            if changed && !self.loaded {
+                self.edit("edit material", |s| {
+                    s.materials.insert(name, m);
+                });
+            }
+        }
+        if !self.loaded && ui.button("Add material").clicked() {
+            let name = (1..)
+                .map(|k| format!("material{k}"))
+                .find(|n| !self.doc.materials.contains_key(n))
+                .expect("a free name");
+            self.edit("add material", |s| {
+                s.materials.insert(
+                    name,
+                    MaterialSpec {
+                        density: 2650.0,
+                        kn: 1e6,
+                        kt: 5e5,
+                        friction: 0.5,
+                        restitution: 0.5,
+                        rolling_friction: 0.0,
+                    },
+                );
+            });
+        }
+    }
+
+    fn settings_panel(&mut self, ui: &mut Ui) {
+        let mut s = self.doc.settings.clone();
+        let mut g = self.doc.gravity;
+        let mut changed = false;
+        changed |= number(ui, "dt safety (of critical)", &mut s.dt_safety, 0.005);
+        s.dt_safety = s.dt_safety.clamp(1e-4, 1.0);
+        changed |= number(ui, "gravity x", &mut g.x, 0.01);
+        changed |= number(ui, "gravity y", &mut g.y, 0.01);
+        if changed && !self.loaded {
+            self.edit("edit settings", |d| {
+                d.settings = s;
+                d.gravity = g;
+            });
+        }
+        if self.loaded {
+            ui.label("(pause and edit: edits apply to the run's state on Play)");
+        }
+    }
+}

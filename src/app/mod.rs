@@ -1,0 +1,891 @@
+//! The GUI: an editor of scenes and a live viewer of runs (eframe/egui).
+//!
+//! [`SandApp`] holds the document (a [`Scene`]), its undo history, the view and the tools. A
+//! [`runner::Runner`] thread owns the running World; the UI sends it commands and draws the
+//! latest snapshot it published, never waiting for it. Editing happens on the document; when a
+//! run is paused, an edit first takes the run's current state as the document, so it applies
+//! to what is on screen and takes effect on Play.
+
+pub mod canvas;
+mod files;
+pub mod history;
+mod inspector;
+mod plots;
+pub mod runner;
+pub mod tools;
+pub mod view;
+
+use crate::scene::{Scene, build};
+use crate::sim::DVec2;
+use canvas::{ColourMode, Drawn, Overlays, PaintInput};
+use history::History;
+use runner::{Command, Runner, Snapshot};
+use std::path::PathBuf;
+use std::sync::mpsc::Receiver;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tools::{Selection, Tool, ToolSettings};
+use view::View;
+
+/// The built-in default scene: the debris-flow slope on a spline bed.
+pub const DEFAULT_SCENE: &str = include_str!("../../assets/scenes/debris_spline.json");
+
+/// The document drawn when no run is loaded, rebuilt when the document changes.
+struct Preview {
+    revision: u64,
+    snapshot: Arc<Snapshot>,
+    /// Wall index of each primitive.
+    prim_wall: Vec<usize>,
+    /// Why the document does not build, if it does not.
+    problem: Option<String>,
+}
+
+/// Time series recorded from the snapshots of a run.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// Simulated times (s).
+    pub time: Vec<f64>,
+    /// Kinetic energy (J).
+    pub kinetic: Vec<f64>,
+    /// Speed of the tracked disc (m/s).
+    pub tracked_speed: Vec<f64>,
+    /// Height of the tracked disc (m).
+    pub tracked_height: Vec<f64>,
+}
+
+/// Something that would discard edits, waiting for the user's answer.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pending {
+    /// Start a new, empty document.
+    New,
+    /// Open this file.
+    Open(PathBuf),
+    /// Open the built-in default scene.
+    Default,
+}
+
+/// The application.
+pub struct SandApp {
+    /// The document.
+    pub doc: Scene,
+    /// Its file, once saved or opened.
+    pub path: Option<PathBuf>,
+    /// Edited since the last save.
+    pub dirty: bool,
+    /// Undo and redo.
+    pub history: History,
+    /// Bumped by every change of `doc`.
+    pub revision: u64,
+    preview: Option<Preview>,
+    /// The runner thread.
+    pub runner: Runner,
+    repaint: Arc<Mutex<Option<egui::Context>>>,
+    /// A run of the document is loaded in the runner.
+    pub loaded: bool,
+    /// The last snapshot taken from the runner.
+    pub snapshot: Option<Arc<Snapshot>>,
+    /// Publish a snapshot every this many steps.
+    pub interval: u64,
+    /// Steps of "Step N".
+    pub step_n: u64,
+    /// The canvas view.
+    pub view: View,
+    fitted: bool,
+    /// The active tool.
+    pub tool: Tool,
+    /// Tool parameters.
+    pub tools: ToolSettings,
+    /// What is selected.
+    pub selection: Selection,
+    /// Disc colouring.
+    pub colour: ColourMode,
+    /// Overlays shown.
+    pub overlays: Overlays,
+    /// Layer of each disc, set by "Set layers".
+    pub layers: Vec<u32>,
+    /// Height of a layer band (m).
+    pub layer_band: f64,
+    /// Reference positions for displacements.
+    pub reference: Vec<DVec2>,
+    /// Tracked disc.
+    pub tracked: Option<usize>,
+    /// Its path.
+    pub track_path: Vec<DVec2>,
+    /// Recorded series.
+    pub series: Series,
+    last_series_step: Option<u64>,
+    /// Messages for the user (errors), shown until dismissed.
+    pub messages: Vec<String>,
+    /// What the last frame drew.
+    pub drawn: Drawn,
+    /// Frames per second, smoothed.
+    pub fps: f64,
+    last_frame: Option<Instant>,
+    /// Typed path of the file bar.
+    pub typed_path: String,
+    /// An action waiting on the unsaved-changes prompt.
+    pub pending: Option<Pending>,
+    saving: Option<(Receiver<Scene>, PathBuf)>,
+    /// Show the plot panel.
+    pub show_plots: bool,
+}
+
+impl SandApp {
+    /// An app on `scene`.
+    pub fn new(scene: Scene) -> Self {
+        let repaint: Arc<Mutex<Option<egui::Context>>> = Arc::default();
+        let r = repaint.clone();
+        let runner = Runner::start(move || {
+            if let Some(ctx) = r.lock().ok().and_then(|c| c.clone()) {
+                ctx.request_repaint();
+            }
+        });
+        Self {
+            doc: scene,
+            path: None,
+            dirty: false,
+            history: History::default(),
+            revision: 0,
+            preview: None,
+            runner,
+            repaint,
+            loaded: false,
+            snapshot: None,
+            interval: 50,
+            step_n: 100,
+            view: View::default(),
+            fitted: false,
+            tool: Tool::Select,
+            tools: ToolSettings::default(),
+            selection: Selection::None,
+            colour: ColourMode::Material,
+            overlays: Overlays::default(),
+            layers: Vec::new(),
+            layer_band: 0.02,
+            reference: Vec::new(),
+            tracked: None,
+            track_path: Vec::new(),
+            series: Series::default(),
+            last_series_step: None,
+            messages: Vec::new(),
+            drawn: Drawn::default(),
+            fps: 0.0,
+            last_frame: None,
+            typed_path: String::new(),
+            pending: None,
+            saving: None,
+            show_plots: true,
+        }
+    }
+
+    /// An app on the built-in default scene.
+    pub fn with_default_scene() -> Self {
+        Self::new(Scene::from_json(DEFAULT_SCENE).expect("the default scene parses"))
+    }
+
+    /// Reports a problem to the user.
+    pub fn report(&mut self, message: impl Into<String>) {
+        self.messages.push(message.into());
+    }
+
+    /// Replaces the document (new or opened), forgetting the run and the history.
+    pub fn replace_document(&mut self, scene: Scene, path: Option<PathBuf>) {
+        self.doc = scene;
+        self.path = path;
+        self.dirty = false;
+        self.history.clear();
+        self.unload();
+        self.revision += 1;
+        self.selection = Selection::None;
+        self.fitted = false;
+    }
+
+    /// Drops the loaded run: the canvas shows the document again.
+    pub fn unload(&mut self) {
+        if self.loaded {
+            self.runner.send(Command::Pause);
+        }
+        self.loaded = false;
+        self.snapshot = None;
+        self.series = Series::default();
+        self.last_series_step = None;
+        self.track_path.clear();
+    }
+
+    /// Applies an edit to the document, undoably. While a run is loaded (and paused), the
+    /// run's present state becomes the document first, so the edit applies to what is shown;
+    /// its contact history is dropped, as the discs it refers to may change.
+    pub fn edit(&mut self, what: &str, f: impl FnOnce(&mut Scene)) {
+        if self.loaded {
+            match self.capture(Duration::from_secs(2)) {
+                Some(mut state) => {
+                    if let Some(st) = &mut state.state {
+                        st.contacts.clear();
+                        st.wall_contacts.clear();
+                    }
+                    for d in &mut state.discs {
+                        d.force = None;
+                        d.torque = None;
+                    }
+                    let before = std::mem::replace(&mut self.doc, state);
+                    self.history.record("run state", before);
+                }
+                None => {
+                    self.report("could not take the run's state: the edit was not made");
+                    return;
+                }
+            }
+            self.loaded = false;
+            self.snapshot = None;
+        }
+        self.history.record(what, self.doc.clone());
+        f(&mut self.doc);
+        self.revision += 1;
+        self.dirty = true;
+    }
+
+    /// Undoes the last edit.
+    pub fn undo(&mut self) {
+        if let Some(s) = self.history.undo(&self.doc) {
+            self.unload();
+            self.doc = s;
+            self.revision += 1;
+            self.dirty = true;
+            self.selection = Selection::None;
+        }
+    }
+
+    /// Redoes the last undone edit.
+    pub fn redo(&mut self) {
+        if let Some(s) = self.history.redo(&self.doc) {
+            self.unload();
+            self.doc = s;
+            self.revision += 1;
+            self.dirty = true;
+            self.selection = Selection::None;
+        }
+    }
+
+    /// The run's current state as a scene, waiting up to `timeout` (used only while paused,
+    /// when the runner answers at once).
+    fn capture(&mut self, timeout: Duration) -> Option<Scene> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.runner.send(Command::Capture(tx));
+        rx.recv_timeout(timeout).ok()
+    }
+
+    /// Loads the document into the runner, if not yet; false (with a message) when it does
+    /// not build.
+    pub fn ensure_loaded(&mut self) -> bool {
+        if self.loaded {
+            return true;
+        }
+        match build(&self.doc) {
+            Ok(world) => {
+                self.runner.send(Command::SetInterval(self.interval));
+                self.runner
+                    .send(Command::Load(Box::new(world), Box::new(self.doc.clone())));
+                self.loaded = true;
+                self.series = Series::default();
+                self.last_series_step = None;
+                self.track_path.clear();
+                true
+            }
+            Err(e) => {
+                self.report(format!("the scene cannot run: {e}"));
+                false
+            }
+        }
+    }
+
+    /// Play.
+    pub fn play(&mut self) {
+        if self.ensure_loaded() {
+            self.runner.send(Command::Play);
+        }
+    }
+
+    /// Pause.
+    pub fn pause(&mut self) {
+        self.runner.send(Command::Pause);
+    }
+
+    /// Runs `n` steps then pauses.
+    pub fn step(&mut self, n: u64) {
+        if self.ensure_loaded() {
+            self.runner.send(Command::Step(n));
+        }
+    }
+
+    /// Back to the edited scene.
+    pub fn reset(&mut self) {
+        self.unload();
+    }
+
+    /// True while the runner plays.
+    pub fn playing(&self) -> bool {
+        self.loaded && self.snapshot.as_ref().is_some_and(|s| s.playing)
+    }
+
+    /// The snapshot drawn now: the run's, or the document's preview.
+    pub fn shown(&mut self) -> Arc<Snapshot> {
+        if self.loaded
+            && let Some(s) = &self.snapshot
+        {
+            return s.clone();
+        }
+        self.preview().snapshot.clone()
+    }
+
+    fn preview(&mut self) -> &Preview {
+        if self
+            .preview
+            .as_ref()
+            .is_none_or(|p| p.revision != self.revision)
+        {
+            self.preview = Some(make_preview(&self.doc, self.revision));
+        }
+        self.preview.as_ref().expect("just made")
+    }
+
+    /// Wall index of primitive `k` of the preview.
+    pub fn prim_wall(&mut self, k: usize) -> Option<usize> {
+        self.preview().prim_wall.get(k).copied()
+    }
+
+    /// Why the document does not build, if it does not.
+    pub fn document_problem(&mut self) -> Option<String> {
+        self.preview().problem.clone()
+    }
+
+    /// Takes the runner's latest snapshot and records the series.
+    fn poll_runner(&mut self) {
+        if let Some(why) = self.runner.failure() {
+            self.report(format!(
+                "{why}. The scene is kept; press Play to run it again."
+            ));
+            let repaint = self.repaint.clone();
+            self.runner = Runner::start(move || {
+                if let Some(ctx) = repaint.lock().ok().and_then(|c| c.clone()) {
+                    ctx.request_repaint();
+                }
+            });
+            self.loaded = false;
+            self.snapshot = None;
+        }
+        if !self.loaded {
+            return;
+        }
+        let Some(s) = self.runner.latest() else {
+            return;
+        };
+        if self
+            .snapshot
+            .as_ref()
+            .is_some_and(|old| Arc::ptr_eq(old, &s))
+        {
+            return;
+        }
+        if let Some(e) = &s.error
+            && self.snapshot.as_ref().is_none_or(|old| old.error.is_none())
+        {
+            self.report(format!("the run stopped: {e}"));
+        }
+        if self.last_series_step != Some(s.steps) {
+            self.last_series_step = Some(s.steps);
+            self.series.time.push(s.time);
+            self.series.kinetic.push(s.kinetic_energy);
+            if let Some(i) = self.tracked.filter(|&i| i < s.pos.len()) {
+                self.series.tracked_speed.push(s.vel[i].length());
+                self.series.tracked_height.push(s.pos[i].y);
+                self.track_path.push(s.pos[i]);
+            } else {
+                self.series.tracked_speed.push(f64::NAN);
+                self.series.tracked_height.push(f64::NAN);
+            }
+        }
+        self.snapshot = Some(s);
+    }
+
+    /// Colours every disc by the horizontal band of height `layer_band` it is in now.
+    pub fn set_layers(&mut self) {
+        let s = self.shown();
+        let y0 = s.pos.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+        self.layers = s
+            .pos
+            .iter()
+            .map(|p| ((p.y - y0) / self.layer_band).floor().max(0.0) as u32)
+            .collect();
+        self.colour = ColourMode::Layer;
+    }
+
+    /// Takes the present positions as the reference of the displacement overlay.
+    pub fn set_reference(&mut self) {
+        self.reference = self.shown().pos.clone();
+        self.overlays.displacements = true;
+    }
+
+    /// Draws the whole window into `ui`: what eframe calls every frame, and what the tests
+    /// drive headless.
+    pub fn show(&mut self, ui: &mut egui::Ui) {
+        {
+            let mut r = self.repaint.lock().expect("repaint slot");
+            if r.is_none() {
+                *r = Some(ui.ctx().clone());
+            }
+        }
+        let now = Instant::now();
+        if let Some(last) = self.last_frame {
+            let dt = now.duration_since(last).as_secs_f64().max(1e-6);
+            self.fps = if self.fps == 0.0 {
+                1.0 / dt
+            } else {
+                0.9 * self.fps + 0.1 / dt
+            };
+        }
+        self.last_frame = Some(now);
+        self.poll_runner();
+        self.poll_saving();
+        self.shortcuts(ui);
+        egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("inspector")
+            .resizable(true)
+            .default_size(260.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.inspector(ui));
+            });
+        if self.show_plots {
+            egui::Panel::bottom("plots")
+                .resizable(true)
+                .default_size(200.0)
+                .show(ui, |ui| self.plots(ui));
+        }
+        egui::CentralPanel::default().show(ui, |ui| self.canvas(ui));
+        self.dialogs(ui);
+        if self.playing() {
+            ui.ctx().request_repaint();
+        }
+    }
+
+    fn shortcuts(&mut self, ui: &mut egui::Ui) {
+        use egui::{Key, Modifiers};
+        if ui.ctx().egui_wants_keyboard_input() {
+            return;
+        }
+        let (undo, redo, save, space, delete, enter, escape) = ui.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::COMMAND, Key::Z),
+                i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
+                    || i.consume_key(Modifiers::COMMAND, Key::Y),
+                i.consume_key(Modifiers::COMMAND, Key::S),
+                i.consume_key(Modifiers::NONE, Key::Space),
+                i.consume_key(Modifiers::NONE, Key::Delete),
+                i.consume_key(Modifiers::NONE, Key::Enter),
+                i.consume_key(Modifiers::NONE, Key::Escape),
+            )
+        });
+        if redo {
+            self.redo();
+        } else if undo {
+            self.undo();
+        }
+        if save {
+            self.save(false);
+        }
+        if space {
+            if self.playing() {
+                self.pause();
+            } else {
+                self.play();
+            }
+        }
+        if delete {
+            self.delete_selection();
+        }
+        if enter {
+            self.finish_shape();
+        }
+        if escape {
+            self.tools.cancel();
+        }
+    }
+
+    fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let playing = self.playing();
+            if ui
+                .add_enabled(!playing, egui::Button::new("▶ Play"))
+                .clicked()
+            {
+                self.play();
+            }
+            if ui
+                .add_enabled(playing, egui::Button::new("⏸ Pause"))
+                .clicked()
+            {
+                self.pause();
+            }
+            if ui
+                .add_enabled(!playing, egui::Button::new("Step"))
+                .clicked()
+            {
+                self.step(1);
+            }
+            if ui
+                .add_enabled(!playing, egui::Button::new(format!("Step {}", self.step_n)))
+                .clicked()
+            {
+                self.step(self.step_n);
+            }
+            ui.add(egui::DragValue::new(&mut self.step_n).range(1..=1_000_000));
+            if ui.button("⟲ Reset").clicked() {
+                self.reset();
+            }
+            ui.separator();
+            ui.label("snapshot every");
+            if ui
+                .add(
+                    egui::DragValue::new(&mut self.interval)
+                        .range(10..=500)
+                        .suffix(" steps"),
+                )
+                .changed()
+            {
+                self.runner.send(Command::SetInterval(self.interval));
+            }
+            ui.separator();
+            for t in Tool::ALL {
+                let editing = !playing;
+                if ui
+                    .add_enabled(
+                        editing || t == Tool::Select,
+                        egui::Button::selectable(self.tool == t, t.label()),
+                    )
+                    .on_hover_text(t.hint())
+                    .clicked()
+                {
+                    self.tools.cancel();
+                    self.tool = t;
+                }
+            }
+            ui.separator();
+            if ui
+                .button("Fit")
+                .on_hover_text("fit the scene in the view")
+                .clicked()
+            {
+                self.fitted = false;
+            }
+        });
+        ui.horizontal_wrapped(|ui| {
+            ui.label("overlays:");
+            ui.checkbox(&mut self.overlays.links, "links");
+            ui.checkbox(&mut self.overlays.forces, "force chains");
+            ui.checkbox(&mut self.overlays.velocities, "velocities");
+            ui.checkbox(&mut self.overlays.displacements, "displacements");
+            ui.checkbox(&mut self.overlays.wall_forces, "wall forces");
+            if ui
+                .button("Set reference")
+                .on_hover_text("displacements from now")
+                .clicked()
+            {
+                self.set_reference();
+            }
+            ui.separator();
+            ui.label("colour:");
+            egui::ComboBox::from_id_salt("colour")
+                .selected_text(format!("{:?}", self.colour).to_lowercase())
+                .show_ui(ui, |ui| {
+                    for c in [
+                        ColourMode::Material,
+                        ColourMode::Speed,
+                        ColourMode::Radius,
+                        ColourMode::Layer,
+                    ] {
+                        ui.selectable_value(&mut self.colour, c, format!("{c:?}").to_lowercase());
+                    }
+                });
+            ui.label("bands");
+            ui.add(
+                egui::DragValue::new(&mut self.layer_band)
+                    .range(1e-4..=10.0)
+                    .speed(0.001)
+                    .suffix(" m"),
+            );
+            if ui
+                .button("Set layers")
+                .on_hover_text("colour the discs by horizontal band, now")
+                .clicked()
+            {
+                self.set_layers();
+            }
+            ui.checkbox(&mut self.show_plots, "plots");
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        let s = self.shown();
+        ui.horizontal(|ui| {
+            ui.label(format!("t = {:.5} s", s.time));
+            ui.separator();
+            ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            ui.separator();
+            ui.label(format!("{:.0} fps", self.fps));
+            ui.separator();
+            ui.label(format!("{} discs", s.pos.len()));
+            ui.separator();
+            ui.label(format!("{} contacts", s.links.len() + s.wall_links.len()));
+            ui.separator();
+            ui.label(format!("dt = {:.3e} s", s.dt));
+            ui.separator();
+            ui.label(if self.playing() {
+                "running"
+            } else if self.loaded {
+                "paused"
+            } else {
+                "editing"
+            });
+            if let Some(p) = &self.path {
+                ui.separator();
+                ui.label(format!(
+                    "{}{}",
+                    p.display(),
+                    if self.dirty { " *" } else { "" }
+                ));
+            }
+        });
+    }
+
+    fn canvas(&mut self, ui: &mut egui::Ui) {
+        let (response, painter) =
+            ui.allocate_painter(ui.available_size(), egui::Sense::click_and_drag());
+        let rect = response.rect;
+        painter.rect_filled(rect, 0.0, egui::Color32::from_gray(30));
+        let snap = self.shown();
+        if !self.fitted && rect.width() > 10.0 {
+            self.fit(rect, &snap);
+            self.fitted = true;
+        }
+        self.canvas_input(ui, &response, rect);
+        self.draw_grid(&painter, rect);
+        let selected_prims: Vec<usize> = match self.selection {
+            Selection::Wall(w) => {
+                let n = self.preview().prim_wall.len();
+                (0..n)
+                    .filter(|&k| self.preview().prim_wall[k] == w)
+                    .collect()
+            }
+            _ => Vec::new(),
+        };
+        let selected_disc = match self.selection {
+            Selection::Disc(i) => Some(i),
+            _ => self.tracked,
+        };
+        self.drawn = canvas::paint(
+            &painter,
+            rect,
+            &self.view,
+            &snap,
+            &PaintInput {
+                colour: self.colour,
+                overlays: self.overlays,
+                layers: &self.layers,
+                reference: &self.reference,
+                selected_disc,
+                selected_prims: &selected_prims,
+            },
+        );
+        if self.track_path.len() > 1 {
+            let pts: Vec<egui::Pos2> = self
+                .track_path
+                .iter()
+                .map(|p| self.view.to_screen(rect, *p))
+                .collect();
+            painter.add(egui::Shape::line(
+                pts,
+                egui::Stroke::new(1.5, egui::Color32::YELLOW),
+            ));
+        }
+        self.draw_tool_preview(&painter, rect);
+        self.draw_scale_bar(&painter, rect);
+        if let Some((shown, total)) = self.drawn.chains_subset {
+            painter.text(
+                rect.left_top() + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                format!("force chains: the strongest {shown} of {total} drawn"),
+                egui::FontId::proportional(13.0),
+                egui::Color32::LIGHT_YELLOW,
+            );
+        }
+        if !self.loaded
+            && let Some(p) = self.document_problem()
+        {
+            painter.text(
+                rect.left_bottom() + egui::vec2(8.0, -8.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!("the scene does not build yet: {p}"),
+                egui::FontId::proportional(13.0),
+                egui::Color32::LIGHT_RED,
+            );
+        }
+    }
+
+    fn fit(&mut self, rect: egui::Rect, snap: &Snapshot) {
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for (p, r) in snap.pos.iter().zip(&snap.radius) {
+            lo = lo.min(*p - DVec2::splat(*r));
+            hi = hi.max(*p + DVec2::splat(*r));
+        }
+        for (prim, _) in &snap.prims {
+            if let crate::sim::walls::PrimShape::Plane { .. } = prim {
+                continue;
+            }
+            for q in canvas::prim_points(prim, (lo, hi)) {
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+        }
+        if lo.x.is_finite() {
+            self.view.fit(rect, lo, hi);
+        }
+    }
+
+    fn draw_grid(&self, painter: &egui::Painter, rect: egui::Rect) {
+        let (lo, hi) = self.view.visible(rect);
+        let step = nice_step((hi.x - lo.x) / 10.0);
+        let stroke = egui::Stroke::new(1.0, egui::Color32::from_gray(45));
+        let mut x = (lo.x / step).floor() * step;
+        while x <= hi.x {
+            let a = self.view.to_screen(rect, DVec2::new(x, lo.y));
+            let b = self.view.to_screen(rect, DVec2::new(x, hi.y));
+            painter.line_segment([a, b], stroke);
+            x += step;
+        }
+        let mut y = (lo.y / step).floor() * step;
+        while y <= hi.y {
+            let a = self.view.to_screen(rect, DVec2::new(lo.x, y));
+            let b = self.view.to_screen(rect, DVec2::new(hi.x, y));
+            painter.line_segment([a, b], stroke);
+            y += step;
+        }
+    }
+
+    fn draw_scale_bar(&self, painter: &egui::Painter, rect: egui::Rect) {
+        let len = nice_step(120.0 / self.view.scale);
+        let px = (len * self.view.scale) as f32;
+        let a = rect.right_bottom() + egui::vec2(-20.0 - px, -20.0);
+        let b = a + egui::vec2(px, 0.0);
+        let stroke = egui::Stroke::new(2.0, egui::Color32::WHITE);
+        painter.line_segment([a, b], stroke);
+        painter.line_segment([a, a - egui::vec2(0.0, 5.0)], stroke);
+        painter.line_segment([b, b - egui::vec2(0.0, 5.0)], stroke);
+        painter.text(
+            a + egui::vec2(px / 2.0, -8.0),
+            egui::Align2::CENTER_BOTTOM,
+            format_length(len),
+            egui::FontId::proportional(12.0),
+            egui::Color32::WHITE,
+        );
+    }
+
+    fn dialogs(&mut self, ui: &mut egui::Ui) {
+        if !self.messages.is_empty() {
+            let mut close = false;
+            egui::Window::new("Problems")
+                .collapsible(false)
+                .show(ui.ctx(), |ui| {
+                    for m in &self.messages {
+                        ui.label(m);
+                    }
+                    close = ui.button("Dismiss").clicked();
+                });
+            if close {
+                self.messages.clear();
+            }
+        }
+        self.unsaved_prompt(ui);
+    }
+}
+
+/// 1, 2 or 5 times a power of ten, near `x`.
+fn nice_step(x: f64) -> f64 {
+    let p = 10f64.powf(x.max(1e-12).log10().floor());
+    let m = x / p;
+    p * if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
+    }
+}
+
+fn format_length(m: f64) -> String {
+    if m >= 1.0 {
+        format!("{m} m")
+    } else if m >= 1e-2 {
+        format!("{} cm", (m * 1e2 * 1e6).round() / 1e6)
+    } else {
+        format!("{} mm", (m * 1e3 * 1e6).round() / 1e6)
+    }
+}
+
+fn make_preview(doc: &Scene, revision: u64) -> Preview {
+    match build(doc) {
+        Ok(world) => Preview {
+            revision,
+            prim_wall: world.prims.iter().map(|p| p.wall as usize).collect(),
+            snapshot: Arc::new(Snapshot::of(&world)),
+            problem: None,
+        },
+        Err(e) => {
+            // Draw what can be drawn: the discs as written, and each wall that compiles.
+            let names: Vec<&String> = doc.materials.keys().collect();
+            let mut snap = Snapshot::default();
+            for d in &doc.discs {
+                snap.pos.push(d.pos);
+                snap.vel.push(d.vel);
+                snap.radius.push(d.radius.abs());
+                snap.material
+                    .push(names.iter().position(|n| **n == d.material).unwrap_or(0) as u16);
+            }
+            let mut prim_wall = Vec::new();
+            for (k, w) in doc.walls.iter().enumerate() {
+                if let Ok(wall) = crate::scene::build::wall(&format!("walls[{k}]"), w, 0) {
+                    let (prims, _) = crate::sim::walls::compile(&[wall]);
+                    for p in prims {
+                        snap.prims.push((p.shape, true));
+                        prim_wall.push(k);
+                    }
+                }
+            }
+            Preview {
+                revision,
+                snapshot: Arc::new(snap),
+                prim_wall,
+                problem: Some(e.to_string()),
+            }
+        }
+    }
+}
+
+impl eframe::App for SandApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        self.show(ui);
+    }
+}
+
+/// Opens the GUI window on `app` (blocks until the window closes).
+pub fn run(app: SandApp) -> eframe::Result {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([1280.0, 800.0])
+            .with_title("sand"),
+        ..Default::default()
+    };
+    eframe::run_native("sand", options, Box::new(|_cc| Ok(Box::new(app))))
+}

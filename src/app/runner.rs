@@ -1,0 +1,318 @@
+//! The runner thread: it owns the World, takes commands from the UI over a channel, and
+//! publishes a snapshot every K steps into a latest-wins slot that the UI reads without waiting.
+
+use crate::scene::{Scene, state};
+use crate::sim::walls::PrimShape;
+use crate::sim::{DVec2, World};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// What the UI asks of the runner.
+pub enum Command {
+    /// Run continuously.
+    Play,
+    /// Stop after the current batch.
+    Pause,
+    /// Run this many steps, then pause.
+    Step(u64),
+    /// Replace the world (a new or edited scene, or a reset), paused.
+    Load(Box<World>, Box<Scene>),
+    /// Publish a snapshot every this many steps (10 to 500).
+    SetInterval(u64),
+    /// Send the current state as a scene.
+    Capture(Sender<Scene>),
+    /// Sleep this long after each step (a test hook for a deliberately slow step).
+    SlowDown(Duration),
+    /// End the thread.
+    Shutdown,
+}
+
+/// A disc-disc contact as drawn: the two discs and the normal force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscLink {
+    /// First disc.
+    pub i: u32,
+    /// Second disc.
+    pub j: u32,
+    /// Normal force (N).
+    pub fn_: f64,
+}
+
+/// A disc-wall contact as drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallLink {
+    /// The disc.
+    pub i: u32,
+    /// Contact point on the wall.
+    pub point: DVec2,
+    /// Unit normal, from the wall towards the disc.
+    pub normal: DVec2,
+    /// Normal force (N).
+    pub fn_: f64,
+}
+
+/// What the UI draws of a running world.
+#[derive(Clone, Debug, Default)]
+pub struct Snapshot {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps done.
+    pub steps: u64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Disc centres.
+    pub pos: Vec<DVec2>,
+    /// Disc velocities.
+    pub vel: Vec<DVec2>,
+    /// Disc radii.
+    pub radius: Vec<f64>,
+    /// Disc materials.
+    pub material: Vec<u16>,
+    /// Disc-disc contacts.
+    pub links: Vec<DiscLink>,
+    /// Disc-wall contacts.
+    pub wall_links: Vec<WallLink>,
+    /// Wall primitives, placed at `time`, with whether each exists now.
+    pub prims: Vec<(PrimShape, bool)>,
+    /// Kinetic energy (J).
+    pub kinetic_energy: f64,
+    /// Steps per second of wall-clock time, over the last batch.
+    pub steps_per_second: f64,
+    /// True while playing.
+    pub playing: bool,
+    /// Why the run stopped by itself, if it did.
+    pub error: Option<String>,
+}
+
+impl Snapshot {
+    /// The drawable state of `world`.
+    pub fn of(world: &World) -> Self {
+        let d = &world.discs;
+        Self {
+            time: world.time,
+            steps: world.steps,
+            dt: world.settings.dt,
+            pos: d.pos.clone(),
+            vel: d.vel.clone(),
+            radius: d.radius.clone(),
+            material: d.material.clone(),
+            links: world
+                .disc_contacts
+                .iter()
+                .map(|c| DiscLink {
+                    i: c.i,
+                    j: c.j,
+                    fn_: c.fn_,
+                })
+                .collect(),
+            wall_links: world
+                .wall_contacts
+                .iter()
+                .map(|c| WallLink {
+                    i: c.i,
+                    point: c.point,
+                    normal: c.normal,
+                    fn_: c.fn_,
+                })
+                .collect(),
+            prims: world
+                .prims
+                .iter()
+                .zip(&world.active)
+                .map(|(p, a)| (p.shape, *a))
+                .collect(),
+            kinetic_energy: d.kinetic_energy(),
+            ..Self::default()
+        }
+    }
+}
+
+/// The latest snapshot, replaced by each new one (latest wins).
+pub type Slot = Arc<Mutex<Option<Arc<Snapshot>>>>;
+
+/// The UI's handle on the runner thread.
+pub struct Runner {
+    tx: Sender<Command>,
+    slot: Slot,
+    handle: Option<JoinHandle<()>>,
+}
+
+struct Loop {
+    world: Option<(World, Scene)>,
+    playing: bool,
+    budget: Option<u64>,
+    interval: u64,
+    slow: Duration,
+    slot: Slot,
+    notify: Box<dyn Fn() + Send>,
+    error: Option<String>,
+    rate: f64,
+}
+
+impl Loop {
+    fn publish(&self) {
+        if let Some((w, _)) = &self.world {
+            let mut s = Snapshot::of(w);
+            s.playing = self.playing;
+            s.error = self.error.clone();
+            s.steps_per_second = self.rate;
+            *self.slot.lock().expect("snapshot slot") = Some(Arc::new(s));
+        }
+        (self.notify)();
+    }
+
+    /// Handles one command; false to end the thread.
+    fn handle(&mut self, cmd: Command) -> bool {
+        match cmd {
+            Command::Play => {
+                self.playing = self.world.is_some() && self.error.is_none();
+                self.budget = None;
+            }
+            Command::Pause => self.playing = false,
+            Command::Step(n) => {
+                self.playing = self.world.is_some() && self.error.is_none();
+                self.budget = Some(n);
+            }
+            Command::Load(w, s) => {
+                self.world = Some((*w, *s));
+                self.playing = false;
+                self.error = None;
+                self.rate = 0.0;
+            }
+            Command::SetInterval(k) => self.interval = k.clamp(10, 500),
+            Command::Capture(reply) => {
+                if let Some((w, s)) = &self.world {
+                    let _ = reply.send(state::capture(s, w));
+                }
+            }
+            Command::SlowDown(d) => self.slow = d,
+            Command::Shutdown => return false,
+        }
+        self.publish();
+        true
+    }
+
+    /// Runs one batch of steps and publishes it.
+    fn batch(&mut self) {
+        let Some((w, _)) = &mut self.world else {
+            self.playing = false;
+            return;
+        };
+        let n = self.budget.map_or(self.interval, |b| b.min(self.interval));
+        let start = Instant::now();
+        let mut done = 0;
+        for _ in 0..n {
+            if let Err(e) = w.step() {
+                self.error = Some(e.to_string());
+                self.playing = false;
+                break;
+            }
+            done += 1;
+            if !self.slow.is_zero() {
+                std::thread::sleep(self.slow);
+            }
+        }
+        self.rate = done as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        if let Some(b) = &mut self.budget {
+            *b -= done.min(*b);
+            if *b == 0 {
+                self.playing = false;
+                self.budget = None;
+            }
+        }
+        self.publish();
+    }
+
+    fn run(mut self, rx: Receiver<Command>) {
+        loop {
+            if self.playing {
+                match rx.try_recv() {
+                    Ok(cmd) => {
+                        if !self.handle(cmd) {
+                            return;
+                        }
+                    }
+                    Err(TryRecvError::Empty) => self.batch(),
+                    Err(TryRecvError::Disconnected) => return,
+                }
+            } else {
+                match rx.recv() {
+                    Ok(cmd) => {
+                        if !self.handle(cmd) {
+                            return;
+                        }
+                    }
+                    Err(_) => return,
+                }
+            }
+        }
+    }
+}
+
+impl Runner {
+    /// Starts the thread; `notify` is called after each snapshot (the UI's repaint request).
+    pub fn start(notify: impl Fn() + Send + 'static) -> Self {
+        let (tx, rx) = channel();
+        let slot: Slot = Arc::default();
+        let state = Loop {
+            world: None,
+            playing: false,
+            budget: None,
+            interval: 50,
+            slow: Duration::ZERO,
+            slot: slot.clone(),
+            notify: Box::new(notify),
+            error: None,
+            rate: 0.0,
+        };
+        let handle = std::thread::Builder::new()
+            .name("sand-runner".into())
+            .spawn(move || state.run(rx))
+            .expect("spawning the runner thread");
+        Self {
+            tx,
+            slot,
+            handle: Some(handle),
+        }
+    }
+
+    /// Sends a command; false when the thread is gone.
+    pub fn send(&self, cmd: Command) -> bool {
+        self.tx.send(cmd).is_ok()
+    }
+
+    /// The latest snapshot, without waiting (the lock is held only to swap an `Arc`).
+    pub fn latest(&self) -> Option<Arc<Snapshot>> {
+        self.slot.lock().ok().and_then(|s| s.clone())
+    }
+
+    /// If the thread has died, why (its panic message).
+    pub fn failure(&mut self) -> Option<String> {
+        if !self.handle.as_ref().is_some_and(|h| h.is_finished()) {
+            return None;
+        }
+        let h = self.handle.take()?;
+        Some(match h.join() {
+            Ok(()) => "the runner thread stopped".to_string(),
+            Err(p) => {
+                let msg = p
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_else(|| "unknown panic".into());
+                format!("the runner thread panicked: {msg}")
+            }
+        })
+    }
+}
+
+impl Drop for Runner {
+    fn drop(&mut self) {
+        let _ = self.tx.send(Command::Shutdown);
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}

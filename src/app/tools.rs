@@ -1,0 +1,623 @@
+//! The editing tools: what a click or a drag on the canvas does to the document.
+
+use super::SandApp;
+use crate::scene::{DiscSpec, SplineEndSpec, WallKind, WallSpec};
+use crate::sim::DVec2;
+use crate::sim::lattice::{Lattice, LatticeKind};
+use egui::{Color32, Painter, Pos2, Rect, Response, Stroke};
+
+/// A tool of the toolbar.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Tool {
+    /// Select, move, delete; pick a disc to track while running; drag empty space to pan.
+    Select,
+    /// Place a disc: click, or drag for its radius.
+    Disc,
+    /// Fill a rectangle with a lattice.
+    Fill,
+    /// Draw a segment: drag from end to end.
+    Segment,
+    /// Draw a polyline or polygon: click points, Enter to finish.
+    Polyline,
+    /// Draw an arc: click the centre, the start, then the end (counter-clockwise).
+    Arc,
+    /// Draw an infinite plane: drag from a point towards the free side.
+    Plane,
+    /// Draw a spline: click control points, Enter to finish.
+    Spline,
+}
+
+impl Tool {
+    /// Every tool, in toolbar order.
+    pub const ALL: [Tool; 8] = [
+        Tool::Select,
+        Tool::Disc,
+        Tool::Fill,
+        Tool::Segment,
+        Tool::Polyline,
+        Tool::Arc,
+        Tool::Plane,
+        Tool::Spline,
+    ];
+
+    /// Toolbar label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Tool::Select => "Select",
+            Tool::Disc => "Disc",
+            Tool::Fill => "Fill",
+            Tool::Segment => "Segment",
+            Tool::Polyline => "Polyline",
+            Tool::Arc => "Arc",
+            Tool::Plane => "Plane",
+            Tool::Spline => "Spline",
+        }
+    }
+
+    /// What the tool does, for its tooltip.
+    pub fn hint(self) -> &'static str {
+        match self {
+            Tool::Select => {
+                "click to select (or, running, to track a disc); drag to move or pan; Delete removes"
+            }
+            Tool::Disc => "click for a disc of the default radius, drag for its radius",
+            Tool::Fill => "drag a rectangle to fill with a regular or dense lattice",
+            Tool::Segment => "drag from one end to the other",
+            Tool::Polyline => "click the points; Enter finishes (closed: a polygon)",
+            Tool::Arc => {
+                "click the centre, the start point, then the end point (counter-clockwise)"
+            }
+            Tool::Plane => "drag from a point of the plane towards its free side",
+            Tool::Spline => "click control points; Enter finishes; drag them later with Select",
+        }
+    }
+}
+
+/// What is selected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Selection {
+    /// Nothing.
+    None,
+    /// A disc of the document.
+    Disc(usize),
+    /// A wall of the document.
+    Wall(usize),
+}
+
+/// What a drag in progress is doing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Drag {
+    Pan,
+    MoveDisc { index: usize, offset: DVec2 },
+    MoveWall { index: usize, last: DVec2 },
+    MovePoint { wall: usize, point: usize },
+    Shape { start: DVec2 },
+}
+
+/// Parameters of the tools, edited in the inspector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ToolSettings {
+    /// Material of new discs and walls.
+    pub material: String,
+    /// Radius of a clicked disc (m).
+    pub disc_radius: f64,
+    /// Lattice of the fill tool.
+    pub dense: bool,
+    /// Radius range of the fill tool (m).
+    pub radius: [f64; 2],
+    /// Density range of the fill tool (kg/m^3).
+    pub density: [f64; 2],
+    /// Seed of the fill tool.
+    pub seed: u64,
+    /// New polylines and splines are closed.
+    pub closed: bool,
+    /// New splines: clamped ends (tangent from the first and last two points) instead of natural.
+    pub clamped: bool,
+    /// New splines: largest gap to their segments (m).
+    pub spline_tolerance: f64,
+    points: Vec<DVec2>,
+    drag: Option<Drag>,
+    hover: Option<DVec2>,
+}
+
+impl Default for ToolSettings {
+    fn default() -> Self {
+        Self {
+            material: String::new(),
+            disc_radius: 0.003,
+            dense: true,
+            radius: [0.0022, 0.003],
+            density: [2500.0, 2700.0],
+            seed: 1,
+            closed: false,
+            clamped: false,
+            spline_tolerance: 2e-4,
+            points: Vec::new(),
+            drag: None,
+            hover: None,
+        }
+    }
+}
+
+impl ToolSettings {
+    /// Drops a shape in progress.
+    pub fn cancel(&mut self) {
+        self.points.clear();
+        self.drag = None;
+    }
+
+    /// Points clicked so far of the shape in progress.
+    pub fn points(&self) -> &[DVec2] {
+        &self.points
+    }
+}
+
+fn wall(kind: WallKind, material: &str) -> WallSpec {
+    WallSpec {
+        kind,
+        material: material.to_string(),
+        name: None,
+        a: None,
+        b: None,
+        points: None,
+        closed: None,
+        start_condition: None,
+        end_condition: None,
+        start_tangent: None,
+        end_tangent: None,
+        parametrisation: None,
+        tolerance: None,
+        curvature: None,
+        center: None,
+        radius: None,
+        start: None,
+        sweep: None,
+        point: None,
+        normal: None,
+        from: None,
+        until: None,
+        motion: None,
+    }
+}
+
+/// The discs of a lattice filling the rectangle `[lo, hi]`, or none if it is too small.
+pub fn fill_discs(s: &ToolSettings, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
+    let rmax = s.radius[1];
+    let size = hi - lo;
+    if size.x < 2.0 * rmax || size.y < 2.0 * rmax {
+        return Vec::new();
+    }
+    let (kind, n, m) = if s.dense {
+        let n = ((size.x - 3.0 * rmax) / (2.0 * rmax)).floor().max(0.0) as usize + 1;
+        let m = ((size.y - 2.0 * rmax) / (3f64.sqrt() * rmax)).floor() as usize + 1;
+        (LatticeKind::Dense, n, m)
+    } else {
+        let n = (size.x / (2.0 * rmax)).floor() as usize;
+        let m = (size.y / (2.0 * rmax)).floor() as usize;
+        (LatticeKind::Regular, n, m)
+    };
+    let lattice = Lattice {
+        kind,
+        n,
+        m,
+        origin: lo + DVec2::splat(rmax),
+        radius: s.radius,
+        density: s.density,
+        seed: s.seed,
+    };
+    lattice
+        .discs()
+        .into_iter()
+        .map(|d| DiscSpec {
+            pos: d.pos,
+            radius: d.radius,
+            material: s.material.clone(),
+            density: Some(d.density),
+            vel: DVec2::ZERO,
+            omega: 0.0,
+            angle: 0.0,
+            fixed: false,
+            layer: 0,
+            force: None,
+            torque: None,
+        })
+        .collect()
+}
+
+impl SandApp {
+    fn material_for_tools(&mut self) -> String {
+        if !self.doc.materials.contains_key(&self.tools.material) {
+            self.tools.material = self
+                .doc
+                .materials
+                .keys()
+                .next()
+                .cloned()
+                .unwrap_or_default();
+        }
+        self.tools.material.clone()
+    }
+
+    /// The disc of the shown state under `p`, if any.
+    pub fn disc_at(&mut self, p: DVec2) -> Option<usize> {
+        let s = self.shown();
+        (0..s.pos.len())
+            .filter(|&i| s.pos[i].distance(p) <= s.radius[i])
+            .min_by(|&a, &b| s.pos[a].distance(p).total_cmp(&s.pos[b].distance(p)))
+    }
+
+    /// The wall of the document within `reach` of `p`, if any.
+    pub fn wall_at(&mut self, p: DVec2, reach: f64) -> Option<usize> {
+        let s = self.shown();
+        let best = s
+            .prims
+            .iter()
+            .enumerate()
+            .map(|(k, (prim, _))| (k, prim.foot(p).distance.abs()))
+            .filter(|(_, d)| *d <= reach)
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        self.prim_wall(best.0)
+    }
+
+    /// Removes the selection.
+    pub fn delete_selection(&mut self) {
+        match self.selection {
+            Selection::Disc(i) if i < self.doc.discs.len() => {
+                self.edit("delete disc", |s| {
+                    s.discs.remove(i);
+                });
+            }
+            Selection::Wall(w) if w < self.doc.walls.len() => {
+                self.edit("delete wall", |s| {
+                    s.walls.remove(w);
+                });
+            }
+            _ => {}
+        }
+        self.selection = Selection::None;
+    }
+
+    /// Ends a polyline or spline in progress and adds it.
+    pub fn finish_shape(&mut self) {
+        let pts = std::mem::take(&mut self.tools.points);
+        let material = self.material_for_tools();
+        match self.tool {
+            Tool::Polyline if pts.len() >= 2 => {
+                let mut w = wall(WallKind::Polyline, &material);
+                w.closed = Some(self.tools.closed && pts.len() >= 3);
+                w.points = Some(pts);
+                self.edit("add polyline", |s| s.walls.push(w));
+            }
+            Tool::Spline if pts.len() >= 2 => {
+                let w = self.spline_wall(pts, &material);
+                self.edit("add spline", |s| s.walls.push(w));
+            }
+            _ => {}
+        }
+    }
+
+    fn spline_wall(&self, pts: Vec<DVec2>, material: &str) -> WallSpec {
+        let mut w = wall(WallKind::Spline, material);
+        let closed = self.tools.closed && pts.len() >= 3;
+        w.closed = Some(closed);
+        w.tolerance = Some(self.tools.spline_tolerance);
+        if self.tools.clamped && !closed {
+            let n = pts.len();
+            w.start_condition = Some(SplineEndSpec::Clamped);
+            w.start_tangent = Some(pts[1] - pts[0]);
+            w.end_condition = Some(SplineEndSpec::Clamped);
+            w.end_tangent = Some(pts[n - 1] - pts[n - 2]);
+        }
+        w.points = Some(pts);
+        w
+    }
+
+    /// Handles the pointer on the canvas.
+    pub(super) fn canvas_input(&mut self, ui: &egui::Ui, response: &Response, rect: Rect) {
+        let pointer = response.hover_pos();
+        // Zoom about the cursor, from the wheel.
+        if let Some(p) = pointer {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.view.zoom_about(rect, p, (scroll as f64 * 0.004).exp());
+            }
+        }
+        // Secondary or middle drag always pans.
+        if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
+            self.view.pan(response.drag_delta());
+            return;
+        }
+        self.tools.hover = pointer.map(|p| self.view.to_world(rect, p));
+        let view = self.view;
+        let world = |p: Pos2| view.to_world(rect, p);
+        let reach = 6.0 / self.view.scale;
+        let running = self.playing();
+        if response.drag_started_by(egui::PointerButton::Primary)
+            && let Some(p0) = response.interact_pointer_pos()
+        {
+            let start = world(p0 - response.drag_delta());
+            self.tools.drag = Some(match self.tool {
+                Tool::Select if running || self.loaded => Drag::Pan,
+                Tool::Select => self.select_drag(start, reach),
+                Tool::Disc | Tool::Fill | Tool::Segment | Tool::Plane => Drag::Shape { start },
+                _ => Drag::Pan,
+            });
+        }
+        if response.dragged_by(egui::PointerButton::Primary)
+            && let (Some(drag), Some(p)) = (self.tools.drag, pointer)
+        {
+            let here = world(p);
+            match drag {
+                Drag::Pan => self.view.pan(response.drag_delta()),
+                Drag::MoveDisc { index, offset } => {
+                    if let Some(d) = self.doc.discs.get_mut(index) {
+                        d.pos = here + offset;
+                        self.revision += 1;
+                    }
+                }
+                Drag::MoveWall { index, last } => {
+                    if let Some(w) = self.doc.walls.get_mut(index) {
+                        translate(w, here - last);
+                        self.revision += 1;
+                    }
+                    self.tools.drag = Some(Drag::MoveWall { index, last: here });
+                }
+                Drag::MovePoint { wall, point } => {
+                    if let Some(pts) = self.doc.walls.get_mut(wall).and_then(|w| w.points.as_mut())
+                        && let Some(q) = pts.get_mut(point)
+                    {
+                        *q = here;
+                        self.revision += 1;
+                    }
+                }
+                Drag::Shape { .. } => {}
+            }
+        }
+        if response.drag_stopped_by(egui::PointerButton::Primary) {
+            let drag = self.tools.drag.take();
+            if let (Some(Drag::Shape { start }), Some(p)) = (drag, pointer) {
+                self.finish_drag(start, world(p));
+            }
+            return;
+        }
+        if response.clicked_by(egui::PointerButton::Primary)
+            && let Some(p) = pointer
+        {
+            self.click(world(p), reach);
+        }
+        if response.double_clicked() {
+            self.finish_shape();
+        }
+    }
+
+    /// Starts a drag of the select tool: a control point of the selected wall, a disc, a wall,
+    /// or else the view. The edit is recorded once, here; the drag then moves it live.
+    fn select_drag(&mut self, start: DVec2, reach: f64) -> Drag {
+        if let Selection::Wall(w) = self.selection
+            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.points.as_ref())
+            && let Some(k) = (0..pts.len()).find(|&k| pts[k].distance(start) <= 2.0 * reach)
+        {
+            self.edit("move control point", |_| {});
+            return Drag::MovePoint { wall: w, point: k };
+        }
+        if let Some(i) = self.disc_at(start) {
+            self.selection = Selection::Disc(i);
+            let offset = self.doc.discs[i].pos - start;
+            self.edit("move disc", |_| {});
+            return Drag::MoveDisc { index: i, offset };
+        }
+        if let Some(w) = self.wall_at(start, reach) {
+            self.selection = Selection::Wall(w);
+            self.edit("move wall", |_| {});
+            return Drag::MoveWall {
+                index: w,
+                last: start,
+            };
+        }
+        Drag::Pan
+    }
+
+    fn click(&mut self, p: DVec2, reach: f64) {
+        let material = self.material_for_tools();
+        match self.tool {
+            Tool::Select => {
+                if self.loaded {
+                    // Pick a disc of the run to track.
+                    self.tracked = self.disc_at(p);
+                    self.track_path.clear();
+                    self.series
+                        .tracked_speed
+                        .iter_mut()
+                        .for_each(|v| *v = f64::NAN);
+                    self.series
+                        .tracked_height
+                        .iter_mut()
+                        .for_each(|v| *v = f64::NAN);
+                } else if let Some(i) = self.disc_at(p).filter(|&i| i < self.doc.discs.len()) {
+                    self.selection = Selection::Disc(i);
+                } else if let Some(w) = self.wall_at(p, reach) {
+                    self.selection = Selection::Wall(w);
+                } else {
+                    self.selection = Selection::None;
+                }
+            }
+            Tool::Disc => self.add_disc(p, self.tools.disc_radius, material),
+            Tool::Polyline | Tool::Spline => self.tools.points.push(p),
+            Tool::Arc => {
+                self.tools.points.push(p);
+                if self.tools.points.len() == 3 {
+                    let pts = std::mem::take(&mut self.tools.points);
+                    let (c, a, b) = (pts[0], pts[1], pts[2]);
+                    let radius = c.distance(a);
+                    if radius > 0.0 && b != c {
+                        let start = (a - c).to_angle();
+                        let mut sweep =
+                            ((b - c).to_angle() - start).rem_euclid(std::f64::consts::TAU);
+                        if sweep == 0.0 {
+                            sweep = std::f64::consts::TAU;
+                        }
+                        let mut w = wall(WallKind::Arc, &material);
+                        w.center = Some(c);
+                        w.radius = Some(radius);
+                        w.start = Some(start);
+                        w.sweep = Some(sweep);
+                        self.edit("add arc", |s| s.walls.push(w));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn add_disc(&mut self, p: DVec2, radius: f64, material: String) {
+        let d = DiscSpec {
+            pos: p,
+            radius,
+            material,
+            density: None,
+            vel: DVec2::ZERO,
+            omega: 0.0,
+            angle: 0.0,
+            fixed: false,
+            layer: 0,
+            force: None,
+            torque: None,
+        };
+        self.edit("add disc", |s| s.discs.push(d));
+    }
+
+    fn finish_drag(&mut self, start: DVec2, end: DVec2) {
+        let material = self.material_for_tools();
+        match self.tool {
+            Tool::Disc => {
+                let r = start.distance(end);
+                self.add_disc(
+                    start,
+                    if r > 0.0 { r } else { self.tools.disc_radius },
+                    material,
+                );
+            }
+            Tool::Fill => {
+                let discs = fill_discs(&self.tools, start.min(end), start.max(end));
+                if !discs.is_empty() {
+                    self.edit(&format!("fill {} discs", discs.len()), |s| {
+                        s.discs.extend(discs)
+                    });
+                }
+            }
+            Tool::Segment if start != end => {
+                let mut w = wall(WallKind::Segment, &material);
+                w.a = Some(start);
+                w.b = Some(end);
+                self.edit("add segment", |s| s.walls.push(w));
+            }
+            Tool::Plane if start != end => {
+                let mut w = wall(WallKind::Plane, &material);
+                w.point = Some(start);
+                w.normal = Some((end - start).normalize());
+                self.edit("add plane", |s| s.walls.push(w));
+            }
+            _ => {}
+        }
+    }
+
+    /// Draws the shape in progress and, for splines, their linearisation with its count.
+    pub(super) fn draw_tool_preview(&mut self, painter: &Painter, rect: Rect) {
+        let stroke = Stroke::new(1.5, Color32::LIGHT_GREEN);
+        let mut pts = self.tools.points.clone();
+        if let Some(h) = self.tools.hover
+            && !pts.is_empty()
+        {
+            pts.push(h);
+        }
+        let screen: Vec<Pos2> = pts.iter().map(|p| self.view.to_screen(rect, *p)).collect();
+        for q in &screen {
+            painter.circle_stroke(*q, 4.0, stroke);
+        }
+        match self.tool {
+            Tool::Polyline if screen.len() >= 2 => {
+                painter.add(egui::Shape::line(screen, stroke));
+            }
+            Tool::Spline if pts.len() >= 2 => {
+                let material = self.material_for_tools();
+                let w = self.spline_wall(pts, &material);
+                match crate::scene::spline::polyline("spline", &w) {
+                    Ok(mut line) => {
+                        if w.closed == Some(true) {
+                            line.push(line[0]);
+                        }
+                        let n = line.len() - 1;
+                        let s: Vec<Pos2> =
+                            line.iter().map(|p| self.view.to_screen(rect, *p)).collect();
+                        let end = s[s.len() - 1];
+                        painter.add(egui::Shape::line(s, stroke));
+                        painter.text(
+                            end + egui::vec2(8.0, -8.0),
+                            egui::Align2::LEFT_BOTTOM,
+                            format!("{n} segments"),
+                            egui::FontId::proportional(12.0),
+                            Color32::LIGHT_GREEN,
+                        );
+                    }
+                    Err(e) => {
+                        painter.text(
+                            screen[0],
+                            egui::Align2::LEFT_BOTTOM,
+                            e.to_string(),
+                            egui::FontId::proportional(12.0),
+                            Color32::LIGHT_RED,
+                        );
+                    }
+                }
+            }
+            _ => {}
+        }
+        // Control points of a selected spline or polyline, to drag.
+        if let super::Selection::Wall(w) = self.selection
+            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.points.as_ref())
+        {
+            for p in pts {
+                painter.circle_filled(self.view.to_screen(rect, *p), 4.0, Color32::YELLOW);
+            }
+        }
+        if let (Some(Drag::Shape { start }), Some(h)) = (self.tools.drag, self.tools.hover) {
+            let (a, b) = (
+                self.view.to_screen(rect, start),
+                self.view.to_screen(rect, h),
+            );
+            match self.tool {
+                Tool::Fill => {
+                    painter.rect_stroke(
+                        Rect::from_two_pos(a, b),
+                        0.0,
+                        stroke,
+                        egui::StrokeKind::Middle,
+                    );
+                }
+                Tool::Disc => {
+                    painter.circle_stroke(a, a.distance(b), stroke);
+                }
+                _ => {
+                    painter.line_segment([a, b], stroke);
+                }
+            }
+        }
+    }
+}
+
+/// Moves a wall rigidly by `d`.
+fn translate(w: &mut WallSpec, d: DVec2) {
+    for p in [&mut w.a, &mut w.b, &mut w.center, &mut w.point]
+        .into_iter()
+        .flatten()
+    {
+        *p += d;
+    }
+    if let Some(pts) = &mut w.points {
+        for p in pts {
+            *p += d;
+        }
+    }
+}
