@@ -30,6 +30,9 @@ struct Cli {
     /// GUI: show the force chains.
     #[arg(long)]
     forces: bool,
+    /// GUI: pause the run when its time reaches this (s).
+    #[arg(long, value_name = "T")]
+    pause_at: Option<f64>,
 }
 
 #[derive(Subcommand)]
@@ -158,12 +161,18 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
 }
 
 /// Opens the GUI; a scene that fails to load is reported in the window, over the default.
-fn gui(scene: Option<&Path>, play: bool, forces: bool) -> Result<(), Failure> {
+fn gui(
+    scene: Option<&Path>,
+    play: bool,
+    forces: bool,
+    pause_at: Option<f64>,
+) -> Result<(), Failure> {
     let mut app = SandApp::with_default_scene();
     if let Some(p) = scene {
         app.open(p);
     }
     app.overlays.forces = forces;
+    app.pause_at = pause_at;
     if play {
         app.play();
     }
@@ -173,7 +182,7 @@ fn gui(scene: Option<&Path>, play: bool, forces: bool) -> Result<(), Failure> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
-        None => gui(cli.scene.as_deref(), cli.play, cli.forces),
+        None => gui(cli.scene.as_deref(), cli.play, cli.forces, cli.pause_at),
         Some(Command::Run(args)) => {
             load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))
         }

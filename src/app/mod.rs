@@ -128,6 +128,9 @@ pub struct SandApp {
     saving: Option<(Receiver<Scene>, PathBuf)>,
     /// Show the plot panel.
     pub show_plots: bool,
+    /// Pause the run once its time reaches this (s), and say so on standard output (used by
+    /// the screenshot script to catch a run at a known moment).
+    pub pause_at: Option<f64>,
 }
 
 impl SandApp {
@@ -175,6 +178,7 @@ impl SandApp {
             pending: None,
             saving: None,
             show_plots: true,
+            pause_at: None,
         }
     }
 
@@ -403,6 +407,14 @@ impl SandApp {
                 self.series.tracked_speed.push(f64::NAN);
                 self.series.tracked_height.push(f64::NAN);
             }
+        }
+        if let Some(t) = self.pause_at
+            && s.time >= t
+            && s.playing
+        {
+            self.pause_at = None;
+            self.pause();
+            println!("paused at t = {:.6} s", s.time);
         }
         self.snapshot = Some(s);
     }

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Renders the default scene mid-run (paused at t = 0.35 s, the flow on the slope) with force
+# chains on, in a real window under Xvfb, saves a PNG and checks that it is not blank.
+# Usage: tests/screenshot.sh [OUT.png]. Installs what it needs (Debian packages) when run as root.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-target/screenshot.png}
+mkdir -p "$(dirname "$out")"
+
+packages=(xvfb xauth imagemagick mesa-vulkan-drivers libgl1-mesa-dri libegl1 libxkbcommon-x11-0
+          libxcursor1 libxrandr2 libxi6)
+missing=()
+for p in "${packages[@]}"; do
+    dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "screenshot: missing packages ${missing[*]} (run as root to install them)" >&2
+        exit 1
+    fi
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+cargo build --release --quiet
+export XDG_RUNTIME_DIR
+XDG_RUNTIME_DIR=$(mktemp -d)
+log=$(mktemp)
+rm -f "$out"
+xvfb-run -a -s "-screen 0 1280x800x24" bash -c '
+    target/release/sand --play --forces --pause-at 0.35 > "$1" 2>&1 &
+    pid=$!
+    for _ in $(seq 1 600); do
+        grep -q "paused at" "$1" && break
+        kill -0 $pid 2>/dev/null || break
+        sleep 0.5
+    done
+    sleep 3
+    import -window root "$2"
+    kill $pid 2>/dev/null || true
+' _ "$log" "$out"
+
+grep -q "paused at" "$log" || { echo "screenshot: the run never reached t = 0.35 s"; cat "$log"; exit 1; }
+[ -s "$out" ] || { echo "screenshot: no image"; exit 1; }
+# Not blank: the picture must have contrast and many colours (discs, chains, panels, text).
+sd=$(convert "$out" -colorspace Gray -format "%[fx:standard_deviation]" info:)
+colours=$(convert "$out" -format "%k" info:)
+echo "screenshot: $out, grey standard deviation $sd, $colours colours"
+awk -v sd="$sd" -v c="$colours" 'BEGIN { exit !(sd > 0.05 && c > 100) }' \
+    || { echo "screenshot: the image looks blank"; exit 1; }
