@@ -55,6 +55,19 @@ impl Default for Settings {
     }
 }
 
+/// The contact `(i, j)` of the last step, if it existed. `contacts` is sorted by pair and the
+/// pairs asked for come in increasing order, so `cursor` only moves forward: a merge, linear
+/// in the number of contacts.
+fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<Contact> {
+    while *cursor < contacts.len() && (contacts[*cursor].i, contacts[*cursor].j) < (i, j) {
+        *cursor += 1;
+    }
+    contacts
+        .get(*cursor)
+        .filter(|c| c.i == i && c.j == j)
+        .copied()
+}
+
 /// Scratch buffers of the step, kept to avoid allocating in the loop.
 #[derive(Clone, Debug, Default)]
 struct Scratch {
@@ -423,16 +436,7 @@ impl World {
             let t = n.perp();
             let v_rel = (s.pred_vel[iu] - t * (s.pred_omega[iu] * ri))
                 - (s.pred_vel[ju] + t * (s.pred_omega[ju] * rj));
-            while old < self.disc_contacts.len()
-                && (self.disc_contacts[old].i, self.disc_contacts[old].j) < (i, j)
-            {
-                old += 1;
-            }
-            let prev = self
-                .disc_contacts
-                .get(old)
-                .filter(|c| c.i == i && c.j == j)
-                .copied();
+            let prev = history(&self.disc_contacts, &mut old, i, j);
             let params = self
                 .pairs
                 .get(d.material[iu] as usize, d.material[ju] as usize);
@@ -537,16 +541,7 @@ impl World {
                 let t = n.perp();
                 let v_wall = self.wall_velocity(pu, hit.foot.point);
                 let v_rel = s.pred_vel[iu] - t * (s.pred_omega[iu] * r) - v_wall;
-                while old < self.wall_contacts.len()
-                    && (self.wall_contacts[old].i, self.wall_contacts[old].j) < (i, p)
-                {
-                    old += 1;
-                }
-                let prev = self
-                    .wall_contacts
-                    .get(old)
-                    .filter(|c| c.i == i && c.j == p)
-                    .copied()
+                let prev = history(&self.wall_contacts, &mut old, i, p)
                     .or_else(|| self.handed_over(i, p, &s.hits));
                 let w = self.prims[pu].wall as usize;
                 let params = self.pairs.get(
