@@ -2,14 +2,14 @@
 //! chosen, initial overlaps refused, and a saved state's history restored.
 
 use super::validate::validate;
-use super::{LatticeKindSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
+use super::{DampingSpec, LatticeKindSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
 use crate::sim::detect::{Candidates, DetectInput, Nbs};
 use crate::sim::discs::DiscInit;
 use crate::sim::lattice::{Lattice, LatticeKind};
 use crate::sim::timestep::critical_step;
 use crate::sim::walls::{Motion, compile};
 use crate::sim::{
-    Discs, Material, NormalModel, PairTable, Settings, Shape, SimError, Wall, World,
+    Damping, Discs, Material, NormalModel, PairTable, Settings, Shape, SimError, Wall, World,
     contact::Contact,
 };
 use glam::DVec2;
@@ -321,6 +321,16 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
         max_overlap: s.max_overlap,
         max_step_motion: s.max_step_motion,
         max_speed: s.max_speed.unwrap_or(f64::INFINITY),
+        damping: match s.damping {
+            None => Damping::None,
+            Some(DampingSpec::Local { alpha }) => Damping::Local { alpha },
+            Some(DampingSpec::Viscous { c }) => Damping::Viscous { c },
+            Some(DampingSpec::Rayleigh { mass, stiffness }) => {
+                Damping::Rayleigh { mass, stiffness }
+            }
+            Some(DampingSpec::AutoGlobal { ratio }) => Damping::AutoGlobal { ratio },
+            Some(DampingSpec::AutoLocal { ratio }) => Damping::AutoLocal { ratio },
+        },
     };
     let (_, ranges) = compile(&walls);
     let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64, fn_: f64| Contact {

@@ -105,6 +105,48 @@ pub struct RunSettings {
     /// Largest overlap allowed at the start, as a fraction of the smaller radius.
     #[serde(default = "default_initial_overlap")]
     pub max_initial_overlap: f64,
+    /// Damping beyond the contacts' dashpots; absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping: Option<DampingSpec>,
+}
+
+fn default_ratio() -> f64 {
+    0.5
+}
+
+/// A damping scheme, as written (see `sim::damping`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DampingSpec {
+    /// Cundall's local non-viscous damping, `F_d = -alpha |F| sign(v)` per component.
+    Local {
+        /// In [0, 1).
+        alpha: f64,
+    },
+    /// Mass-proportional viscous damping, `F_d = -c m v`.
+    Viscous {
+        /// Coefficient (1/s).
+        c: f64,
+    },
+    /// Rayleigh damping `C = a M + b K`, at the contact level.
+    Rayleigh {
+        /// `a` (1/s).
+        mass: f64,
+        /// `b` (s).
+        stiffness: f64,
+    },
+    /// Adaptive viscous damping, one coefficient for all discs.
+    AutoGlobal {
+        /// Power absorbed over the rate of change of kinetic energy.
+        #[serde(default = "default_ratio")]
+        ratio: f64,
+    },
+    /// Adaptive viscous damping, one coefficient per disc.
+    AutoLocal {
+        /// Power absorbed over the rate of change of kinetic energy.
+        #[serde(default = "default_ratio")]
+        ratio: f64,
+    },
 }
 
 impl Default for RunSettings {
@@ -119,6 +161,7 @@ impl Default for RunSettings {
             max_step_motion: default_max_overlap(),
             max_speed: None,
             max_initial_overlap: default_initial_overlap(),
+            damping: None,
         }
     }
 }

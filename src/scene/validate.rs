@@ -1,6 +1,7 @@
 //! Checks of a parsed scene: every value in range, every name defined, every wall complete.
 //! Each error names the element and the field (`walls[2].radius`).
 
+use super::DampingSpec;
 use super::{
     DiscSpec, GeneratorSpec, MaterialSpec, Scene, SceneError, VERSION, WallKind, WallSpec,
 };
@@ -332,6 +333,26 @@ pub fn validate(scene: &Scene) -> Check {
         positive("settings.max_speed", v)?;
     }
     non_negative("settings.max_initial_overlap", s.max_initial_overlap)?;
+    match s.damping {
+        Some(DampingSpec::Local { alpha }) => {
+            non_negative("settings.damping.alpha", alpha)?;
+            if alpha >= 1.0 {
+                return Err(SceneError::invalid(
+                    "settings.damping.alpha",
+                    format!("must be below 1, got {alpha}"),
+                ));
+            }
+        }
+        Some(DampingSpec::Viscous { c }) => non_negative("settings.damping.c", c)?,
+        Some(DampingSpec::Rayleigh { mass, stiffness }) => {
+            non_negative("settings.damping.mass", mass)?;
+            non_negative("settings.damping.stiffness", stiffness)?;
+        }
+        Some(DampingSpec::AutoGlobal { ratio } | DampingSpec::AutoLocal { ratio }) => {
+            positive("settings.damping.ratio", ratio)?;
+        }
+        None => {}
+    }
     if scene.materials.len() > u16::MAX as usize {
         return Err(SceneError::invalid("materials", "too many materials"));
     }

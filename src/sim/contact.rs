@@ -72,6 +72,8 @@ pub struct LawInput<'a> {
     pub inv_mass: f64,
     /// Normal force of this contact at the last step (0 for a new contact).
     pub fn_old: f64,
+    /// Rayleigh's stiffness-proportional coefficient `b` (s): extra dashpots `b kn` and `b kt`.
+    pub beta: f64,
 }
 
 /// What the law gives.
@@ -79,8 +81,10 @@ pub struct LawInput<'a> {
 pub struct LawOutput {
     /// Normal force (mean over the step), along the normal.
     pub fn_: f64,
-    /// Tangential force along `normal.perp()`.
+    /// Tangential spring force along `normal.perp()` (the history carried on).
     pub ft: f64,
+    /// Total tangential force applied: the spring plus Rayleigh's tangential dashpot, capped.
+    pub ft_total: f64,
     /// Rolling moment on `i` (and `-mr` on `j`).
     pub mr: f64,
     /// Fraction of the step during which the surfaces overlap; 0 means no contact.
@@ -159,14 +163,12 @@ fn implicit_normal_force(c: &LawInput) -> (f64, f64) {
     let p = c.params;
     let h = 0.5 * c.dt * c.inv_mass;
     let base = -c.v_rel.dot(c.normal) + h * c.fn_old;
-    let force = |rate: f64| {
-        normal_force(
-            c.overlap, rate, p.kn, c.damp, c.inv_mass, c.dt, c.model, true,
-        )
-    };
+    let damp = c.damp + c.beta * p.kn;
+    let force =
+        |rate: f64| normal_force(c.overlap, rate, p.kn, damp, c.inv_mass, c.dt, c.model, true);
     // Inside a lasting contact with tension allowed the law is linear: solve it directly.
     if c.model == NormalModel::Tension {
-        let rate = (base - h * p.kn * c.overlap) / (1.0 + h * c.damp);
+        let rate = (base - h * p.kn * c.overlap) / (1.0 + h * damp);
         let reach = 0.5 * c.dt * rate.abs();
         if c.overlap > reach {
             return force(rate);
@@ -189,30 +191,42 @@ pub fn law(c: &LawInput) -> LawOutput {
         implicit_normal_force(c)
     } else {
         let rate = -c.v_rel.dot(c.normal);
+        let damp = c.damp + c.beta * p.kn;
         normal_force(
-            c.overlap, rate, p.kn, c.damp, c.inv_mass, c.dt, c.model, false,
+            c.overlap, rate, p.kn, damp, c.inv_mass, c.dt, c.model, false,
         )
     };
     if frac == 0.0 {
         return LawOutput {
             fn_: 0.0,
             ft: 0.0,
+            ft_total: 0.0,
             mr: 0.0,
             frac,
         };
     }
-    let (mut ft, mut mr) = (0.0, 0.0);
+    let (mut ft, mut ft_total, mut mr) = (0.0, 0.0, 0.0);
     if p.mu > 0.0 {
         let vt = c.v_rel.dot(c.normal.perp());
         let cap = p.mu * fn_.max(0.0);
         ft = (c.ft - p.kt * vt * c.dt * frac).clamp(-cap, cap);
+        ft_total = ft;
+        if c.beta > 0.0 {
+            ft_total = (ft - c.beta * p.kt * vt * frac).clamp(-cap, cap);
+        }
     }
     if p.mu_roll > 0.0 {
         let kr = p.kt * c.r_eff * c.r_eff;
         let cap = p.mu_roll * c.r_eff * fn_.max(0.0);
         mr = (c.mr - kr * c.omega_rel * c.dt * frac).clamp(-cap, cap);
     }
-    LawOutput { fn_, ft, mr, frac }
+    LawOutput {
+        fn_,
+        ft,
+        ft_total,
+        mr,
+        frac,
+    }
 }
 
 #[cfg(test)]
@@ -276,6 +290,7 @@ mod tests {
             onset: true,
             inv_mass: 1.0,
             fn_old: 0.0,
+            beta: 0.0,
         });
         assert!((out.fn_ - 100.0).abs() < 1e-9);
         // Sliding towards -x: the friction force points to +x, that is along -perp(n).

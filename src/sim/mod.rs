@@ -4,6 +4,7 @@
 //! `scene::build` (or by hand in tests) and advanced by [`World::step`].
 
 pub mod contact;
+pub mod damping;
 pub mod detect;
 pub mod discs;
 pub mod error;
@@ -16,6 +17,7 @@ pub mod timestep;
 pub mod walls;
 pub mod world;
 
+pub use damping::Damping;
 pub use discs::Discs;
 pub use error::{Divergence, SimError};
 pub use material::{ContactParams, Material, NormalModel, PairTable};

@@ -12,6 +12,7 @@
 //! gives the same result to the bit.
 
 use super::contact::{Contact, LawInput, law};
+use super::damping::{self, AutoState, Damping};
 use super::detect::{Candidates, DetectInput, Nbs};
 use super::discs::Discs;
 use super::error::{Divergence, SimError};
@@ -39,6 +40,8 @@ pub struct Settings {
     pub max_step_motion: f64,
     /// A run stops when a disc is faster than this (m/s).
     pub max_speed: f64,
+    /// Damping beyond the contacts' dashpots.
+    pub damping: Damping,
 }
 
 impl Default for Settings {
@@ -51,6 +54,7 @@ impl Default for Settings {
             max_overlap: 0.5,
             max_step_motion: 0.5,
             max_speed: f64::INFINITY,
+            damping: Damping::None,
         }
     }
 }
@@ -79,6 +83,7 @@ struct Scratch {
     disc_contacts: Vec<Contact>,
     wall_contacts: Vec<Contact>,
     hits: Vec<WallHit>,
+    auto: AutoState,
 }
 
 /// Everything the simulation advances.
@@ -400,6 +405,14 @@ impl World {
         s.cand.walls.sort_unstable();
         self.disc_forces(s)?;
         self.wall_forces(s)?;
+        damping::apply(
+            &self.settings.damping,
+            &mut s.auto,
+            &mut self.discs,
+            &s.pred_vel,
+            &s.pred_omega,
+            self.settings.dt,
+        );
         std::mem::swap(&mut self.disc_contacts, &mut s.disc_contacts);
         std::mem::swap(&mut self.wall_contacts, &mut s.wall_contacts);
         Ok(())
@@ -419,6 +432,7 @@ impl World {
     }
 
     fn disc_forces(&mut self, s: &mut Scratch) -> Result<(), SimError> {
+        let beta = self.settings.damping.contact_stiffness();
         s.disc_contacts.clear();
         let mut old = 0usize;
         let dt = self.settings.dt;
@@ -462,6 +476,7 @@ impl World {
                 onset: self.settings.onset,
                 inv_mass: d.inv_mass[iu] + d.inv_mass[ju],
                 fn_old: prev.map_or(0.0, |c| c.fn_),
+                beta,
             });
             if out.frac == 0.0 {
                 continue;
@@ -469,12 +484,12 @@ impl World {
             if let Some(e) = self.too_deep(iu, overlap, ri.min(rj)) {
                 return Err(e);
             }
-            let f = n * out.fn_ + t * out.ft;
+            let f = n * out.fn_ + t * out.ft_total;
             let d = &mut self.discs;
             d.force[iu] += f;
             d.force[ju] -= f;
-            d.torque[iu] += -ri * out.ft + out.mr;
-            d.torque[ju] += -rj * out.ft - out.mr;
+            d.torque[iu] += -ri * out.ft_total + out.mr;
+            d.torque[ju] += -rj * out.ft_total - out.mr;
             s.disc_contacts.push(Contact {
                 i,
                 j,
@@ -509,6 +524,7 @@ impl World {
     }
 
     fn wall_forces(&mut self, s: &mut Scratch) -> Result<(), SimError> {
+        let beta = self.settings.damping.contact_stiffness();
         s.wall_contacts.clear();
         let dt = self.settings.dt;
         let mut old = 0usize;
@@ -564,6 +580,7 @@ impl World {
                     onset: self.settings.onset,
                     inv_mass: self.discs.inv_mass[iu],
                     fn_old: prev.map_or(0.0, |c| c.fn_),
+                    beta,
                 });
                 if out.frac == 0.0 {
                     continue;
@@ -571,9 +588,9 @@ impl World {
                 if let Some(e) = self.too_deep(iu, overlap, r) {
                     return Err(e);
                 }
-                let f = n * out.fn_ + t * out.ft;
+                let f = n * out.fn_ + t * out.ft_total;
                 self.discs.force[iu] += f;
-                self.discs.torque[iu] += -r * out.ft + out.mr;
+                self.discs.torque[iu] += -r * out.ft_total + out.mr;
                 self.wall_force[w] -= f;
                 s.wall_contacts.push(Contact {
                     i,
