@@ -5,10 +5,11 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
-use sand::io::csv;
+use sand::io::{FrameFormat, Frames, series};
 use sand::run::{Goal, run};
-use sand::scene::{Scene, SceneError, WallKind, build, spline, state};
+use sand::scene::{Scene, SceneError, WallKind, build, probes, spline, state};
 use sand::sim::SimError;
+use sand::sim::probes::Recorder;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -60,9 +61,36 @@ struct RunArgs {
     /// Folder for frames.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Format of the frames.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: Format,
+    /// VTK frames: add the contact forces as lines.
+    #[arg(long)]
+    contacts: bool,
     /// No progress bar, whatever the terminal.
     #[arg(long)]
     quiet: bool,
+}
+
+/// Frame formats on the command line.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Format {
+    /// One CSV file per frame: id,x,y,vx,vy,omega,radius.
+    Csv,
+    /// VTK XML for ParaView: a .vtu per frame and frames.pvd.
+    Vtk,
+    /// A LAMMPS text dump for OVITO: dump.lammpstrj.
+    Lammps,
+}
+
+impl From<Format> for FrameFormat {
+    fn from(f: Format) -> Self {
+        match f {
+            Format::Csv => FrameFormat::Csv,
+            Format::Vtk => FrameFormat::Vtk,
+            Format::Lammps => FrameFormat::Lammps,
+        }
+    }
 }
 
 /// How a run ended, for the exit code.
@@ -128,25 +156,46 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
             .expect("a valid template"),
     );
     let every = args.every.unwrap_or(0);
-    let mut frame = 0usize;
-    let dir = args.out.clone();
-    let mut write = |w: &sand::sim::World| -> Result<(), Failure> {
-        if let Some(dir) = &dir {
-            csv::save_frame(w, dir, frame)
-                .with_context(|| format!("writing a frame into {}", dir.display()))
-                .map_err(Failure::Other)?;
-            frame += 1;
-        }
-        Ok(())
+    let mut frames = match &args.out {
+        Some(dir) => Some(
+            Frames::new(dir, args.format.into(), args.contacts)
+                .with_context(|| format!("creating {}", dir.display()))
+                .map_err(Failure::Other)?,
+        ),
+        None => None,
     };
-    if every > 0 {
-        write(&world)?;
+    let writing = |e: std::io::Error| Failure::Other(anyhow::anyhow!("writing a frame: {e}"));
+    if every > 0
+        && let Some(f) = &mut frames
+    {
+        f.write(&world).map_err(writing)?;
     }
-    let result = run(
+    let total = world.discs.len();
+    let probe_list = probes::probes(scene, total).map_err(|e| Failure::BadInput(e.into()))?;
+    let mut recorder = (!probe_list.is_empty()).then(|| Recorder::new(probe_list));
+    if let Some(r) = &mut recorder {
+        r.sample(&world);
+    }
+    let probe_every = scene.settings.probe_every;
+    let result: Result<_, Failure> = run(
         &mut world,
         steps,
-        every,
-        |w, _| write(w),
+        1,
+        |w, k| {
+            if let Some(r) = &mut recorder {
+                r.after_step(w);
+                if k % probe_every == 0 {
+                    r.sample(w);
+                }
+            }
+            if every > 0
+                && k % every == 0
+                && let Some(f) = &mut frames
+            {
+                f.write(w).map_err(writing)?;
+            }
+            Ok(())
+        },
         |k| bar.set_position(k),
     );
     bar.finish_and_clear();
@@ -155,6 +204,18 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         state::capture(scene, &world)
             .save(out)
             .map_err(|e| Failure::Other(e.into()))?;
+    }
+    if let Some(r) = &recorder {
+        match &args.out {
+            Some(dir) => {
+                let names: Vec<String> =
+                    scene.probes.iter().map(|p| p.name().to_string()).collect();
+                let paths = series::write_all(r, &names, dir)
+                    .map_err(|e| Failure::Other(anyhow::anyhow!("writing the probes: {e}")))?;
+                println!("probes: {} series in {}", paths.len(), dir.display());
+            }
+            None => println!("probes: {} (give --out DIR to write them)", r.probes.len()),
+        }
     }
     println!("{summary}");
     Ok(())

@@ -30,6 +30,7 @@ pub fn empty_scene() -> Scene {
         discs: Vec::new(),
         walls: Vec::new(),
         generators: Vec::new(),
+        probes: Vec::new(),
         state: None,
     }
 }

@@ -118,6 +118,8 @@ pub struct SandApp {
     pub messages: Vec<String>,
     /// What the last frame drew.
     pub drawn: Drawn,
+    /// Screen rectangle of the canvas in the last frame (for the tests' pointer events).
+    pub canvas_rect: egui::Rect,
     /// Frames per second, smoothed.
     pub fps: f64,
     last_frame: Option<Instant>,
@@ -172,6 +174,7 @@ impl SandApp {
             last_series_step: None,
             messages: Vec::new(),
             drawn: Drawn::default(),
+            canvas_rect: egui::Rect::NOTHING,
             fps: 0.0,
             last_frame: None,
             typed_path: String::new(),
@@ -486,11 +489,13 @@ impl SandApp {
         if ui.ctx().egui_wants_keyboard_input() {
             return;
         }
-        let (undo, redo, save, space, delete, enter, escape) = ui.input_mut(|i| {
+        let (redo, undo, save, space, delete, enter, escape) = ui.input_mut(|i| {
             (
-                i.consume_key(Modifiers::COMMAND, Key::Z),
+                // Redo first: consume_key ignores an extra Shift, so Cmd+Z would take
+                // Cmd+Shift+Z.
                 i.consume_key(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)
                     || i.consume_key(Modifiers::COMMAND, Key::Y),
+                i.consume_key(Modifiers::COMMAND, Key::Z),
                 i.consume_key(Modifiers::COMMAND, Key::S),
                 i.consume_key(Modifiers::NONE, Key::Space),
                 i.consume_key(Modifiers::NONE, Key::Delete),
@@ -528,13 +533,13 @@ impl SandApp {
         ui.horizontal_wrapped(|ui| {
             let playing = self.playing();
             if ui
-                .add_enabled(!playing, egui::Button::new("▶ Play"))
+                .add_enabled(!playing, egui::Button::new("Play"))
                 .clicked()
             {
                 self.play();
             }
             if ui
-                .add_enabled(playing, egui::Button::new("⏸ Pause"))
+                .add_enabled(playing, egui::Button::new("Pause"))
                 .clicked()
             {
                 self.pause();
@@ -552,7 +557,7 @@ impl SandApp {
                 self.step(self.step_n);
             }
             ui.add(egui::DragValue::new(&mut self.step_n).range(1..=1_000_000));
-            if ui.button("⟲ Reset").clicked() {
+            if ui.button("Reset").clicked() {
                 self.reset();
             }
             ui.separator();
@@ -674,6 +679,7 @@ impl SandApp {
         let (response, painter) =
             ui.allocate_painter(ui.available_size(), egui::Sense::click_and_drag());
         let rect = response.rect;
+        self.canvas_rect = rect;
         painter.rect_filled(rect, 0.0, egui::Color32::from_gray(30));
         let snap = self.shown();
         if !self.fitted && rect.width() > 10.0 {

@@ -25,6 +25,8 @@ pub enum Command {
     Capture(Sender<Scene>),
     /// Sleep this long after each step (a test hook for a deliberately slow step).
     SlowDown(Duration),
+    /// Panic the runner thread (a test hook for a runner failure).
+    Panic,
     /// End the thread.
     Shutdown,
 }
@@ -188,6 +190,7 @@ impl Loop {
                 }
             }
             Command::SlowDown(d) => self.slow = d,
+            Command::Panic => panic!("the runner was asked to panic (test hook)"),
             Command::Shutdown => return false,
         }
         self.publish();

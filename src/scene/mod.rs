@@ -8,6 +8,7 @@
 
 pub mod build;
 pub mod error;
+pub mod probes;
 pub mod spline;
 pub mod state;
 pub mod validate;
@@ -49,6 +50,9 @@ pub struct Scene {
     /// Lattice generators, expanded after `discs` in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub generators: Vec<GeneratorSpec>,
+    /// Probes recorded during a run, every `settings.probe_every` steps.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub probes: Vec<probes::ProbeSpec>,
     /// Run state (time and contact history) of a saved run; absent in a fresh scene.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub state: Option<StateSpec>,
@@ -105,9 +109,16 @@ pub struct RunSettings {
     /// Largest overlap allowed at the start, as a fraction of the smaller radius.
     #[serde(default = "default_initial_overlap")]
     pub max_initial_overlap: f64,
+    /// Probes are sampled every this many steps.
+    #[serde(default = "default_probe_every")]
+    pub probe_every: u64,
     /// Damping beyond the contacts' dashpots; absent: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<DampingSpec>,
+}
+
+fn default_probe_every() -> u64 {
+    100
 }
 
 fn default_ratio() -> f64 {
@@ -161,6 +172,7 @@ impl Default for RunSettings {
             max_step_motion: default_max_overlap(),
             max_speed: None,
             max_initial_overlap: default_initial_overlap(),
+            probe_every: default_probe_every(),
             damping: None,
         }
     }

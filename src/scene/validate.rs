@@ -390,6 +390,15 @@ pub fn validate(scene: &Scene) -> Check {
     for (k, g) in scene.generators.iter().enumerate() {
         generator(scene, &format!("generators[{k}]"), g)?;
     }
+    if s.probe_every == 0 {
+        return Err(SceneError::invalid(
+            "settings.probe_every",
+            "must be at least 1",
+        ));
+    }
+    let total: usize =
+        scene.discs.len() + scene.generators.iter().map(|g| g.n * g.m).sum::<usize>();
+    super::probes::probes(scene, total)?;
     if let Some(st) = &scene.state {
         finite("state.time", st.time)?;
         let n = scene.discs.len();

@@ -12,6 +12,7 @@ pub mod geometry;
 pub mod lattice;
 pub mod material;
 pub mod polyline;
+pub mod probes;
 pub mod spline;
 pub mod timestep;
 pub mod walls;

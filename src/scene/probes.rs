@@ -1,0 +1,188 @@
+//! Probes of the scene: what to measure during a run (see `sim::probes`).
+
+use super::{Scene, SceneError};
+use crate::sim::DVec2;
+use crate::sim::probes::Probe;
+use serde::{Deserialize, Serialize};
+
+fn default_bins() -> usize {
+    20
+}
+
+fn default_moving() -> f64 {
+    0.01
+}
+
+fn default_direction() -> DVec2 {
+    DVec2::X
+}
+
+/// A probe, as written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ProbeSpec {
+    /// Flow depth along the bed line `from`-`to`, in `bins` bins: the height above the line of
+    /// the top of the highest disc moving faster than `moving` (m/s).
+    Depth {
+        /// Start of the line.
+        from: DVec2,
+        /// End of the line.
+        to: DVec2,
+        /// Bins (default 20).
+        #[serde(default = "default_bins")]
+        bins: usize,
+        /// Speed threshold (m/s, default 0.01).
+        #[serde(default = "default_moving")]
+        moving: f64,
+    },
+    /// Velocity across the depth at the station `x = at`: mean `vx` of the discs within
+    /// `half_width` of it, in `bins` height bins from `bottom` to `top`.
+    Velocity {
+        /// Station abscissa (m).
+        at: f64,
+        /// Half width of the window (m).
+        half_width: f64,
+        /// Lowest height (m).
+        bottom: f64,
+        /// Highest height (m).
+        top: f64,
+        /// Bins (default 20).
+        #[serde(default = "default_bins")]
+        bins: usize,
+    },
+    /// A tracked disc: x, y, vx, vy, omega.
+    Track {
+        /// Disc index.
+        disc: usize,
+    },
+    /// Kinetic energy (translational, rotational) and elastic energy.
+    Energy,
+    /// Mean coordination number.
+    Coordination,
+    /// Resultant force on a wall and its impulse (the barrier load).
+    WallForce {
+        /// Wall index.
+        wall: usize,
+    },
+    /// Run-out: the farthest disc surface along `direction` (default +x).
+    Front {
+        /// Direction of the flow.
+        #[serde(default = "default_direction")]
+        direction: DVec2,
+    },
+}
+
+impl ProbeSpec {
+    /// Short name, for file names.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ProbeSpec::Depth { .. } => "depth",
+            ProbeSpec::Velocity { .. } => "velocity",
+            ProbeSpec::Track { .. } => "track",
+            ProbeSpec::Energy => "energy",
+            ProbeSpec::Coordination => "coordination",
+            ProbeSpec::WallForce { .. } => "wall_force",
+            ProbeSpec::Front { .. } => "front",
+        }
+    }
+}
+
+/// The core's probes of `scene`, checked; `discs` is the number of discs the scene builds.
+pub fn probes(scene: &Scene, discs: usize) -> Result<Vec<Probe>, SceneError> {
+    let mut out = Vec::new();
+    for (k, p) in scene.probes.iter().enumerate() {
+        let at = |field: &str| format!("probes[{k}].{field}");
+        let bins_ok = |bins: usize| {
+            if bins == 0 || bins > 100_000 {
+                Err(SceneError::invalid(
+                    at("bins"),
+                    format!("must be 1 to 100000, got {bins}"),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        out.push(match *p {
+            ProbeSpec::Depth {
+                from,
+                to,
+                bins,
+                moving,
+            } => {
+                bins_ok(bins)?;
+                if !(from.is_finite() && to.is_finite()) || from == to {
+                    return Err(SceneError::invalid(
+                        at("to"),
+                        "the bed line needs two distinct finite points",
+                    ));
+                }
+                if moving.is_nan() || moving < 0.0 {
+                    return Err(SceneError::invalid(
+                        at("moving"),
+                        format!("must not be negative, got {moving}"),
+                    ));
+                }
+                Probe::Depth {
+                    from,
+                    to,
+                    bins,
+                    moving,
+                }
+            }
+            ProbeSpec::Velocity {
+                at: x,
+                half_width,
+                bottom,
+                top,
+                bins,
+            } => {
+                bins_ok(bins)?;
+                if !(x.is_finite() && half_width > 0.0 && bottom.is_finite() && top > bottom) {
+                    return Err(SceneError::invalid(
+                        at("top"),
+                        "needs a finite station, a positive half width and top above bottom",
+                    ));
+                }
+                Probe::Velocity {
+                    at: x,
+                    half_width,
+                    bottom,
+                    top,
+                    bins,
+                }
+            }
+            ProbeSpec::Track { disc } => {
+                if disc >= discs {
+                    return Err(SceneError::invalid(
+                        at("disc"),
+                        format!("disc {disc} does not exist ({discs} discs)"),
+                    ));
+                }
+                Probe::Track { disc }
+            }
+            ProbeSpec::Energy => Probe::Energy,
+            ProbeSpec::Coordination => Probe::Coordination,
+            ProbeSpec::WallForce { wall } => {
+                if wall >= scene.walls.len() {
+                    return Err(SceneError::invalid(
+                        at("wall"),
+                        format!("wall {wall} does not exist ({} walls)", scene.walls.len()),
+                    ));
+                }
+                Probe::WallForce { wall }
+            }
+            ProbeSpec::Front { direction } => {
+                if !(direction.is_finite() && direction.length() > 0.0) {
+                    return Err(SceneError::invalid(
+                        at("direction"),
+                        "must be a finite, non-zero vector",
+                    ));
+                }
+                Probe::Front {
+                    direction: direction.normalize(),
+                }
+            }
+        });
+    }
+    Ok(out)
+}
