@@ -167,10 +167,15 @@ fn vtk_and_lammps_frames() {
         if format == "vtk" {
             let pvd = std::fs::read_to_string(out.join("frames.pvd")).unwrap();
             for k in 0..3 {
-                for part in ["discs", "walls", "contacts"] {
+                for part in ["discs", "walls"] {
                     assert!(pvd.contains(&format!("{part}_{k:06}.vtu")), "{pvd}");
                 }
             }
+            // No contact in the first frame (the lattice is loose); then there are.
+            assert!(
+                !pvd.contains("contacts_000000.vtu") && pvd.contains("contacts_000002.vtu"),
+                "{pvd}"
+            );
             let vtu = std::fs::read_to_string(out.join("discs_000002.vtu")).unwrap();
             assert!(vtu.contains("NumberOfPoints=\"600\""), "600 discs");
             for name in ["radius", "velocity", "spin", "material", "layer"] {

@@ -20,6 +20,8 @@ fn array(
         out,
         "<DataArray type=\"{kind}\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"ascii\">"
     );
+    // Never an empty element: readers (meshio) expect text even for zero values.
+    out.push('\n');
     for v in values {
         out.push_str(&v);
         out.push(' ');
@@ -211,11 +213,13 @@ impl VtkSeries {
 
     /// Writes frame `k` and rewrites `frames.pvd` (so a run stopped early leaves a valid one).
     pub fn write(&mut self, world: &World, k: usize) -> std::io::Result<()> {
-        let mut parts = vec![
-            (format!("discs_{k:06}.vtu"), discs_vtu(world)),
-            (format!("walls_{k:06}.vtu"), walls_vtu(world)),
-        ];
-        if self.contacts {
+        // A part with nothing in it (no contact yet, no wall present) is left out of the
+        // frame: a VTU with no points is not read by every reader.
+        let mut parts = vec![(format!("discs_{k:06}.vtu"), discs_vtu(world))];
+        if world.active.iter().any(|a| *a) {
+            parts.push((format!("walls_{k:06}.vtu"), walls_vtu(world)));
+        }
+        if self.contacts && world.contact_count() > 0 {
             parts.push((format!("contacts_{k:06}.vtu"), contacts_vtu(world)));
         }
         for (name, text) in &parts {
