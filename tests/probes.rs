@@ -150,9 +150,9 @@ fn vtk_and_lammps_frames() {
                 "run",
                 scene.to_str().unwrap(),
                 "--steps",
-                "100",
+                "400",
                 "--every",
-                "50",
+                "200",
                 "--quiet",
                 "--contacts",
             ])
