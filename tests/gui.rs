@@ -615,3 +615,41 @@ fn a_runner_panic_is_reported_and_play_works_again() {
     );
     assert!(h.state().messages.is_empty(), "no new problem");
 }
+
+/// The Probe tool: a drag along the bed adds a depth probe at the dragged line; with an
+/// energy probe too, the runner records samples once the run plays, which the plot panel
+/// reads live.
+#[test]
+fn probes_placed_with_the_tool_record_during_the_run() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "Probe");
+    let (a, b) = (Pos2::new(500.0, 500.0), Pos2::new(800.0, 500.0));
+    let (wa, wb) = (world(&h, a), world(&h, b));
+    drag(&mut h, a, b);
+    match h.state().doc.probes.as_slice() {
+        [sand::scene::probes::ProbeSpec::Depth { from, to, .. }] => {
+            assert_near(*from, wa, tiny(&h), "depth probe start");
+            assert_near(*to, wb, tiny(&h), "depth probe end");
+        }
+        other => panic!("one depth probe expected, got {other:?}"),
+    }
+    // The inspector's "+ energy" is below its scrolled view here: add it as the button does.
+    h.state_mut().edit("add probe", |s| {
+        s.probes.push(sand::scene::probes::ProbeSpec::Energy)
+    });
+    assert_eq!(h.state().doc.probes.len(), 2);
+    h.state_mut().doc.settings.probe_every = 10;
+    h.state_mut().revision += 1;
+    run_until(&mut h, 0.02);
+    let rec = h.state().runner.probes().lock().unwrap().clone();
+    assert_eq!(rec.probes.len(), 2);
+    assert!(rec.times.len() > 3, "samples recorded: {}", rec.times.len());
+    // Kinetic energy of a falling disc: positive once it moves.
+    assert!(rec.samples[1].last().unwrap()[0] > 0.0);
+    h.step();
+    assert!(
+        h.query_by_label("Export probes (CSV)").is_some(),
+        "the plot panel shows the probes"
+    );
+}

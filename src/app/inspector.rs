@@ -27,6 +27,9 @@ impl SandApp {
         ui.heading("Materials");
         self.materials_panel(ui);
         ui.separator();
+        ui.heading("Probes");
+        self.probes_panel(ui);
+        ui.separator();
         ui.heading("Run settings");
         self.settings_panel(ui);
         if let Some(i) = self.tracked {
@@ -162,6 +165,12 @@ impl SandApp {
                     t.points().len()
                 ));
             }
+            Tool::Probe => {
+                ui.horizontal(|ui| {
+                    ui.radio_value(&mut t.velocity_probe, false, "depth line");
+                    ui.radio_value(&mut t.velocity_probe, true, "velocity station");
+                });
+            }
             Tool::Spline => {
                 ui.checkbox(&mut t.closed, "closed");
                 ui.checkbox(&mut t.clamped, "clamped ends (else natural)");
@@ -214,6 +223,69 @@ impl SandApp {
                 );
             });
         }
+    }
+
+    fn probes_panel(&mut self, ui: &mut Ui) {
+        use crate::scene::probes::ProbeSpec;
+        let mut remove = None;
+        for (k, p) in self.doc.probes.iter().enumerate() {
+            ui.horizontal(|ui| {
+                ui.label(format!("{k}: {}", p.name()));
+                if !self.loaded && ui.small_button("x").clicked() {
+                    remove = Some(k);
+                }
+            });
+        }
+        if let Some(k) = remove {
+            self.edit("remove probe", |s| {
+                s.probes.remove(k);
+            });
+        }
+        if self.loaded {
+            return;
+        }
+        ui.label("the Probe tool draws depth lines and velocity stations");
+        let mut add = None;
+        ui.horizontal_wrapped(|ui| {
+            if ui.button("+ energy").clicked() {
+                add = Some(ProbeSpec::Energy);
+            }
+            if ui.button("+ coordination").clicked() {
+                add = Some(ProbeSpec::Coordination);
+            }
+            if ui.button("+ front").clicked() {
+                add = Some(ProbeSpec::Front {
+                    direction: crate::sim::DVec2::X,
+                });
+            }
+            if let Selection::Wall(w) = self.selection
+                && ui.button("+ force on selected wall").clicked()
+            {
+                add = Some(ProbeSpec::WallForce { wall: w });
+            }
+            if let Selection::Disc(i) = self.selection
+                && ui.button("+ track selected disc").clicked()
+            {
+                add = Some(ProbeSpec::Track { disc: i });
+            }
+        });
+        if let Some(p) = add {
+            self.edit("add probe", |s| s.probes.push(p));
+        }
+        let mut every = self.doc.settings.probe_every;
+        ui.horizontal(|ui| {
+            ui.label("sample every");
+            if ui
+                .add(
+                    DragValue::new(&mut every)
+                        .range(1..=100_000)
+                        .suffix(" steps"),
+                )
+                .changed()
+            {
+                self.edit("probe interval", |s| s.settings.probe_every = every);
+            }
+        });
     }
 
     fn settings_panel(&mut self, ui: &mut Ui) {

@@ -1,7 +1,8 @@
 //! The runner thread: it owns the World, takes commands from the UI over a channel, and
 //! publishes a snapshot every K steps into a latest-wins slot that the UI reads without waiting.
 
-use crate::scene::{Scene, state};
+use crate::scene::{Scene, probes, state};
+use crate::sim::probes::Recorder;
 use crate::sim::walls::PrimShape;
 use crate::sim::{DVec2, World};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
@@ -134,15 +135,22 @@ impl Snapshot {
 /// The latest snapshot, replaced by each new one (latest wins).
 pub type Slot = Arc<Mutex<Option<Arc<Snapshot>>>>;
 
+/// The probes of the loaded run and what they recorded; the runner appends a sample every
+/// `probe_every` steps, holding the lock only for that, and the UI reads it to plot.
+pub type Probes = Arc<Mutex<Recorder>>;
+
 /// The UI's handle on the runner thread.
 pub struct Runner {
     tx: Sender<Command>,
     slot: Slot,
+    probes: Probes,
     handle: Option<JoinHandle<()>>,
 }
 
 struct Loop {
     world: Option<(World, Scene)>,
+    probes: Probes,
+    probe_every: u64,
     playing: bool,
     budget: Option<u64>,
     interval: u64,
@@ -178,6 +186,12 @@ impl Loop {
                 self.budget = Some(n);
             }
             Command::Load(w, s) => {
+                // The scene was built, so its probes are valid.
+                let list = probes::probes(&s, w.discs.len()).unwrap_or_default();
+                let mut rec = Recorder::new(list);
+                rec.sample(&w);
+                *self.probes.lock().expect("probe recorder") = rec;
+                self.probe_every = s.settings.probe_every.max(1);
                 self.world = Some((*w, *s));
                 self.playing = false;
                 self.error = None;
@@ -206,6 +220,12 @@ impl Loop {
         let n = self.budget.map_or(self.interval, |b| b.min(self.interval));
         let start = Instant::now();
         let mut done = 0;
+        let probing = !self
+            .probes
+            .lock()
+            .expect("probe recorder")
+            .probes
+            .is_empty();
         for _ in 0..n {
             if let Err(e) = w.step() {
                 self.error = Some(e.to_string());
@@ -213,6 +233,13 @@ impl Loop {
                 break;
             }
             done += 1;
+            if probing {
+                let mut rec = self.probes.lock().expect("probe recorder");
+                rec.after_step(w);
+                if w.steps % self.probe_every == 0 {
+                    rec.sample(w);
+                }
+            }
             if !self.slow.is_zero() {
                 std::thread::sleep(self.slow);
             }
@@ -259,8 +286,11 @@ impl Runner {
     pub fn start(notify: impl Fn() + Send + 'static) -> Self {
         let (tx, rx) = channel();
         let slot: Slot = Arc::default();
+        let probes: Probes = Arc::default();
         let state = Loop {
             world: None,
+            probes: probes.clone(),
+            probe_every: 100,
             playing: false,
             budget: None,
             interval: 50,
@@ -277,6 +307,7 @@ impl Runner {
         Self {
             tx,
             slot,
+            probes,
             handle: Some(handle),
         }
     }
@@ -289,6 +320,11 @@ impl Runner {
     /// The latest snapshot, without waiting (the lock is held only to swap an `Arc`).
     pub fn latest(&self) -> Option<Arc<Snapshot>> {
         self.slot.lock().ok().and_then(|s| s.clone())
+    }
+
+    /// The probes of the loaded run and their samples.
+    pub fn probes(&self) -> &Probes {
+        &self.probes
     }
 
     /// If the thread has died, why (its panic message).

@@ -25,11 +25,14 @@ pub enum Tool {
     Plane,
     /// Draw a spline: click control points, Enter to finish.
     Spline,
+    /// Place a probe: drag along the bed for a depth profile, or (velocity mode) drag up a
+    /// station for a velocity profile.
+    Probe,
 }
 
 impl Tool {
     /// Every tool, in toolbar order.
-    pub const ALL: [Tool; 8] = [
+    pub const ALL: [Tool; 9] = [
         Tool::Select,
         Tool::Disc,
         Tool::Fill,
@@ -38,6 +41,7 @@ impl Tool {
         Tool::Arc,
         Tool::Plane,
         Tool::Spline,
+        Tool::Probe,
     ];
 
     /// Toolbar label.
@@ -51,6 +55,7 @@ impl Tool {
             Tool::Arc => "Arc",
             Tool::Plane => "Plane",
             Tool::Spline => "Spline",
+            Tool::Probe => "Probe",
         }
     }
 
@@ -69,6 +74,9 @@ impl Tool {
             }
             Tool::Plane => "drag from a point of the plane towards its free side",
             Tool::Spline => "click control points; Enter finishes; drag them later with Select",
+            Tool::Probe => {
+                "drag along the bed: a flow-depth profile; with velocity mode, drag up a station: a velocity profile"
+            }
         }
     }
 }
@@ -115,6 +123,8 @@ pub struct ToolSettings {
     pub clamped: bool,
     /// New splines: largest gap to their segments (m).
     pub spline_tolerance: f64,
+    /// The probe tool places velocity stations instead of depth lines.
+    pub velocity_probe: bool,
     points: Vec<DVec2>,
     drag: Option<Drag>,
     hover: Option<DVec2>,
@@ -132,6 +142,7 @@ impl Default for ToolSettings {
             closed: false,
             clamped: false,
             spline_tolerance: 2e-4,
+            velocity_probe: false,
             points: Vec::new(),
             drag: None,
             hover: None,
@@ -341,7 +352,9 @@ impl SandApp {
             self.tools.drag = Some(match self.tool {
                 Tool::Select if running || self.loaded => Drag::Pan,
                 Tool::Select => self.select_drag(start, reach),
-                Tool::Disc | Tool::Fill | Tool::Segment | Tool::Plane => Drag::Shape { start },
+                Tool::Disc | Tool::Fill | Tool::Segment | Tool::Plane | Tool::Probe => {
+                    Drag::Shape { start }
+                }
                 _ => Drag::Pan,
             });
         }
@@ -513,6 +526,26 @@ impl SandApp {
                 w.b = Some(end);
                 self.edit("add segment", |s| s.walls.push(w));
             }
+            Tool::Probe if start != end => {
+                use crate::scene::probes::ProbeSpec;
+                let p = if self.tools.velocity_probe {
+                    ProbeSpec::Velocity {
+                        at: start.x,
+                        half_width: (2.0 * self.tools.radius[1]).max(1e-4),
+                        bottom: start.y.min(end.y),
+                        top: start.y.max(end.y),
+                        bins: 20,
+                    }
+                } else {
+                    ProbeSpec::Depth {
+                        from: start,
+                        to: end,
+                        bins: 20,
+                        moving: 0.01,
+                    }
+                };
+                self.edit("add probe", |s| s.probes.push(p));
+            }
             Tool::Plane if start != end => {
                 let mut w = wall(WallKind::Plane, &material);
                 w.point = Some(start);
@@ -573,6 +606,25 @@ impl SandApp {
                 }
             }
             _ => {}
+        }
+        // Probes with a place: depth lines and velocity stations.
+        for p in &self.doc.probes {
+            use crate::scene::probes::ProbeSpec;
+            let (a, b, colour) = match *p {
+                ProbeSpec::Depth { from, to, .. } => (from, to, Color32::from_rgb(80, 220, 230)),
+                ProbeSpec::Velocity {
+                    at, bottom, top, ..
+                } => (
+                    DVec2::new(at, bottom),
+                    DVec2::new(at, top),
+                    Color32::from_rgb(230, 90, 220),
+                ),
+                _ => continue,
+            };
+            painter.line_segment(
+                [self.view.to_screen(rect, a), self.view.to_screen(rect, b)],
+                Stroke::new(1.5, colour),
+            );
         }
         // Control points of a selected spline or polyline, to drag.
         if let super::Selection::Wall(w) = self.selection
