@@ -165,28 +165,15 @@ fn add_arrow(mesh: &mut Mesh, a: Pos2, b: Pos2, width: f32, colour: Color32) {
     add_line(mesh, b, b - u * head - n * head * 0.5, width, colour);
 }
 
-/// Points along a primitive, for drawing.
+/// Points along a primitive, for drawing: a plane reaches across the visible box.
 pub fn prim_points(p: &PrimShape, visible: (DVec2, DVec2)) -> Vec<DVec2> {
-    match *p {
-        PrimShape::Segment { a, b } => vec![a, b],
-        PrimShape::Arc {
-            center,
-            radius,
-            start,
-            sweep,
-        } => {
-            let n = ((sweep * 24.0).ceil() as usize).clamp(8, 256);
-            (0..=n)
-                .map(|k| center + DVec2::from_angle(start + sweep * k as f64 / n as f64) * radius)
-                .collect()
+    let reach = match *p {
+        PrimShape::Plane { point, .. } => {
+            (visible.1 - visible.0).length() + (point - visible.0).length()
         }
-        PrimShape::Plane { point, normal } => {
-            // A long segment across the visible box.
-            let t = normal.perp();
-            let reach = (visible.1 - visible.0).length() + (point - visible.0).length();
-            vec![point - t * reach, point + t * reach]
-        }
-    }
+        _ => 0.0,
+    };
+    p.points(reach)
 }
 
 /// Paints `snap` on `painter` within `rect`.

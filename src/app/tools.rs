@@ -164,31 +164,7 @@ impl ToolSettings {
 }
 
 fn wall(kind: WallKind, material: &str) -> WallSpec {
-    WallSpec {
-        kind,
-        material: material.to_string(),
-        name: None,
-        a: None,
-        b: None,
-        points: None,
-        closed: None,
-        start_condition: None,
-        end_condition: None,
-        start_tangent: None,
-        end_tangent: None,
-        parametrisation: None,
-        tolerance: None,
-        curvature: None,
-        center: None,
-        radius: None,
-        start: None,
-        sweep: None,
-        point: None,
-        normal: None,
-        from: None,
-        until: None,
-        motion: None,
-    }
+    WallSpec::new(kind, material)
 }
 
 /// The discs of a lattice filling the rectangle `[lo, hi]`, or none if it is too small.
@@ -220,17 +196,8 @@ pub fn fill_discs(s: &ToolSettings, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
         .discs()
         .into_iter()
         .map(|d| DiscSpec {
-            pos: d.pos,
-            radius: d.radius,
-            material: s.material.clone(),
             density: Some(d.density),
-            vel: DVec2::ZERO,
-            omega: 0.0,
-            angle: 0.0,
-            fixed: false,
-            layer: 0,
-            force: None,
-            torque: None,
+            ..DiscSpec::new(d.pos, d.radius, &s.material)
         })
         .collect()
 }
@@ -485,19 +452,7 @@ impl SandApp {
     }
 
     fn add_disc(&mut self, p: DVec2, radius: f64, material: String) {
-        let d = DiscSpec {
-            pos: p,
-            radius,
-            material,
-            density: None,
-            vel: DVec2::ZERO,
-            omega: 0.0,
-            angle: 0.0,
-            fixed: false,
-            layer: 0,
-            force: None,
-            torque: None,
-        };
+        let d = DiscSpec::new(p, radius, &material);
         self.edit("add disc", |s| s.discs.push(d));
     }
 

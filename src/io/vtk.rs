@@ -4,7 +4,6 @@
 //! lists every frame with its time.
 
 use crate::sim::World;
-use crate::sim::walls::PrimShape;
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -134,28 +133,8 @@ pub fn walls_vtu(world: &World) -> String {
         if !active {
             continue;
         }
-        let pts: Vec<crate::sim::DVec2> = match p.shape {
-            PrimShape::Segment { a, b } => vec![a, b],
-            PrimShape::Arc {
-                center,
-                radius,
-                start,
-                sweep,
-            } => {
-                let n = ((sweep * 24.0).ceil() as usize).max(2);
-                (0..=n)
-                    .map(|k| {
-                        center
-                            + crate::sim::DVec2::from_angle(start + sweep * k as f64 / n as f64)
-                                * radius
-                    })
-                    .collect()
-            }
-            PrimShape::Plane { point, normal } => {
-                let t = normal.perp();
-                vec![point - t * 10.0, point + t * 10.0]
-            }
-        };
+        // Planes: 10 m either side of their point, enough for any scene of this scale.
+        let pts = p.shape.points(10.0);
         for w in pts.windows(2) {
             points.push([w[0].x, w[0].y]);
             points.push([w[1].x, w[1].y]);

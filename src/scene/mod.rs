@@ -519,6 +519,57 @@ pub struct WallContactSpec {
     pub fn_: f64,
 }
 
+impl WallSpec {
+    /// A wall of `kind` and `material` with no geometry yet: the caller fills in the fields of
+    /// its kind.
+    pub fn new(kind: WallKind, material: &str) -> Self {
+        Self {
+            kind,
+            material: material.to_string(),
+            name: None,
+            a: None,
+            b: None,
+            points: None,
+            closed: None,
+            start_condition: None,
+            end_condition: None,
+            start_tangent: None,
+            end_tangent: None,
+            parametrisation: None,
+            tolerance: None,
+            curvature: None,
+            center: None,
+            radius: None,
+            start: None,
+            sweep: None,
+            point: None,
+            normal: None,
+            from: None,
+            until: None,
+            motion: None,
+        }
+    }
+}
+
+impl DiscSpec {
+    /// A disc at rest at `pos`, of `radius` and `material`, with the material's density.
+    pub fn new(pos: DVec2, radius: f64, material: &str) -> Self {
+        Self {
+            pos,
+            radius,
+            material: material.to_string(),
+            density: None,
+            vel: DVec2::ZERO,
+            omega: 0.0,
+            angle: 0.0,
+            fixed: false,
+            layer: 0,
+            force: None,
+            torque: None,
+        }
+    }
+}
+
 impl Scene {
     /// Parses a scene from JSON text; syntax and type errors carry line and column.
     pub fn from_json(text: &str) -> Result<Self, SceneError> {

@@ -172,6 +172,32 @@ impl PrimShape {
         }
     }
 
+    /// Points along the primitive, for drawing and export: a segment's ends, an arc sampled
+    /// finely enough to look round, a plane as a segment reaching `reach` either side of its
+    /// point.
+    pub fn points(&self, reach: f64) -> Vec<DVec2> {
+        match *self {
+            PrimShape::Segment { a, b } => vec![a, b],
+            PrimShape::Arc {
+                center,
+                radius,
+                start,
+                sweep,
+            } => {
+                let n = ((sweep * 24.0).ceil() as usize).clamp(8, 256);
+                (0..=n)
+                    .map(|k| {
+                        center + DVec2::from_angle(start + sweep * k as f64 / n as f64) * radius
+                    })
+                    .collect()
+            }
+            PrimShape::Plane { point, normal } => {
+                let t = normal.perp();
+                vec![point - t * reach, point + t * reach]
+            }
+        }
+    }
+
     /// The primitive moved rigidly by `motion` to time `t`.
     pub fn placed(&self, motion: &Motion, t: f64) -> PrimShape {
         match *self {
