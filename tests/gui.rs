@@ -653,3 +653,51 @@ fn probes_placed_with_the_tool_record_during_the_run() {
         "the plot panel shows the probes"
     );
 }
+
+/// Saving while a run is loaded writes the run's present state, which reopens as a scene
+/// that continues (its time and the discs where they were).
+#[test]
+fn saving_during_a_run_writes_its_state() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    run_until(&mut h, 0.01);
+    let (t, pos) = {
+        let s = h.state().snapshot.clone().unwrap();
+        (s.time, s.pos.clone())
+    };
+    let path = temp_dir().join("running.json");
+    h.state_mut().save_to(path.clone());
+    assert!(
+        wait_until(&mut h, Duration::from_secs(5), |_| path.exists()),
+        "the state is written"
+    );
+    let saved = Scene::from_json(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(saved.state.as_ref().unwrap().time, t);
+    assert_eq!(saved.discs.len(), pos.len());
+    assert!(saved.discs.iter().zip(&pos).all(|(d, p)| d.pos == *p));
+    // It reopens and continues from there.
+    let mut world = sand::scene::build(&saved).unwrap();
+    world.step().unwrap();
+    assert!(world.time > t);
+}
+
+/// A run that diverges is reported in the window; the scene stays editable.
+#[test]
+fn a_diverged_run_is_reported() {
+    let _serial = serial();
+    let mut scene = small_scene();
+    scene.settings.allow_unstable_dt = true;
+    scene.settings.dt = Some(2e-3);
+    let mut h = harness(scene);
+    click(&mut h, "Play");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| a
+            .messages
+            .iter()
+            .any(|m| m.contains("diverged"))),
+        "divergence reported: {:?}",
+        h.state().messages
+    );
+    assert!(!h.state().playing());
+    assert_eq!(h.state().doc.discs.len(), small_scene().discs.len());
+}
