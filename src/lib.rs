@@ -8,9 +8,11 @@
 //! - [`scene`]: the user's document (JSON): load, validate, save, and build a [`sim::World`].
 //! - [`io`]: exports of a run (CSV frames).
 //! - [`run`]: the headless run loop.
+//! - [`script`]: the Lua API (`sand.*`) over the scene, sandboxed.
 
 pub mod app;
 pub mod io;
 pub mod run;
 pub mod scene;
+pub mod script;
 pub mod sim;

@@ -40,6 +40,38 @@ struct Cli {
 enum Command {
     /// Run a scene headless.
     Run(RunArgs),
+    /// Build a scene with a Lua script (see docs/lua-api.md), write it, optionally run it.
+    Script(ScriptArgs),
+}
+
+#[derive(clap::Args)]
+struct ScriptArgs {
+    /// The Lua script.
+    script: PathBuf,
+    /// Write the scene the script built.
+    #[arg(long, value_name = "SCENE.json")]
+    out: Option<PathBuf>,
+    /// Run the scene the script built, as `sand run` does, and print the summary.
+    #[arg(long)]
+    run: bool,
+    /// With --run: run until this simulated time (s); default one second more.
+    #[arg(long, requires = "run", conflicts_with = "steps")]
+    time: Option<f64>,
+    /// With --run: run this many steps.
+    #[arg(long, requires = "run")]
+    steps: Option<u64>,
+    /// With --run: write the end state as a scene.
+    #[arg(long = "final", value_name = "OUT.json", requires = "run")]
+    final_state: Option<PathBuf>,
+    /// Seconds of script time allowed (not counting the simulation in `sand.run`).
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    time_limit: f64,
+    /// Memory allowed to the script (MiB).
+    #[arg(long, value_name = "MIB", default_value_t = 256)]
+    memory_limit: usize,
+    /// No progress bar, whatever the terminal.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(clap::Args)]
@@ -221,6 +253,69 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Runs a script, writes and runs the scene it built.
+fn script(args: &ScriptArgs) -> Result<(), Failure> {
+    use sand::script::{ErrorKind, Limits, ScriptHost, empty_scene};
+    let name = args.script.display().to_string();
+    let code = std::fs::read_to_string(&args.script)
+        .map_err(|e| Failure::BadInput(anyhow::anyhow!("{name}: {e}")))?;
+    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
+        return Err(Failure::BadInput(anyhow::anyhow!(
+            "--time-limit must be a positive number of seconds"
+        )));
+    }
+    let limits = Limits {
+        memory_bytes: args.memory_limit.saturating_mul(1 << 20),
+        time: Some(std::time::Duration::from_secs_f64(args.time_limit)),
+        ..Limits::default()
+    };
+    let mut host = ScriptHost::new(empty_scene(), limits)
+        .map_err(|e| Failure::Other(anyhow::anyhow!("{e}")))?;
+    host.set_print_sink(Some(Box::new(|line: &str| println!("{line}"))));
+    if let Err(e) = host.run_chunk(&name, &code) {
+        return Err(match e.kind {
+            ErrorKind::Diverged => Failure::Diverged(anyhow::anyhow!("{e}")),
+            ErrorKind::Host => Failure::Other(anyhow::anyhow!("{e}")),
+            _ => Failure::BadInput(anyhow::anyhow!("{e}")),
+        });
+    }
+    let scene = host.scene();
+    let discs = sand::script::all_discs(&scene).len();
+    println!(
+        "{name}: {discs} discs, {} walls, {} materials",
+        scene.walls.len(),
+        scene.materials.len()
+    );
+    if args.out.is_some() || args.run {
+        // The same checks as a run: a scene that would not run is not written either.
+        build(&scene).map_err(|e| match e {
+            SceneError::Sim(SimError::Diverged(d)) => {
+                Failure::Diverged(anyhow::anyhow!("{name}: the scene: {d}"))
+            }
+            e => Failure::BadInput(anyhow::anyhow!("{name}: the scene: {e}")),
+        })?;
+    }
+    if let Some(out) = &args.out {
+        scene.save(out).map_err(|e| Failure::Other(e.into()))?;
+        println!("wrote {}", out.display());
+    }
+    if args.run {
+        let run_args = RunArgs {
+            scene: args.out.clone().unwrap_or_else(|| args.script.clone()),
+            time: args.time,
+            steps: args.steps,
+            final_state: args.final_state.clone(),
+            every: None,
+            out: None,
+            format: Format::Csv,
+            contacts: false,
+            quiet: args.quiet,
+        };
+        run_scene(&scene, &name, &run_args)?;
+    }
+    Ok(())
+}
+
 /// Opens the GUI; a scene that fails to load is reported in the window, over the default.
 fn gui(
     scene: Option<&Path>,
@@ -247,6 +342,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => {
             load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))
         }
+        Some(Command::Script(args)) => script(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -34,7 +34,7 @@ impl SandApp {
             egui::ScrollArea::horizontal().show(ui, |ui| {
                 ui.horizontal(|ui| {
                     for k in 0..rec.probes.len() {
-                        probe_plot(ui, &rec, k, &self.doc.probes[k].name().to_string());
+                        probe_plot(ui, &rec, k, rec.probes[k].name());
                     }
                 });
             });

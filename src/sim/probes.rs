@@ -60,6 +60,19 @@ pub enum Probe {
 }
 
 impl Probe {
+    /// Short name, for plots and file names.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Probe::Depth { .. } => "depth",
+            Probe::Velocity { .. } => "velocity",
+            Probe::Track { .. } => "track",
+            Probe::Energy => "energy",
+            Probe::Coordination => "coordination",
+            Probe::WallForce { .. } => "wall_force",
+            Probe::Front { .. } => "front",
+        }
+    }
+
     /// Names of the values of a sample.
     pub fn columns(&self) -> Vec<String> {
         match self {

@@ -1,0 +1,161 @@
+//! `sand.run` (build the scene into a world, run it headless with the core's run loop, and keep
+//! its end state as the scene), `sand.save` and `sand.load`: the only ways a script reaches the
+//! file system.
+
+use super::Ctx;
+use super::args::{Args, api_err, type_of};
+use crate::run::{Goal, run as run_world};
+use crate::scene::validate::validate;
+use crate::scene::{Scene, SceneError, build, state};
+use crate::sim::SimError;
+use mlua::{Lua, Table, Value};
+use std::path::Path;
+use std::time::Instant;
+
+/// Steps between two looks at the stop flag during a run.
+const STOP_EVERY: u64 = 64;
+
+/// Why a run ended early.
+enum RunEnd {
+    Sim(SimError),
+    Stopped,
+}
+
+impl From<SimError> for RunEnd {
+    fn from(e: SimError) -> Self {
+        RunEnd::Sim(e)
+    }
+}
+
+fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
+    const F: &str = "sand.run";
+    let a = Args::new(
+        F,
+        v,
+        &["time", "steps", "to"],
+        "sand.run{time=0.5} or sand.run{steps=1000}",
+    )?;
+    let (time, steps, until) = (a.num("time")?, a.uint("steps")?, a.num("to")?);
+    let scene = ctx.scene.borrow().clone();
+    let mut world = build(&scene).map_err(|e| match e {
+        SceneError::Sim(SimError::Diverged(d)) => {
+            let m = format!("{F}: diverged: {d}");
+            ctx.diverged.replace(Some(m.clone()));
+            api_err(m)
+        }
+        e => api_err(format!("{F}: the scene does not build: {e}")),
+    })?;
+    let goal = match (time, steps, until) {
+        (Some(t), None, None) if t >= 0.0 => Goal::Time(world.time + t),
+        (None, Some(n), None) => Goal::Steps(n),
+        (None, None, Some(t)) => Goal::Time(t),
+        (Some(t), None, None) => {
+            return Err(api_err(format!("{F}: `time` must be >= 0, got {t}")));
+        }
+        _ => {
+            return Err(api_err(format!(
+                "{F}: give one of `time` (seconds to run), `to` (a time to reach) or `steps`"
+            )));
+        }
+    };
+    let n = goal.steps_from(&world);
+    let start = Instant::now();
+    let guard = &ctx.guard;
+    let result = run_world::<RunEnd>(
+        &mut world,
+        n,
+        STOP_EVERY,
+        |_, _| {
+            if guard.stop_requested() {
+                Err(RunEnd::Stopped)
+            } else {
+                Ok(())
+            }
+        },
+        |_| {},
+    );
+    // The simulation's time is not the script's.
+    guard.extend(start.elapsed());
+    let summary = match result {
+        Ok(s) => s,
+        Err(RunEnd::Stopped) => {
+            return Err(api_err(format!(
+                "{F}: stopped by the user at t = {} s",
+                world.time
+            )));
+        }
+        Err(RunEnd::Sim(e)) => {
+            let m = match e {
+                SimError::Diverged(d) => format!("{F}: diverged: {d}"),
+                e => format!("{F}: {e}"),
+            };
+            ctx.diverged.replace(Some(m.clone()));
+            return Err(api_err(m));
+        }
+    };
+    *ctx.scene.borrow_mut() = state::capture(&scene, &world);
+    let t = lua.create_table()?;
+    t.set("steps", summary.steps)?;
+    t.set("time", summary.time)?;
+    t.set("wall_s", summary.wall_s)?;
+    t.set("discs", summary.discs)?;
+    t.set("contacts", summary.contacts)?;
+    t.set("kinetic_energy", summary.kinetic_energy)?;
+    t.set("dt", world.settings.dt)?;
+    Ok(t)
+}
+
+fn path_arg(ctx: &Ctx, func: &str, v: &Value) -> mlua::Result<String> {
+    if !ctx.limits.files {
+        return Err(api_err(format!(
+            "{func}: files are not available to scripts here"
+        )));
+    }
+    match v {
+        Value::String(s) => Ok(s.to_str()?.to_string()),
+        v => Err(api_err(format!(
+            "{func}: expects a file path, got {}",
+            type_of(v)
+        ))),
+    }
+}
+
+fn save(ctx: &Ctx, v: Value) -> mlua::Result<()> {
+    let path = path_arg(ctx, "sand.save", &v)?;
+    let scene = ctx.scene.borrow().clone();
+    scene
+        .save(Path::new(&path))
+        .map_err(|e| api_err(format!("sand.save: {e}")))
+}
+
+fn load(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
+    let path = path_arg(ctx, "sand.load", &v)?;
+    let scene = Scene::load(Path::new(&path)).map_err(|e| match e {
+        SceneError::Io { .. } => api_err(format!("sand.load: {e}")),
+        e => api_err(format!("sand.load: {path}: {e}")),
+    })?;
+    validate(&scene).map_err(|e| api_err(format!("sand.load: {path}: {e}")))?;
+    let n = super::api::disc_count(&scene);
+    if n > ctx.limits.max_discs {
+        return Err(api_err(format!(
+            "sand.load: {path} has {n} discs, more than the limit of {}",
+            ctx.limits.max_discs
+        )));
+    }
+    *ctx.scene.borrow_mut() = scene;
+    Ok(n)
+}
+
+/// Registers `run`, `save` and `load` into `raw`.
+pub fn register(lua: &Lua, raw: &Table, ctx: &std::rc::Rc<Ctx>) -> mlua::Result<()> {
+    let c = ctx.clone();
+    raw.set(
+        "run",
+        lua.create_function(move |lua, v: Value| run(lua, &c, v))?,
+    )?;
+    let c = ctx.clone();
+    raw.set("save", lua.create_function(move |_, v: Value| save(&c, v))?)?;
+    let c = ctx.clone();
+    raw.set("load", lua.create_function(move |_, v: Value| load(&c, v))?)?;
+    Ok(())
+}
