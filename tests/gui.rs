@@ -701,3 +701,83 @@ fn a_diverged_run_is_reported() {
     assert!(!h.state().playing());
     assert_eq!(h.state().doc.discs.len(), small_scene().discs.len());
 }
+
+/// Types `line` into the console's input and presses Enter.
+fn console_line(h: &mut Harness<'_, SandApp>, line: &str) {
+    h.get_by(|n| n.data().placeholder() == Some("Lua")).click();
+    h.step();
+    h.get_by(|n| n.data().placeholder() == Some("Lua"))
+        .type_text(line);
+    h.step();
+    h.key_press(Key::Enter);
+    h.step();
+}
+
+/// The console: a line that adds a lattice adds its discs to the scene (one undoable edit);
+/// a chunk spread over lines runs once complete; an error line shows its message.
+#[test]
+fn console_lines_edit_the_scene() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "console");
+    h.step();
+    let before = h.state().doc.discs.len();
+    console_line(
+        &mut h,
+        "sand.lattice{kind=\"regular\", n=4, m=2, x0=0.02, y0=0.05, rmin=0.002, rmax=0.002, material=\"sand\"}",
+    );
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| a.doc.discs.len()
+            == before + 8),
+        "8 discs added: {} (console: {:?})",
+        h.state().doc.discs.len(),
+        h.state().console.lines
+    );
+    // The console's input has the keyboard (Ctrl+Z would undo its text): undo from the menu.
+    click(&mut h, "Edit");
+    h.step();
+    click(&mut h, "Undo script");
+    assert_eq!(
+        h.state().doc.discs.len(),
+        before,
+        "undo removes the script's discs"
+    );
+    // Multi-line: the chunk waits for its end.
+    console_line(&mut h, "for k = 1, 3 do");
+    console_line(
+        &mut h,
+        "  sand.disc{x = 0.02 * k, y = 0.09, radius = 0.002, material = \"sand\"}",
+    );
+    assert_eq!(
+        h.state().console.pending.lines().count(),
+        2,
+        "incomplete chunk kept"
+    );
+    console_line(&mut h, "end");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| a.doc.discs.len()
+            == before + 3),
+        "3 discs from the loop: {:?}",
+        h.state().console.lines
+    );
+    console_line(
+        &mut h,
+        "sand.disc{x = 0.0, y = 0.0, radius = -1, material = \"sand\"}",
+    );
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| a
+            .console
+            .lines
+            .iter()
+            .any(
+                |(k, l)| *k == sand::app::console::LineKind::Error && l.contains("radius")
+            )),
+        "the error is shown: {:?}",
+        h.state().console.lines
+    );
+    assert_eq!(
+        h.state().doc.discs.len(),
+        before + 3,
+        "a failed chunk changes nothing"
+    );
+}

@@ -7,6 +7,7 @@
 //! to what is on screen and takes effect on Play.
 
 pub mod canvas;
+pub mod console;
 mod files;
 pub mod history;
 mod inspector;
@@ -133,6 +134,8 @@ pub struct SandApp {
     /// Pause the run once its time reaches this (s), and say so on standard output (used by
     /// the screenshot script to catch a run at a known moment).
     pub pause_at: Option<f64>,
+    /// The Lua console.
+    pub console: console::Console,
 }
 
 impl SandApp {
@@ -182,6 +185,7 @@ impl SandApp {
             saving: None,
             show_plots: true,
             pause_at: None,
+            console: console::Console::default(),
         }
     }
 
@@ -223,6 +227,18 @@ impl SandApp {
     /// run's present state becomes the document first, so the edit applies to what is shown;
     /// its contact history is dropped, as the discs it refers to may change.
     pub fn edit(&mut self, what: &str, f: impl FnOnce(&mut Scene)) {
+        if !self.detach_run() {
+            return;
+        }
+        self.history.record(what, self.doc.clone());
+        f(&mut self.doc);
+        self.revision += 1;
+        self.dirty = true;
+    }
+
+    /// If a run is loaded (and paused), makes its present state the document, undoably, and
+    /// drops the run; false (with a message) if the state could not be taken.
+    pub fn detach_run(&mut self) -> bool {
         if self.loaded {
             match self.capture(Duration::from_secs(2)) {
                 Some(mut state) => {
@@ -239,16 +255,13 @@ impl SandApp {
                 }
                 None => {
                     self.report("could not take the run's state: the edit was not made");
-                    return;
+                    return false;
                 }
             }
             self.loaded = false;
             self.snapshot = None;
         }
-        self.history.record(what, self.doc.clone());
-        f(&mut self.doc);
-        self.revision += 1;
-        self.dirty = true;
+        true
     }
 
     /// Undoes the last edit.
@@ -461,6 +474,7 @@ impl SandApp {
         self.last_frame = Some(now);
         self.poll_runner();
         self.poll_saving();
+        self.poll_console();
         self.shortcuts(ui);
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
@@ -471,6 +485,12 @@ impl SandApp {
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| self.inspector(ui));
             });
+        if self.console.open {
+            egui::Panel::right("console")
+                .resizable(true)
+                .default_size(360.0)
+                .show(ui, |ui| self.console_panel(ui));
+        }
         if self.show_plots {
             egui::Panel::bottom("plots")
                 .resizable(true)
@@ -639,6 +659,7 @@ impl SandApp {
                 self.set_layers();
             }
             ui.checkbox(&mut self.show_plots, "plots");
+            ui.checkbox(&mut self.console.open, "console");
         });
     }
 
