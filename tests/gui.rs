@@ -781,3 +781,29 @@ fn console_lines_edit_the_scene() {
         "a failed chunk changes nothing"
     );
 }
+
+/// An example script runs from the console as it runs headless, and gives the same scene.
+#[test]
+fn example_script_runs_from_the_console() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "console");
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/lattice.lua");
+    h.state_mut().console_run_file(&file);
+    assert!(
+        wait_until(&mut h, Duration::from_secs(30), |a| !a.console.running),
+        "the script ends"
+    );
+    let code = std::fs::read_to_string(&file).unwrap();
+    let mut host =
+        sand::script::ScriptHost::new(sand::script::empty_scene(), sand::script::Limits::default())
+            .unwrap();
+    host.set_scene(small_scene());
+    host.run_chunk("lattice.lua", &code).unwrap();
+    assert_eq!(
+        h.state().doc,
+        host.scene(),
+        "console: {:?}",
+        h.state().console.lines
+    );
+}

@@ -132,6 +132,11 @@ impl SandApp {
         }
         c.history.push(code.trim_end().to_string());
         c.history_pos = None;
+        self.console_run(code);
+    }
+
+    /// Sends a complete chunk to the worker, with the present scene.
+    fn console_run(&mut self, code: String) {
         if self.playing() {
             self.console.push(
                 LineKind::Error,
@@ -167,6 +172,21 @@ impl SandApp {
             self.console.worker = None;
             self.console
                 .push(LineKind::Error, "the Lua worker has stopped; try again");
+        }
+    }
+
+    /// Runs a Lua file as one chunk (the host reads it; the script itself gets no file access).
+    pub fn console_run_file(&mut self, path: &std::path::Path) {
+        match std::fs::read_to_string(path) {
+            Ok(code) => {
+                self.console.pending.clear();
+                self.console
+                    .push(LineKind::Input, &format!("> -- {}", path.display()));
+                self.console_run(code);
+            }
+            Err(e) => self
+                .console
+                .push(LineKind::Error, &format!("{}: {e}", path.display())),
         }
     }
 
@@ -217,6 +237,24 @@ impl SandApp {
             }
             if ui.button("Clear").clicked() {
                 self.console.lines.clear();
+            }
+            if ui
+                .button("Run file…")
+                .on_hover_text(
+                    "run a Lua file (the typed path, or pick one), e.g. scripts/lattice.lua",
+                )
+                .clicked()
+            {
+                let path = if self.typed_path.trim().is_empty() {
+                    rfd::FileDialog::new()
+                        .add_filter("Lua", &["lua"])
+                        .pick_file()
+                } else {
+                    Some(std::path::PathBuf::from(self.typed_path.trim()))
+                };
+                if let Some(p) = path {
+                    self.console_run_file(&p);
+                }
             }
         });
         ui.label("the sand API (docs/lua-api.md), e.g. sand.lattice{kind=\"dense\", n=10, m=5, x0=0.01, y0=0.01, rmin=0.002, rmax=0.003, material=\"sand\"}");
