@@ -1,0 +1,374 @@
+//! The window's layout: toolbar, status bar, canvas (with its grid and scale bar) and
+//! dialogs, and the document's preview when no run is loaded.
+
+use super::canvas::{self, ColourMode, PaintInput};
+use super::runner::{Command, Snapshot};
+use super::tools::{Selection, Tool};
+use super::{Preview, SandApp};
+use crate::scene::{Scene, build};
+use crate::sim::DVec2;
+use std::sync::Arc;
+
+impl SandApp {
+    pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let playing = self.playing();
+            if ui
+                .add_enabled(!playing, egui::Button::new("Play"))
+                .clicked()
+            {
+                self.play();
+            }
+            if ui
+                .add_enabled(playing, egui::Button::new("Pause"))
+                .clicked()
+            {
+                self.pause();
+            }
+            if ui
+                .add_enabled(!playing, egui::Button::new("Step"))
+                .clicked()
+            {
+                self.step(1);
+            }
+            if ui
+                .add_enabled(!playing, egui::Button::new(format!("Step {}", self.step_n)))
+                .clicked()
+            {
+                self.step(self.step_n);
+            }
+            ui.add(egui::DragValue::new(&mut self.step_n).range(1..=1_000_000));
+            if ui.button("Reset").clicked() {
+                self.reset();
+            }
+            ui.separator();
+            ui.label("snapshot every");
+            if ui
+                .add(
+                    egui::DragValue::new(&mut self.interval)
+                        .range(10..=500)
+                        .suffix(" steps"),
+                )
+                .changed()
+            {
+                self.runner.send(Command::SetInterval(self.interval));
+            }
+            ui.separator();
+            for t in Tool::ALL {
+                let editing = !playing;
+                if ui
+                    .add_enabled(
+                        editing || t == Tool::Select,
+                        egui::Button::selectable(self.tool == t, t.label()),
+                    )
+                    .on_hover_text(t.hint())
+                    .clicked()
+                {
+                    self.tools.cancel();
+                    self.tool = t;
+                }
+            }
+            ui.separator();
+            if ui
+                .button("Fit")
+                .on_hover_text("fit the scene in the view")
+                .clicked()
+            {
+                self.fitted = false;
+            }
+        });
+        ui.horizontal_wrapped(|ui| {
+            ui.label("overlays:");
+            ui.checkbox(&mut self.overlays.links, "links");
+            ui.checkbox(&mut self.overlays.forces, "force chains");
+            ui.checkbox(&mut self.overlays.velocities, "velocities");
+            ui.checkbox(&mut self.overlays.displacements, "displacements");
+            ui.checkbox(&mut self.overlays.wall_forces, "wall forces");
+            if ui
+                .button("Set reference")
+                .on_hover_text("displacements from now")
+                .clicked()
+            {
+                self.set_reference();
+            }
+            ui.separator();
+            ui.label("colour:");
+            egui::ComboBox::from_id_salt("colour")
+                .selected_text(format!("{:?}", self.colour).to_lowercase())
+                .show_ui(ui, |ui| {
+                    for c in [
+                        ColourMode::Material,
+                        ColourMode::Speed,
+                        ColourMode::Radius,
+                        ColourMode::Layer,
+                    ] {
+                        ui.selectable_value(&mut self.colour, c, format!("{c:?}").to_lowercase());
+                    }
+                });
+            ui.label("bands");
+            ui.add(
+                egui::DragValue::new(&mut self.layer_band)
+                    .range(1e-4..=10.0)
+                    .speed(0.001)
+                    .suffix(" m"),
+            );
+            if ui
+                .button("Set layers")
+                .on_hover_text("colour the discs by horizontal band, now")
+                .clicked()
+            {
+                self.set_layers();
+            }
+            ui.checkbox(&mut self.show_plots, "plots");
+            ui.checkbox(&mut self.console.open, "console");
+        });
+    }
+
+    pub(super) fn status_bar(&mut self, ui: &mut egui::Ui) {
+        let s = self.shown();
+        ui.horizontal(|ui| {
+            ui.label(format!("t = {:.5} s", s.time));
+            ui.separator();
+            ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            ui.separator();
+            ui.label(format!("{:.0} fps", self.fps));
+            ui.separator();
+            ui.label(format!("{} discs", s.pos.len()));
+            ui.separator();
+            ui.label(format!("{} contacts", s.links.len() + s.wall_links.len()));
+            ui.separator();
+            ui.label(format!("dt = {:.3e} s", s.dt));
+            ui.separator();
+            ui.label(if self.playing() {
+                "running"
+            } else if self.loaded {
+                "paused"
+            } else {
+                "editing"
+            });
+            if let Some(p) = &self.path {
+                ui.separator();
+                ui.label(format!(
+                    "{}{}",
+                    p.display(),
+                    if self.dirty { " *" } else { "" }
+                ));
+            }
+        });
+    }
+
+    pub(super) fn canvas(&mut self, ui: &mut egui::Ui) {
+        let (response, painter) =
+            ui.allocate_painter(ui.available_size(), egui::Sense::click_and_drag());
+        let rect = response.rect;
+        self.canvas_rect = rect;
+        painter.rect_filled(rect, 0.0, egui::Color32::from_gray(30));
+        let snap = self.shown();
+        if !self.fitted && rect.width() > 10.0 {
+            self.fit(rect, &snap);
+            self.fitted = true;
+        }
+        self.canvas_input(ui, &response, rect);
+        self.draw_grid(&painter, rect);
+        let selected_prims: Vec<usize> = match self.selection {
+            Selection::Wall(w) => {
+                let n = self.preview().prim_wall.len();
+                (0..n)
+                    .filter(|&k| self.preview().prim_wall[k] == w)
+                    .collect()
+            }
+            _ => Vec::new(),
+        };
+        let selected_disc = match self.selection {
+            Selection::Disc(i) => Some(i),
+            _ => self.tracked,
+        };
+        self.drawn = canvas::paint(
+            &painter,
+            rect,
+            &self.view,
+            &snap,
+            &PaintInput {
+                colour: self.colour,
+                overlays: self.overlays,
+                layers: &self.layers,
+                reference: &self.reference,
+                selected_disc,
+                selected_prims: &selected_prims,
+            },
+        );
+        if self.track_path.len() > 1 {
+            let pts: Vec<egui::Pos2> = self
+                .track_path
+                .iter()
+                .map(|p| self.view.to_screen(rect, *p))
+                .collect();
+            painter.add(egui::Shape::line(
+                pts,
+                egui::Stroke::new(1.5, egui::Color32::YELLOW),
+            ));
+        }
+        self.draw_tool_preview(&painter, rect);
+        self.draw_scale_bar(&painter, rect);
+        if let Some((shown, total)) = self.drawn.chains_subset {
+            painter.text(
+                rect.left_top() + egui::vec2(8.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                format!("force chains: the strongest {shown} of {total} drawn"),
+                egui::FontId::proportional(13.0),
+                egui::Color32::LIGHT_YELLOW,
+            );
+        }
+        if !self.loaded
+            && let Some(p) = self.document_problem()
+        {
+            painter.text(
+                rect.left_bottom() + egui::vec2(8.0, -8.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!("the scene does not build yet: {p}"),
+                egui::FontId::proportional(13.0),
+                egui::Color32::LIGHT_RED,
+            );
+        }
+    }
+
+    fn fit(&mut self, rect: egui::Rect, snap: &Snapshot) {
+        let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+        for (p, r) in snap.pos.iter().zip(&snap.radius) {
+            lo = lo.min(*p - DVec2::splat(*r));
+            hi = hi.max(*p + DVec2::splat(*r));
+        }
+        for (prim, _) in &snap.prims {
+            if let crate::sim::walls::PrimShape::Plane { .. } = prim {
+                continue;
+            }
+            for q in canvas::prim_points(prim, (lo, hi)) {
+                lo = lo.min(q);
+                hi = hi.max(q);
+            }
+        }
+        if lo.x.is_finite() {
+            self.view.fit(rect, lo, hi);
+        }
+    }
+
+    fn draw_grid(&self, painter: &egui::Painter, rect: egui::Rect) {
+        let (lo, hi) = self.view.visible(rect);
+        let step = nice_step((hi.x - lo.x) / 10.0);
+        let stroke = egui::Stroke::new(1.0, egui::Color32::from_gray(45));
+        let mut x = (lo.x / step).floor() * step;
+        while x <= hi.x {
+            let a = self.view.to_screen(rect, DVec2::new(x, lo.y));
+            let b = self.view.to_screen(rect, DVec2::new(x, hi.y));
+            painter.line_segment([a, b], stroke);
+            x += step;
+        }
+        let mut y = (lo.y / step).floor() * step;
+        while y <= hi.y {
+            let a = self.view.to_screen(rect, DVec2::new(lo.x, y));
+            let b = self.view.to_screen(rect, DVec2::new(hi.x, y));
+            painter.line_segment([a, b], stroke);
+            y += step;
+        }
+    }
+
+    fn draw_scale_bar(&self, painter: &egui::Painter, rect: egui::Rect) {
+        let len = nice_step(120.0 / self.view.scale);
+        let px = (len * self.view.scale) as f32;
+        let a = rect.right_bottom() + egui::vec2(-20.0 - px, -20.0);
+        let b = a + egui::vec2(px, 0.0);
+        let stroke = egui::Stroke::new(2.0, egui::Color32::WHITE);
+        painter.line_segment([a, b], stroke);
+        painter.line_segment([a, a - egui::vec2(0.0, 5.0)], stroke);
+        painter.line_segment([b, b - egui::vec2(0.0, 5.0)], stroke);
+        painter.text(
+            a + egui::vec2(px / 2.0, -8.0),
+            egui::Align2::CENTER_BOTTOM,
+            format_length(len),
+            egui::FontId::proportional(12.0),
+            egui::Color32::WHITE,
+        );
+    }
+
+    pub(super) fn dialogs(&mut self, ui: &mut egui::Ui) {
+        if !self.messages.is_empty() {
+            let mut close = false;
+            egui::Window::new("Problems")
+                .collapsible(false)
+                .show(ui.ctx(), |ui| {
+                    for m in &self.messages {
+                        ui.label(m);
+                    }
+                    close = ui.button("Dismiss").clicked();
+                });
+            if close {
+                self.messages.clear();
+            }
+        }
+        self.unsaved_prompt(ui);
+    }
+}
+
+/// 1, 2 or 5 times a power of ten, near `x`.
+fn nice_step(x: f64) -> f64 {
+    let p = 10f64.powf(x.max(1e-12).log10().floor());
+    let m = x / p;
+    p * if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
+    }
+}
+
+fn format_length(m: f64) -> String {
+    if m >= 1.0 {
+        format!("{m} m")
+    } else if m >= 1e-2 {
+        format!("{} cm", (m * 1e2 * 1e6).round() / 1e6)
+    } else {
+        format!("{} mm", (m * 1e3 * 1e6).round() / 1e6)
+    }
+}
+
+pub(super) fn make_preview(doc: &Scene, revision: u64) -> Preview {
+    match build(doc) {
+        Ok(world) => Preview {
+            revision,
+            prim_wall: world.prims.iter().map(|p| p.wall as usize).collect(),
+            snapshot: Arc::new(Snapshot::of(&world)),
+            problem: None,
+        },
+        Err(e) => {
+            // Draw what can be drawn: the discs as written, and each wall that compiles.
+            let names: Vec<&String> = doc.materials.keys().collect();
+            let mut snap = Snapshot::default();
+            for d in &doc.discs {
+                snap.pos.push(d.pos);
+                snap.vel.push(d.vel);
+                snap.radius.push(d.radius.abs());
+                snap.material
+                    .push(names.iter().position(|n| **n == d.material).unwrap_or(0) as u16);
+            }
+            let mut prim_wall = Vec::new();
+            for (k, w) in doc.walls.iter().enumerate() {
+                if let Ok(wall) = crate::scene::build::wall(&format!("walls[{k}]"), w, 0) {
+                    let (prims, _) = crate::sim::walls::compile(&[wall]);
+                    for p in prims {
+                        snap.prims.push((p.shape, true));
+                        prim_wall.push(k);
+                    }
+                }
+            }
+            Preview {
+                revision,
+                snapshot: Arc::new(snap),
+                prim_wall,
+                problem: Some(e.to_string()),
+            }
+        }
+    }
+}
