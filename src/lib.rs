@@ -11,6 +11,7 @@
 //! - [`script`]: the Lua API (`sand.*`) over the scene, sandboxed.
 
 pub mod app;
+pub mod bench;
 pub mod io;
 pub mod run;
 pub mod scene;

@@ -42,6 +42,54 @@ enum Command {
     Run(RunArgs),
     /// Build a scene with a Lua script (see docs/lua-api.md), write it, optionally run it.
     Script(ScriptArgs),
+    /// Speed against error, scaling, size ratio, the cost of each term, the race with LAMMPS.
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// The short version (smaller N, fewer steps): under two minutes.
+    #[arg(long)]
+    quick: bool,
+    /// Largest N of the scaling tables (default: 1e6, or 1e4 with --quick).
+    #[arg(long)]
+    max_n: Option<usize>,
+    /// Folder for the CSV tables and report.md.
+    #[arg(long, default_value = "target/bench")]
+    out: PathBuf,
+    /// Also run LAMMPS (`lmp`), if installed; it first builds its pile (minutes).
+    #[arg(long)]
+    lammps: bool,
+}
+
+/// Runs the bench and writes its tables.
+fn bench(args: &BenchArgs) -> Result<(), Failure> {
+    let opts = sand::bench::Options {
+        quick: args.quick,
+        max_n: args
+            .max_n
+            .unwrap_or(if args.quick { 10_000 } else { 1_000_000 }),
+        lammps: args.lammps,
+    };
+    let start = std::time::Instant::now();
+    let tables = sand::bench::run(opts, |what| eprintln!("bench: {what}…"));
+    let header = format!(
+        "# sand bench{}
+
+Command: `sand bench{}` ({:.0} s on {} cores).
+",
+        if args.quick { " --quick" } else { "" },
+        if args.quick { " --quick" } else { "" },
+        start.elapsed().as_secs_f64(),
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    for t in &tables {
+        println!("{}", t.markdown());
+    }
+    sand::bench::report::write(&tables, &header, &args.out)
+        .map_err(|e| Failure::Other(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
+    println!("tables written to {}", args.out.display());
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -339,6 +387,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
         None => gui(cli.scene.as_deref(), cli.play, cli.forces, cli.pause_at),
+        Some(Command::Bench(args)) => bench(&args),
         Some(Command::Run(args)) => {
             load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))
         }

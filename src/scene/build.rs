@@ -283,6 +283,69 @@ fn check_overlaps(
     Err(SceneError::invalid("discs", message))
 }
 
+/// Refuses, before the run starts, a disc or a moving wall that would travel more than
+/// `fraction` (`settings.max_step_motion`) of a disc radius in one step. Contact detection
+/// looks half a step ahead, so a body that jumps further than a radius can cross a thin wall
+/// or a small disc between two evaluations and the contact is lost without a trace
+/// (tunnelling).
+/// The run-time check of [`World::step`] stops a disc that gets that fast later; a wall's
+/// motion is prescribed, so the whole run is checked here. There is no sub-stepping: the
+/// message gives the step that would do.
+fn check_step_motion(
+    scene: &Scene,
+    discs: &Discs,
+    walls: &[Wall],
+    dt: f64,
+    fraction: f64,
+) -> Result<(), SceneError> {
+    let mut r_min = f64::INFINITY;
+    for i in 0..discs.len() {
+        if discs.is_fixed(i) {
+            continue;
+        }
+        let r = discs.radius[i];
+        r_min = r_min.min(r);
+        let speed = discs.vel[i].length();
+        if speed * dt > fraction * r {
+            let at = if i < scene.discs.len() {
+                format!("discs[{i}].vel")
+            } else {
+                format!("generated disc {i}: vel")
+            };
+            return Err(SceneError::invalid(
+                at,
+                format!(
+                    "speed {speed:.4e} m/s moves the disc {:.3} of its radius in one step of \
+                     {dt:.4e} s (bound settings.max_step_motion = {fraction}): it could pass \
+                     through a wall unseen; use a step of at most {:.4e} s",
+                    speed * dt / r,
+                    fraction * r / speed
+                ),
+            ));
+        }
+    }
+    if r_min.is_infinite() {
+        return Ok(());
+    }
+    for (k, w) in walls.iter().enumerate() {
+        let speed = w.speed_bound();
+        if speed * dt > fraction * r_min {
+            return Err(SceneError::invalid(
+                format!("walls[{k}].motion"),
+                format!(
+                    "points of the wall move at up to {speed:.4e} m/s: {:.3} of the smallest \
+                     disc radius ({r_min:.4e} m) in one step of {dt:.4e} s (bound \
+                     settings.max_step_motion = {fraction}): the wall could pass through a \
+                     disc unseen; use a step of at most {:.4e} s",
+                    speed * dt / r_min,
+                    fraction * r_min / speed
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Builds the world of a scene, after validating it.
 pub fn build(scene: &Scene) -> Result<World, SceneError> {
     validate(scene)?;
@@ -309,6 +372,7 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
         Some(dt) => dt,
         None => s.dt_safety * critical,
     };
+    check_step_motion(scene, &discs, &walls, dt, s.max_step_motion)?;
     let state = scene.state.clone().unwrap_or_default();
     if scene.state.is_none() {
         check_overlaps(&discs, &walls, 0.0, s.max_initial_overlap)?;

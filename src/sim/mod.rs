@@ -23,7 +23,7 @@ pub use discs::Discs;
 pub use error::{Divergence, SimError};
 pub use material::{ContactParams, Material, NormalModel, PairTable};
 pub use walls::{Motion, Shape, Wall};
-pub use world::{Settings, World};
+pub use world::{PhaseTimes, Settings, World};
 
 /// 2D vectors in f64, as everywhere in the core.
 pub use glam::DVec2;

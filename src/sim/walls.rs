@@ -124,6 +124,27 @@ impl Wall {
     pub fn is_present(&self, t: f64) -> bool {
         t >= self.from && t < self.until
     }
+
+    /// The largest speed any point of the wall reaches during its motion (m/s), 0 for a wall
+    /// that never moves. A rigid motion keeps each point's distance to the pivot, so the bound
+    /// `|velocity| + |omega| max |x - pivot|` holds at every time. An infinite plane that
+    /// rotates has no finite bound: its point is taken as the place that matters.
+    pub fn speed_bound(&self) -> f64 {
+        let Some(m) = &self.motion else {
+            return 0.0;
+        };
+        if m.until <= m.from {
+            return 0.0;
+        }
+        let far = |x: DVec2| (x - m.pivot).length();
+        let reach = match &self.shape {
+            Shape::Segment { a, b } => far(*a).max(far(*b)),
+            Shape::Polyline { points, .. } => points.iter().map(|&p| far(p)).fold(0.0, f64::max),
+            Shape::Arc { center, radius, .. } => far(*center) + radius,
+            Shape::Plane { point, .. } => far(*point),
+        };
+        m.velocity.length() + m.omega.abs() * reach
+    }
 }
 
 /// The geometry of one primitive.
@@ -343,6 +364,27 @@ mod tests {
         assert_eq!((p[0].prev, p[0].next), (None, Some(1)));
         assert_eq!((p[1].prev, p[1].next), (Some(0), None));
         assert_eq!(p[0].bend_next, 0.0);
+    }
+
+    #[test]
+    fn speed_bound_covers_the_farthest_point() {
+        let mut w = Wall::fixed(
+            Shape::Segment {
+                a: DVec2::ZERO,
+                b: DVec2::new(2.0, 0.0),
+            },
+            0,
+        );
+        assert_eq!(w.speed_bound(), 0.0);
+        w.motion = Some(Motion {
+            velocity: DVec2::new(0.0, 3.0),
+            omega: -0.5,
+            pivot: DVec2::ZERO,
+            from: 0.0,
+            until: f64::INFINITY,
+        });
+        // 3 m/s of translation plus 0.5 rad/s at 2 m from the pivot.
+        assert_eq!(w.speed_bound(), 4.0);
     }
 
     #[test]

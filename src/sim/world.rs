@@ -72,6 +72,18 @@ fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<C
         .copied()
 }
 
+/// Wall-clock time spent in each phase of the step, when measured (by the bench); not
+/// measured at all otherwise.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Contact detection (NBS, walls placed).
+    pub detection: std::time::Duration,
+    /// Contact forces, body forces and damping.
+    pub forces: std::time::Duration,
+    /// The two kicks and the drift.
+    pub integration: std::time::Duration,
+}
+
 /// Scratch buffers of the step, kept to avoid allocating in the loop.
 #[derive(Clone, Debug, Default)]
 struct Scratch {
@@ -115,6 +127,8 @@ pub struct World {
     pub wall_contacts: Vec<Contact>,
     /// Resultant contact force on each wall at the last evaluation (N).
     pub wall_force: Vec<DVec2>,
+    /// Time per phase, accumulated while `Some` (set it to `Some(default)` to measure).
+    pub timing: Option<PhaseTimes>,
     prim_ref: Vec<PrimShape>,
     scratch: Scratch,
 }
@@ -153,6 +167,7 @@ impl World {
             disc_contacts,
             wall_contacts,
             wall_force: vec![DVec2::ZERO; n_walls],
+            timing: None,
             prim_ref,
             scratch: Scratch::default(),
         };
@@ -235,6 +250,7 @@ impl World {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), SimError> {
+        let clock = self.timing.is_some().then(std::time::Instant::now);
         let dt = self.settings.dt;
         let h = 0.5 * dt;
         let d = &mut self.discs;
@@ -259,13 +275,18 @@ impl World {
         }
         self.time += dt;
         self.steps += 1;
+        let drifted = clock.map(|c| c.elapsed());
         self.evaluate()?;
+        let kick = self.timing.is_some().then(std::time::Instant::now);
         let d = &mut self.discs;
         for i in 0..d.len() {
             if d.inv_mass[i] > 0.0 {
                 d.vel[i] += d.force[i] * (d.inv_mass[i] * h);
                 d.omega[i] += d.torque[i] * (d.inv_inertia[i] * h);
             }
+        }
+        if let (Some(t), Some(a), Some(b)) = (&mut self.timing, drifted, kick) {
+            t.integration += a + b.elapsed();
         }
         self.check_motion()
     }
@@ -371,6 +392,7 @@ impl World {
         // A pair is a candidate when its gap can close within half a step (see `contact`).
         let rmax = self.discs.max_radius();
         let margin = 1.1 * (2.0 * vmax + wall_speed) * 0.5 * dt + 1e-9 * rmax;
+        let clock = self.timing.is_some().then(std::time::Instant::now);
         let mut s = std::mem::take(&mut self.scratch);
         s.nbs.detect(
             &DetectInput {
@@ -382,8 +404,13 @@ impl World {
             },
             &mut s.cand,
         );
+        let detected = clock.map(|c| c.elapsed());
         let result = self.forces(&mut s);
         self.scratch = s;
+        if let (Some(t), Some(c), Some(d)) = (&mut self.timing, clock, detected) {
+            t.detection += d;
+            t.forces += c.elapsed() - d;
+        }
         result
     }
 

@@ -1,0 +1,303 @@
+//! Throughput: scaling with N and its split by phase, detection by NBS against brute force,
+//! the cost of a wide size ratio, the cost of each term on and off, and the race with LAMMPS.
+
+use super::pile::{self, Pile};
+use super::report::{Table, num};
+use crate::sim::PhaseTimes;
+use crate::sim::detect::{Candidates, DetectInput, Nbs, brute_force};
+use crate::sim::{DVec2, World};
+use rand_chacha::ChaCha8Rng;
+use rand_core::{Rng, SeedableRng};
+use std::time::Instant;
+
+/// Resident memory of this process now (bytes), from /proc.
+fn resident() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmRSS:"))?;
+    Some(line.split_whitespace().nth(1)?.parse::<f64>().ok()? * 1024.0)
+}
+
+/// Runs `steps` steps (after 2 of warm-up) and returns particle-steps per second.
+fn throughput(w: &mut World, steps: u64) -> f64 {
+    for _ in 0..2 {
+        w.step().expect("the pile runs");
+    }
+    let start = Instant::now();
+    for _ in 0..steps {
+        w.step().expect("the pile runs");
+    }
+    w.discs.len() as f64 * steps as f64 / start.elapsed().as_secs_f64()
+}
+
+/// Steps for about `budget` particle-steps, at least 10.
+fn steps_for(n: usize, budget: f64) -> u64 {
+    ((budget / n as f64) as u64).max(10)
+}
+
+/// Scaling with N, split by phase, and memory per disc.
+pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
+    let mut t = Table::new(
+        "Scaling: the settled pile at growing N (one thread)",
+        &format!(
+            "pile from {}; LAMMPS's law, dt = 1e-6 s; ns per particle-step split by phase; \
+             memory is the growth of the resident set while the world was built",
+            pile.source
+        ),
+        &[
+            "N",
+            "steps",
+            "particle-steps/s",
+            "ns/particle-step",
+            "detection ns",
+            "forces ns",
+            "integration ns",
+            "contacts/disc",
+            "bytes/disc",
+        ],
+    );
+    for &n in sizes {
+        let (atoms, width) = pile.sized(n);
+        let before = resident();
+        let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));
+        let after = resident();
+        let steps = steps_for(n, budget);
+        w.timing = Some(PhaseTimes::default());
+        let rate = throughput(&mut w, steps);
+        let p = w.timing.unwrap_or_default();
+        let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * (steps + 2) as f64);
+        let bytes = match (before, after) {
+            (Some(a), Some(b)) => num((b - a).max(0.0) / n as f64),
+            _ => "-".into(),
+        };
+        t.row(vec![
+            n.to_string(),
+            steps.to_string(),
+            num(rate),
+            num(1e9 / rate),
+            num(per(p.detection)),
+            num(per(p.forces)),
+            num(per(p.integration)),
+            format!("{:.2}", w.contact_count() as f64 / n as f64),
+            bytes,
+        ]);
+    }
+    t
+}
+
+fn detect_time(input: &DetectInput, brute: bool, repeats: usize) -> (f64, Candidates) {
+    let mut nbs = Nbs::new();
+    let mut out = Candidates::default();
+    let start = Instant::now();
+    for _ in 0..repeats {
+        if brute {
+            brute_force(input, &mut out);
+        } else {
+            nbs.detect(input, &mut out);
+        }
+    }
+    (start.elapsed().as_secs_f64() / repeats as f64, out)
+}
+
+/// Detection alone: NBS against brute force on the pile, with the same candidate set.
+pub fn detection(pile: &Pile, sizes: &[usize]) -> Table {
+    let mut t = Table::new(
+        "Detection: NBS against brute force",
+        "time of one detection of the settled pile (discs and walls); the two sets are checked equal",
+        &[
+            "N",
+            "NBS ns/disc",
+            "brute force ns/disc",
+            "brute / NBS",
+            "same set",
+        ],
+    );
+    for &n in sizes {
+        let (atoms, width) = pile.sized(n);
+        let w = pile::world(&pile::scene(&atoms, width, |_| {}));
+        let input = DetectInput {
+            pos: &w.discs.pos,
+            radius: &w.discs.radius,
+            prims: &w.prims,
+            active: &w.active,
+            margin: 1e-6,
+        };
+        let (a, mut ca) = detect_time(&input, false, 20);
+        let (b, mut cb) = if n <= 10_000 {
+            detect_time(&input, true, 1)
+        } else {
+            (f64::NAN, ca.clone())
+        };
+        ca.sort();
+        cb.sort();
+        t.row(vec![
+            n.to_string(),
+            num(a * 1e9 / n as f64),
+            num(b * 1e9 / n as f64),
+            num(b / a),
+            if n <= 10_000 {
+                (ca == cb).to_string()
+            } else {
+                "(brute force skipped)".into()
+            },
+        ]);
+    }
+    t
+}
+
+/// The cost of a wide size ratio for NBS with cells of the largest diameter.
+pub fn size_ratio(n: usize) -> Table {
+    let mut t = Table::new(
+        "Size ratio: NBS detection at fixed N",
+        &format!(
+            "{n} discs, radii uniform in [Rmax / ratio, Rmax], placed at random in a box at an \
+             area fraction of 0.6 (overlaps allowed: detection only); candidates are pairs \
+             within reach. NBS's cells follow the largest disc, so a small disc sees ever more \
+             neighbours: the known (Rmax/Rmin)^2 growth. A hierarchy of grids is not built yet."
+        ),
+        &[
+            "Rmax/Rmin",
+            "NBS ns/disc",
+            "relative to ratio 1",
+            "candidate pairs/disc",
+        ],
+    );
+    let mut base = None;
+    for ratio in [1.0, 2.0, 5.0, 10.0, 20.0] {
+        let mut rng = ChaCha8Rng::seed_from_u64(ratio as u64);
+        let unit = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let rmax = 1e-3;
+        let radius: Vec<f64> = (0..n)
+            .map(|_| rmax / ratio + (rmax - rmax / ratio) * unit(&mut rng))
+            .collect();
+        let area: f64 = radius.iter().map(|r| std::f64::consts::PI * r * r).sum();
+        let side = (area / 0.6).sqrt();
+        let pos: Vec<DVec2> = (0..n)
+            .map(|_| DVec2::new(side * unit(&mut rng), side * unit(&mut rng)))
+            .collect();
+        let input = DetectInput {
+            pos: &pos,
+            radius: &radius,
+            prims: &[],
+            active: &[],
+            margin: 0.0,
+        };
+        let (dt, out) = detect_time(&input, false, 10);
+        let per = dt * 1e9 / n as f64;
+        let b = *base.get_or_insert(per);
+        t.row(vec![
+            format!("{ratio}"),
+            num(per),
+            format!("{:.2}", per / b),
+            format!("{:.2}", out.discs.len() as f64 / n as f64),
+        ]);
+    }
+    t
+}
+
+/// The cost of each term on and off, on the pile.
+pub fn terms(pile: &Pile, n: usize, budget: f64) -> Table {
+    use serde_json::json;
+    let mut t = Table::new(
+        "Model only what a scene needs: each term on and off",
+        &format!("the settled pile of {n} discs; ns per particle-step"),
+        &["scene", "ns/particle-step", "relative to the base"],
+    );
+    let (atoms, width) = pile.sized(n);
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let variants: Vec<(&str, Edit)> = vec![
+        ("base (friction, walls, no damping)", Box::new(|_| {})),
+        (
+            "frictionless",
+            Box::new(|v| v["materials"]["grain"]["friction"] = json!(0.0)),
+        ),
+        ("no walls", Box::new(|v| v["walls"] = json!([]))),
+        (
+            "local damping",
+            Box::new(|v| v["settings"]["damping"] = json!({"kind": "local", "alpha": 0.7})),
+        ),
+        (
+            "rolling resistance",
+            Box::new(|v| v["materials"]["grain"]["rolling_friction"] = json!(0.1)),
+        ),
+    ];
+    let mut base = None;
+    let steps = steps_for(n, budget);
+    for (name, edit) in &variants {
+        let mut w = pile::world(&pile::scene(&atoms, width, |v| edit(v)));
+        let ns = 1e9 / throughput(&mut w, steps);
+        let b = *base.get_or_insert(ns);
+        t.row(vec![name.to_string(), num(ns), format!("{:.2}", ns / b)]);
+    }
+    t
+}
+
+/// sand on LAMMPS's pile, and LAMMPS itself when `lmp` is installed and `run_lammps`.
+pub fn lammps(pile: &Pile, steps: u64, run_lammps: bool) -> Table {
+    let mut t = Table::new(
+        "Side by side with LAMMPS: the 10,000-disc settled pile",
+        "same discs, law, time step and number of steps; particle-steps per second on one core",
+        &[
+            "code",
+            "steps",
+            "particle-steps/s",
+            "ratio sand / LAMMPS",
+            "how",
+        ],
+    );
+    let (atoms, width) = pile.sized(10_000.min(pile.atoms.len()));
+    let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));
+    let sand = throughput(&mut w, steps);
+    let measured = run_lammps.then(run_lmp).flatten();
+    let (lmp_rate, how) = match measured {
+        Some(r) => (r, "measured in this run (lmp -in in.bench_10k)".to_string()),
+        None => (
+            7.4e6,
+            "recorded on this kind of machine (shared/bench/lammps/README.md), not in this run: \
+             LAMMPS not installed or skipped"
+                .to_string(),
+        ),
+    };
+    t.row(vec![
+        "sand".into(),
+        steps.to_string(),
+        num(sand),
+        num(sand / lmp_rate),
+        "measured in this run".into(),
+    ]);
+    t.row(vec![
+        "LAMMPS".into(),
+        "10000".into(),
+        num(lmp_rate),
+        "1".into(),
+        how,
+    ]);
+    t
+}
+
+/// Runs LAMMPS's pile and bench inputs in a scratch copy; `None` without `lmp`.
+fn run_lmp() -> Option<f64> {
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench/lammps");
+    std::process::Command::new("lmp").arg("-h").output().ok()?;
+    let dir = std::env::temp_dir().join(format!("sand-lammps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    for f in ["in.pile_10k", "in.bench_10k"] {
+        std::fs::copy(src.join(f), dir.join(f)).ok()?;
+    }
+    let run = |input: &str| {
+        std::process::Command::new("lmp")
+            .args(["-in", input, "-log", "none"])
+            .current_dir(&dir)
+            .output()
+            .ok()
+    };
+    run("in.pile_10k")?;
+    let out = run("in.bench_10k")?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    // "Loop time of T on P procs for S steps with A atoms"
+    let line = text.lines().rev().find(|l| l.starts_with("Loop time of"))?;
+    let f: Vec<&str> = line.split_whitespace().collect();
+    let secs: f64 = f.get(3)?.parse().ok()?;
+    let steps: f64 = f.get(8)?.parse().ok()?;
+    let atoms: f64 = f.get(11)?.parse().ok()?;
+    Some(atoms * steps / secs)
+}
