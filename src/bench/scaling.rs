@@ -40,7 +40,8 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
         "Scaling: the settled pile at growing N (one thread)",
         &format!(
             "pile from {}; LAMMPS's law, dt = 1e-6 s; ns per particle-step split by phase; \
-             memory is the growth of the resident set while the world was built",
+             bytes/disc is the growth of the resident set while the scene and its world were \
+             built (the scene document and allocator slack included: an upper bound)",
             pile.source
         ),
         &[
@@ -151,8 +152,9 @@ pub fn size_ratio(n: usize) -> Table {
         &format!(
             "{n} discs, radii uniform in [Rmax / ratio, Rmax], placed at random in a box at an \
              area fraction of 0.6 (overlaps allowed: detection only); candidates are pairs \
-             within reach. NBS's cells follow the largest disc, so a small disc sees ever more \
-             neighbours: the known (Rmax/Rmin)^2 growth. A hierarchy of grids is not built yet."
+             within reach. NBS's cells follow the largest disc; in a dense polydisperse packing \
+             a small disc then sees (Rmax/Rmin)^2 more neighbours, which this random placement \
+             does not reproduce. A hierarchy of grids is not built yet."
         ),
         &[
             "Rmax/Rmin",
