@@ -15,6 +15,9 @@ use crate::sim::{
 use glam::DVec2;
 use std::collections::BTreeMap;
 
+/// Largest step, as a fraction of the critical one, at which the onset treatment is used.
+pub const ONSET_MAX_FRACTION: f64 = 0.3;
+
 /// How many overlapping pairs an error lists before it says "and N more".
 const LISTED_PAIRS: usize = 10;
 
@@ -381,7 +384,10 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
         gravity: scene.gravity,
         dt,
         model: normal_model(scene),
-        onset: s.onset,
+        // The onset treatment keeps Verlet's stability only well below the critical step (a
+        // grazing elastic bounce gains energy from about half of it, see docs/hard-cases.md);
+        // above ONSET_MAX_FRACTION the plain sampled law, stable up to the critical step, is used.
+        onset: s.onset && dt <= ONSET_MAX_FRACTION * critical,
         max_overlap: s.max_overlap,
         max_step_motion: s.max_step_motion,
         max_speed: s.max_speed.unwrap_or(f64::INFINITY),
