@@ -2,10 +2,9 @@
 //! chosen, initial overlaps refused, and a saved state's history restored.
 
 use super::validate::validate;
-use super::{DampingSpec, LatticeKindSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
+use super::{DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
 use crate::sim::detect::{Candidates, DetectInput, Nbs};
 use crate::sim::discs::DiscInit;
-use crate::sim::lattice::{Lattice, LatticeKind};
 use crate::sim::timestep::critical_step;
 use crate::sim::walls::{Motion, compile};
 use crate::sim::{
@@ -149,19 +148,7 @@ pub fn discs(scene: &Scene, index: &BTreeMap<&str, u16>) -> Discs {
         out.torque[i] = d.torque.unwrap_or(0.0);
     }
     for g in &scene.generators {
-        let rho = scene.materials[&g.material].density;
-        let lattice = Lattice {
-            kind: match g.kind {
-                LatticeKindSpec::Regular => LatticeKind::Regular,
-                LatticeKindSpec::Dense => LatticeKind::Dense,
-            },
-            n: g.n,
-            m: g.m,
-            origin: g.origin,
-            radius: g.radius,
-            density: g.density.unwrap_or([rho, rho]),
-            seed: g.seed,
-        };
+        let lattice = g.lattice(scene.materials[&g.material].density);
         for d in lattice.discs() {
             out.push(DiscInit {
                 pos: d.pos,

@@ -551,6 +551,26 @@ impl WallSpec {
     }
 }
 
+impl GeneratorSpec {
+    /// The core's lattice of this generator; `material_density` stands in for an absent
+    /// density range.
+    pub fn lattice(&self, material_density: f64) -> crate::sim::lattice::Lattice {
+        use crate::sim::lattice::{Lattice, LatticeKind};
+        Lattice {
+            kind: match self.kind {
+                LatticeKindSpec::Regular => LatticeKind::Regular,
+                LatticeKindSpec::Dense => LatticeKind::Dense,
+            },
+            n: self.n,
+            m: self.m,
+            origin: self.origin,
+            radius: self.radius,
+            density: self.density.unwrap_or([material_density, material_density]),
+            seed: self.seed,
+        }
+    }
+}
+
 impl DiscSpec {
     /// A disc at rest at `pos`, of `radius` and `material`, with the material's density.
     pub fn new(pos: DVec2, radius: f64, material: &str) -> Self {

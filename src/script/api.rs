@@ -5,10 +5,7 @@
 use super::args::{Args, api_err, type_of};
 use super::{Ctx, settings, walls};
 use crate::scene::validate::validate;
-use crate::scene::{
-    DiscSpec, LatticeKindSpec, MaterialSpec, PairSpec, Scene, SceneError, VERSION, WallKind,
-};
-use crate::sim::lattice::{Lattice, LatticeKind};
+use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, VERSION, WallKind};
 use glam::DVec2;
 use mlua::{Lua, Table, Value, Variadic};
 use std::cell::Cell;
@@ -81,18 +78,7 @@ pub fn all_discs(scene: &Scene) -> Vec<DiscSpec> {
     let mut out = scene.discs.clone();
     for g in &scene.generators {
         let rho = scene.materials.get(&g.material).map_or(0.0, |m| m.density);
-        let lattice = Lattice {
-            kind: match g.kind {
-                LatticeKindSpec::Regular => LatticeKind::Regular,
-                LatticeKindSpec::Dense => LatticeKind::Dense,
-            },
-            n: g.n,
-            m: g.m,
-            origin: g.origin,
-            radius: g.radius,
-            density: g.density.unwrap_or([rho, rho]),
-            seed: g.seed,
-        };
+        let lattice = g.lattice(rho);
         out.extend(lattice.discs().into_iter().map(|d| DiscSpec {
             pos: d.pos,
             radius: d.radius,

@@ -56,30 +56,13 @@ fn motion(func: &str, v: Value) -> mlua::Result<Option<MotionSpec>> {
 
 /// A wall of `kind` with the common fields of `a` and nothing else set.
 fn wall_base(ctx: &Ctx, kind: WallKind, a: &Args) -> mlua::Result<WallSpec> {
+    let material = material_or_default(a.func(), &ctx.scene.borrow(), a.string("material")?)?;
     Ok(WallSpec {
-        kind,
-        material: material_or_default(a.func(), &ctx.scene.borrow(), a.string("material")?)?,
         name: a.string("name")?,
-        a: None,
-        b: None,
-        points: None,
-        closed: None,
-        start_condition: None,
-        end_condition: None,
-        start_tangent: None,
-        end_tangent: None,
-        parametrisation: None,
-        tolerance: None,
-        curvature: None,
-        center: None,
-        radius: None,
-        start: None,
-        sweep: None,
-        point: None,
-        normal: None,
         from: a.num("from")?,
         until: until(a)?,
         motion: motion(a.func(), a.value("motion")?)?,
+        ..WallSpec::new(kind, &material)
     })
 }
 
