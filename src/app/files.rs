@@ -2,37 +2,17 @@
 //! dialog service), the unsaved-changes prompt, and saving a run's state.
 
 use super::{Pending, SandApp};
-use crate::scene::{Scene, VERSION};
-use std::collections::BTreeMap;
+use crate::scene::{MaterialSpec, Scene};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// An empty document with one material.
 pub fn empty_scene() -> Scene {
-    let mut materials = BTreeMap::new();
-    materials.insert(
-        "sand".to_string(),
-        crate::scene::MaterialSpec {
-            density: 2650.0,
-            kn: 1e6,
-            kt: 5e5,
-            friction: 0.5,
-            restitution: 0.5,
-            rolling_friction: 0.0,
-        },
-    );
-    Scene {
-        version: VERSION,
-        gravity: crate::sim::DVec2::new(0.0, -9.81),
-        settings: Default::default(),
-        materials,
-        pairs: Vec::new(),
-        discs: Vec::new(),
-        walls: Vec::new(),
-        generators: Vec::new(),
-        probes: Vec::new(),
-        state: None,
-    }
+    let mut scene = Scene::empty();
+    scene
+        .materials
+        .insert("sand".to_string(), MaterialSpec::sand());
+    scene
 }
 
 impl SandApp {

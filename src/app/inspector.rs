@@ -210,17 +210,7 @@ impl SandApp {
                 .find(|n| !self.doc.materials.contains_key(n))
                 .expect("a free name");
             self.edit("add material", |s| {
-                s.materials.insert(
-                    name,
-                    MaterialSpec {
-                        density: 2650.0,
-                        kn: 1e6,
-                        kt: 5e5,
-                        friction: 0.5,
-                        restitution: 0.5,
-                        rolling_friction: 0.0,
-                    },
-                );
+                s.materials.insert(name, MaterialSpec::sand());
             });
         }
     }

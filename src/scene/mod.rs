@@ -519,6 +519,21 @@ pub struct WallContactSpec {
     pub fn_: f64,
 }
 
+impl MaterialSpec {
+    /// A sand-like material (2650 kg/m^3, kn 1e6 N/m, kt 5e5 N/m, friction 0.5, restitution
+    /// 0.5): what a new document or a new material starts from.
+    pub fn sand() -> Self {
+        Self {
+            density: 2650.0,
+            kn: 1e6,
+            kt: 5e5,
+            friction: 0.5,
+            restitution: 0.5,
+            rolling_friction: 0.0,
+        }
+    }
+}
+
 impl WallSpec {
     /// A wall of `kind` and `material` with no geometry yet: the caller fills in the fields of
     /// its kind.
@@ -591,6 +606,13 @@ impl DiscSpec {
 }
 
 impl Scene {
+    /// A scene with nothing in it: no material, disc or wall, every setting at its default.
+    pub fn empty() -> Self {
+        // Parsed rather than written out, so that every field the format gains gets its default.
+        Self::from_json(&format!("{{\"version\": {VERSION}, \"materials\": {{}}}}"))
+            .expect("the empty scene parses")
+    }
+
     /// Parses a scene from JSON text; syntax and type errors carry line and column.
     pub fn from_json(text: &str) -> Result<Self, SceneError> {
         serde_json::from_str(text).map_err(|e| {

@@ -5,7 +5,7 @@
 use super::args::{Args, api_err, type_of};
 use super::{Ctx, settings, walls};
 use crate::scene::validate::validate;
-use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, VERSION, WallKind};
+use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, WallKind};
 use glam::DVec2;
 use mlua::{Lua, Table, Value, Variadic};
 use std::cell::Cell;
@@ -13,9 +13,7 @@ use std::rc::Rc;
 
 /// An empty scene with the core's defaults: version, gravity and settings, nothing else.
 pub fn empty_scene() -> Scene {
-    // Parsed rather than written out, so that every field the format gains gets its default.
-    Scene::from_json(&format!("{{\"version\": {VERSION}, \"materials\": {{}}}}"))
-        .expect("the empty scene parses")
+    Scene::empty()
 }
 
 /// A scene holding only `scene`'s materials, to check one new element with the core's
