@@ -244,7 +244,7 @@ fn wide_size_ratio_contacts_match_brute_force_and_floor_carries_the_weight() {
             // Every touching pair is a contact of the world, and nothing else is (a contact
             // may start within the step: its gap is below the detection margin).
             let touching = detect(&w, 0.0, false);
-            let mut kept: Vec<[u32; 2]> = w.disc_contacts.iter().map(|c| [c.i, c.j]).collect();
+            let mut kept: Vec<[u32; 2]> = w.disc_contacts().iter().map(|c| [c.i, c.j]).collect();
             kept.sort();
             for pair in &touching.discs {
                 assert!(kept.binary_search(pair).is_ok(), "contact {pair:?} lost");
@@ -253,7 +253,7 @@ fn wide_size_ratio_contacts_match_brute_force_and_floor_carries_the_weight() {
             // gap is below the pair's approach over that time (twice that, for the change of
             // velocity between the prediction and the end of the step).
             let v = &w.discs.vel;
-            for c in &w.disc_contacts {
+            for c in w.disc_contacts() {
                 let approach =
                     (v[c.i as usize].length() + v[c.j as usize].length()) * w.settings.dt;
                 assert!(-c.overlap <= approach, "far contact {c:?}");
@@ -512,7 +512,7 @@ fn net_force(w: &World, i: usize) -> DVec2 {
     for c in w.wall_contacts.iter().filter(|c| c.i as usize == i) {
         f += c.normal * c.fn_ + c.normal.perp() * c.ft;
     }
-    for c in &w.disc_contacts {
+    for c in w.disc_contacts() {
         let s = if c.i as usize == i {
             1.0
         } else if c.j as usize == i {
@@ -625,11 +625,16 @@ fn disc_squeezed_between_a_wall_and_a_fixed_disc() {
     // Placed touching both: after the first steps it keeps both contacts.
     let gain = run_watching(&mut w, 1.0, |w| {
         if w.time > 0.01 {
-            assert_eq!(w.wall_contacts.len() + w.disc_contacts.len(), 2)
+            assert_eq!(w.wall_contacts.len() + w.disc_contacts().len(), 2)
         }
     });
     let wall = w.wall_contacts[0].fn_;
-    let n = w.disc_contacts[0].normal * if w.disc_contacts[0].i == 1 { 1.0 } else { -1.0 };
+    let n = w.disc_contacts()[0].normal
+        * if w.disc_contacts()[0].i == 1 {
+            1.0
+        } else {
+            -1.0
+        };
     let measured_closed = wt * n.x.abs() / n.y;
     // Rigid geometry: centres 0.03 apart, 0.015 apart in x, so the normal is at 60 degrees.
     let rigid = wt / 60f64.to_radians().tan();

@@ -102,7 +102,7 @@ impl Snapshot {
             radius: d.radius.clone(),
             material: d.material.clone(),
             links: world
-                .disc_contacts
+                .disc_contacts()
                 .iter()
                 .map(|c| DiscLink {
                     i: c.i,

@@ -2,7 +2,7 @@
 //! with LAMMPS. Tables are printed as Markdown and written as CSV and Markdown.
 
 mod accuracy;
-mod pile;
+pub mod pile;
 pub mod report;
 mod scaling;
 

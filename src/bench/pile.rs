@@ -3,7 +3,9 @@
 //! rows for smaller N. Without the data file, a hexagonal lattice of the same size stands in.
 
 use crate::scene::{Scene, build};
-use crate::sim::World;
+use crate::sim::discs::DiscInit;
+use crate::sim::neighbours::Broad;
+use crate::sim::{DVec2, Discs, Settings, World};
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -141,4 +143,42 @@ pub fn scene(atoms: &[Atom], width: f64, edit: impl FnOnce(&mut Value)) -> Scene
 /// The world of a pile scene.
 pub fn world(scene: &Scene) -> World {
     build(scene).expect("the pile builds")
+}
+
+/// The world of the plain pile scene, its discs pushed straight into the core (no scene
+/// document of a million discs on the way: what the memory figure must not count).
+pub fn world_direct(atoms: &[Atom], width: f64) -> World {
+    let empty = world(&scene(&[], width, |_| {}));
+    let mut discs = Discs::default();
+    for a in atoms {
+        discs.push(DiscInit {
+            pos: DVec2::new(a.x, a.y),
+            vel: DVec2::ZERO,
+            omega: 0.0,
+            angle: 0.0,
+            radius: a.r,
+            density: 2500.0,
+            material: 0,
+            fixed: false,
+            layer: 0,
+        });
+    }
+    let mean = atoms.iter().map(|a| a.r).sum::<f64>() / atoms.len().max(1) as f64;
+    let settings = Settings {
+        skin: 0.1 * 2.0 * mean,
+        broad: Broad::Nbs,
+        ..empty.settings
+    };
+    World::new(
+        discs,
+        empty.walls,
+        empty.materials,
+        empty.pairs,
+        settings,
+        0.0,
+        Vec::new(),
+        Vec::new(),
+        false,
+    )
+    .expect("the pile builds")
 }

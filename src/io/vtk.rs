@@ -150,7 +150,7 @@ pub fn contacts_vtu(world: &World) -> String {
     let d = &world.discs;
     let mut points = Vec::new();
     let mut force = Vec::new();
-    for c in &world.disc_contacts {
+    for c in world.disc_contacts() {
         let (a, b) = (d.pos[c.i as usize], d.pos[c.j as usize]);
         points.push([a.x, a.y]);
         points.push([b.x, b.y]);

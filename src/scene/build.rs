@@ -2,9 +2,10 @@
 //! chosen, initial overlaps refused, and a saved state's history restored.
 
 use super::validate::validate;
-use super::{DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
+use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
 use crate::sim::detect::{Candidates, DetectInput, Nbs};
 use crate::sim::discs::DiscInit;
+use crate::sim::neighbours::Broad;
 use crate::sim::timestep::critical_step;
 use crate::sim::walls::{Motion, compile};
 use crate::sim::{
@@ -388,6 +389,8 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
             Some(DampingSpec::AutoGlobal { ratio }) => Damping::AutoGlobal { ratio },
             Some(DampingSpec::AutoLocal { ratio }) => Damping::AutoLocal { ratio },
         },
+        skin: s.neighbour_skin * 2.0 * mean_radius(&discs),
+        broad: broad_phase(s.broad_phase, &discs),
     };
     let (_, ranges) = compile(&walls);
     let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64, fn_: f64| Contact {
@@ -442,4 +445,29 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
     )?;
     world.steps = state.step;
     Ok(world)
+}
+
+/// Mean radius of the discs (0 without discs).
+fn mean_radius(discs: &Discs) -> f64 {
+    if discs.is_empty() {
+        return 0.0;
+    }
+    discs.radius.iter().sum::<f64>() / discs.len() as f64
+}
+
+/// The broad phase asked for; `auto` takes the hierarchy for a size ratio above 2, where NBS's
+/// cells of the largest diameter start to hold many small discs.
+fn broad_phase(spec: BroadPhaseSpec, discs: &Discs) -> Broad {
+    match spec {
+        BroadPhaseSpec::Nbs => Broad::Nbs,
+        BroadPhaseSpec::Hierarchical => Broad::Hierarchical,
+        BroadPhaseSpec::Auto => {
+            let rmin = discs.radius.iter().copied().fold(f64::INFINITY, f64::min);
+            if discs.max_radius() > 2.0 * rmin {
+                Broad::Hierarchical
+            } else {
+                Broad::Nbs
+            }
+        }
+    }
 }

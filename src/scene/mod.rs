@@ -115,6 +115,29 @@ pub struct RunSettings {
     /// Damping beyond the contacts' dashpots; absent: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping: Option<DampingSpec>,
+    /// Neighbour-list skin as a fraction of the mean disc diameter; 0 detects every step.
+    #[serde(default = "default_skin")]
+    pub neighbour_skin: f64,
+    /// Broad phase that builds the neighbour list.
+    #[serde(default)]
+    pub broad_phase: BroadPhaseSpec,
+}
+
+fn default_skin() -> f64 {
+    0.1
+}
+
+/// The broad phase, as written.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BroadPhaseSpec {
+    /// NBS when the largest radius is at most twice the smallest, the hierarchy above.
+    #[default]
+    Auto,
+    /// Munjiza's NBS, cells of the largest diameter.
+    Nbs,
+    /// A hierarchy of grids, one per size class.
+    Hierarchical,
 }
 
 fn default_probe_every() -> u64 {
@@ -174,6 +197,8 @@ impl Default for RunSettings {
             max_initial_overlap: default_initial_overlap(),
             probe_every: default_probe_every(),
             damping: None,
+            neighbour_skin: default_skin(),
+            broad_phase: BroadPhaseSpec::Auto,
         }
     }
 }

@@ -24,7 +24,7 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
         })
         .collect();
     let contacts = world
-        .disc_contacts
+        .disc_contacts()
         .iter()
         .map(|c| ContactSpec {
             i: c.i as usize,

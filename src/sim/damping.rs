@@ -15,6 +15,7 @@
 //!   whose kinetic energy does not change, are left alone. No coefficient to tune.
 
 use super::discs::Discs;
+use super::world::Body;
 use glam::DVec2;
 
 /// The damping of a scene.
@@ -72,21 +73,16 @@ pub struct AutoState {
 /// Relative change of the servo's coefficient per step.
 const SERVO_GAIN: f64 = 0.02;
 
-/// Applies `damping` to the forces and torques of `d`, with the velocities `vel`, `omega` of
-/// the instant; `dt` bounds the viscous coefficients (`c dt <= 0.5`, stable and never
+/// Applies `damping` to the forces and torques of `d`, with the velocities of the instant
+/// (`bodies`, as predicted by the step); `dt` bounds the viscous coefficients (`c dt <= 0.5`, stable and never
 /// reversing a velocity).
-pub fn apply(
-    damping: &Damping,
-    auto: &mut AutoState,
-    d: &mut Discs,
-    vel: &[DVec2],
-    omega: &[f64],
-    dt: f64,
-) {
+pub fn apply(damping: &Damping, auto: &mut AutoState, d: &mut Discs, bodies: &[Body], dt: f64) {
+    let vel = |i: usize| bodies[i].vel;
+    let omega = |i: usize| bodies[i].omega;
     let c_max = 0.5 / dt;
     let viscous = |d: &mut Discs, i: usize, c: f64| {
-        d.force[i] -= vel[i] * (c * d.mass[i]);
-        d.torque[i] -= omega[i] * (c * d.inertia(i));
+        d.force[i] -= vel(i) * (c * d.mass[i]);
+        d.torque[i] -= omega(i) * (c * d.inertia(i));
     };
     match *damping {
         Damping::None => {}
@@ -95,9 +91,9 @@ pub fn apply(
                 if d.inv_mass[i] == 0.0 {
                     continue;
                 }
-                let (f, v) = (d.force[i], vel[i]);
+                let (f, v) = (d.force[i], vel(i));
                 d.force[i] -= DVec2::new(f.x.abs() * sign(v.x), f.y.abs() * sign(v.y)) * alpha;
-                d.torque[i] -= alpha * d.torque[i].abs() * sign(omega[i]);
+                d.torque[i] -= alpha * d.torque[i].abs() * sign(omega(i));
             }
         }
         Damping::Viscous { c } | Damping::Rayleigh { mass: c, .. } => {
@@ -112,8 +108,8 @@ pub fn apply(
             for i in 0..d.len() {
                 if d.inv_mass[i] > 0.0 {
                     absorbed +=
-                        d.mass[i] * vel[i].length_squared() + d.inertia(i) * omega[i] * omega[i];
-                    change += d.force[i].dot(vel[i]).abs() + (d.torque[i] * omega[i]).abs();
+                        d.mass[i] * vel(i).length_squared() + d.inertia(i) * omega(i) * omega(i);
+                    change += d.force[i].dot(vel(i)).abs() + (d.torque[i] * omega(i)).abs();
                 }
             }
             if auto.c.len() != 1 {
@@ -135,8 +131,8 @@ pub fn apply(
                     continue;
                 }
                 let absorbed =
-                    d.mass[i] * vel[i].length_squared() + d.inertia(i) * omega[i] * omega[i];
-                let change = d.force[i].dot(vel[i]).abs() + (d.torque[i] * omega[i]).abs();
+                    d.mass[i] * vel(i).length_squared() + d.inertia(i) * omega(i) * omega(i);
+                let change = d.force[i].dot(vel(i)).abs() + (d.torque[i] * omega(i)).abs();
                 let c = servo(&mut auto.c[i], absorbed, change, ratio, c_max);
                 viscous(d, i, c);
             }

@@ -232,7 +232,7 @@ impl Recorder {
             }
             Probe::Coordination => {
                 let moving = (0..d.len()).filter(|&i| !d.is_fixed(i)).count().max(1);
-                let ends = 2 * w.disc_contacts.len() + w.wall_contacts.len();
+                let ends = 2 * w.disc_contacts().len() + w.wall_contacts.len();
                 vec![ends as f64 / moving as f64]
             }
             Probe::WallForce { wall } => {

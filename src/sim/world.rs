@@ -3,24 +3,33 @@
 //! One step is velocity Verlet with rotation:
 //!
 //! 1. half kick and drift: `v += a dt/2`, `x += v dt` (and the same for spin);
-//! 2. walls placed at the new time, contacts detected (NBS), forces evaluated at the new
-//!    positions with velocities predicted to the new time (`v + a_old dt/2`), so the dashpot
-//!    and the tangential spring see the velocity of the instant, not of half a step before;
+//! 2. walls placed at the new time, the neighbour list rebuilt if it may miss a pair
+//!    ([`super::neighbours`]), forces evaluated at the new positions with velocities predicted
+//!    to the new time (`v + a_old dt/2`), so the dashpot and the tangential spring see the
+//!    velocity of the instant, not of half a step before ([`super::forces`]);
 //! 3. second half kick with the new forces.
 //!
-//! Forces are accumulated in a fixed order (contacts sorted by their pair), so the same world
-//! gives the same result to the bit.
+//! The loops over discs and over pairs run on rayon's threads. Each pair's force is computed
+//! on its own and the forces are summed into the discs in one fixed order (pairs sorted by
+//! `(i, j)`), so the result is the same to the bit whatever the number of threads.
 
-use super::contact::{Contact, LawInput, law};
-use super::damping::{self, AutoState, Damping};
-use super::detect::{Candidates, DetectInput, Nbs};
+use super::contact::Contact;
+use super::damping::{AutoState, Damping};
+use super::detect::DetectInput;
 use super::discs::Discs;
 use super::error::{Divergence, SimError};
+use super::forces::PairForce;
 use super::material::{Material, NormalModel, PairTable};
-use super::polyline::{WallHit, keeps};
+use super::neighbours::{Broad, Neighbours};
+use super::polyline::WallHit;
 use super::walls::{PrimShape, Primitive, Wall, compile};
 use glam::DVec2;
+use rayon::prelude::*;
 use std::ops::Range;
+use std::sync::OnceLock;
+
+/// Loops shorter than this run on the calling thread alone.
+pub(crate) const PAR_MIN: usize = 4096;
 
 /// Run settings the core needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,6 +51,12 @@ pub struct Settings {
     pub max_speed: f64,
     /// Damping beyond the contacts' dashpots.
     pub damping: Damping,
+    /// Neighbour-list skin (m): pairs within `skin` plus the step's margin are listed, and the
+    /// list is rebuilt when a disc may have crossed half of it. Zero rebuilds every step (plain
+    /// per-step detection).
+    pub skin: f64,
+    /// Broad phase that builds the list.
+    pub broad: Broad,
 }
 
 impl Default for Settings {
@@ -55,21 +70,10 @@ impl Default for Settings {
             max_step_motion: 0.5,
             max_speed: f64::INFINITY,
             damping: Damping::None,
+            skin: 0.0,
+            broad: Broad::Nbs,
         }
     }
-}
-
-/// The contact `(i, j)` of the last step, if it existed. `contacts` is sorted by pair and the
-/// pairs asked for come in increasing order, so `cursor` only moves forward: a merge, linear
-/// in the number of contacts.
-fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<Contact> {
-    while *cursor < contacts.len() && (contacts[*cursor].i, contacts[*cursor].j) < (i, j) {
-        *cursor += 1;
-    }
-    contacts
-        .get(*cursor)
-        .filter(|c| c.i == i && c.j == j)
-        .copied()
 }
 
 /// Wall-clock time spent in each phase of the step, when measured (by the bench); not
@@ -84,18 +88,37 @@ pub struct PhaseTimes {
     pub integration: std::time::Duration,
 }
 
+/// What the contact loop reads of a disc, packed in one cache line: the position, the
+/// velocities predicted to the instant of the evaluation, and the constants.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub struct Body {
+    /// Centre (m).
+    pub pos: DVec2,
+    /// Predicted velocity (m/s).
+    pub vel: DVec2,
+    /// Predicted angular velocity (rad/s).
+    pub omega: f64,
+    /// Radius (m).
+    pub radius: f64,
+    /// Inverse mass (1/kg), zero for a fixed disc.
+    pub inv_mass: f64,
+    /// Material index.
+    pub material: u16,
+}
+
 /// Scratch buffers of the step, kept to avoid allocating in the loop.
 #[derive(Clone, Debug, Default)]
-struct Scratch {
-    nbs: Nbs,
-    cand: Candidates,
-    pred_vel: Vec<DVec2>,
-    pred_omega: Vec<f64>,
-
-    disc_contacts: Vec<Contact>,
-    wall_contacts: Vec<Contact>,
-    hits: Vec<WallHit>,
-    auto: AutoState,
+pub(crate) struct Scratch {
+    /// The discs as the contact loop reads them.
+    pub(crate) bodies: Vec<Body>,
+    /// Largest predicted speed (m/s).
+    pub(crate) vmax_pred: f64,
+    /// Fastest wall point at the last evaluation (m/s).
+    pub(crate) wall_speed: f64,
+    pub(crate) wall_contacts: Vec<Contact>,
+    pub(crate) hits: Vec<WallHit>,
+    pub(crate) auto: AutoState,
 }
 
 /// Everything the simulation advances.
@@ -121,16 +144,20 @@ pub struct World {
     pub time: f64,
     /// Steps done.
     pub steps: u64,
-    /// Disc-disc contacts of the last evaluation, sorted by `(i, j)`.
-    pub disc_contacts: Vec<Contact>,
+    /// The neighbour list, with the disc-disc contacts and their history.
+    pub neighbours: Neighbours,
     /// Disc-wall contacts of the last evaluation, sorted by `(disc, primitive)`.
     pub wall_contacts: Vec<Contact>,
     /// Resultant contact force on each wall at the last evaluation (N).
     pub wall_force: Vec<DVec2>,
     /// Time per phase, accumulated while `Some` (set it to `Some(default)` to measure).
     pub timing: Option<PhaseTimes>,
-    prim_ref: Vec<PrimShape>,
-    scratch: Scratch,
+    pub(crate) prim_ref: Vec<PrimShape>,
+    pub(crate) scratch: Scratch,
+    /// Per-pair forces of a parallel evaluation.
+    pub(crate) parallel_out: Vec<PairForce>,
+    /// The disc-disc contacts as records, made when first asked for after an evaluation.
+    pub(crate) contact_cache: OnceLock<Vec<Contact>>,
 }
 
 impl World {
@@ -164,22 +191,119 @@ impl World {
             settings,
             time,
             steps: 0,
-            disc_contacts,
+            neighbours: Neighbours::default(),
             wall_contacts,
             wall_force: vec![DVec2::ZERO; n_walls],
             timing: None,
             prim_ref,
             scratch: Scratch::default(),
+            parallel_out: Vec::new(),
+            contact_cache: OnceLock::new(),
         };
+        w.fill_bodies();
+        w.scratch.vmax_pred = w
+            .discs
+            .vel
+            .iter()
+            .map(|v| v.length_squared())
+            .fold(0.0, f64::max)
+            .sqrt();
+        w.scratch.wall_speed = w.place_walls();
+        let margin = w.margin();
+        w.rebuild_neighbours(margin);
+        w.neighbours.restore(&disc_contacts);
         if evaluated {
-            w.place_walls();
             w.restore_contact_geometry();
         } else {
-            w.scratch.pred_vel = w.discs.vel.clone();
-            w.scratch.pred_omega = w.discs.omega.clone();
             w.evaluate()?;
         }
         Ok(w)
+    }
+
+    /// The bodies of the contact loop, with the velocities as they are (no prediction).
+    fn fill_bodies(&mut self) {
+        let d = &self.discs;
+        self.scratch.bodies = (0..d.len())
+            .map(|i| Body {
+                pos: d.pos[i],
+                vel: d.vel[i],
+                omega: d.omega[i],
+                radius: d.radius[i],
+                inv_mass: d.inv_mass[i],
+                material: d.material[i],
+            })
+            .collect();
+    }
+
+    /// Gap below which a pair must be checked this step: what the fastest disc and wall can
+    /// close within half a step (see [`super::contact`]), with a tenth spare.
+    pub(crate) fn margin(&self) -> f64 {
+        let h = 0.5 * self.settings.dt;
+        1.1 * (2.0 * self.scratch.vmax_pred + self.scratch.wall_speed) * h
+            + 1e-9 * self.discs.max_radius()
+    }
+
+    /// Rebuilds the neighbour list for this step's `margin`.
+    pub(crate) fn rebuild_neighbours(&mut self, margin: f64) {
+        let d = &self.discs;
+        let input = DetectInput {
+            pos: &d.pos,
+            radius: &d.radius,
+            prims: &self.prims,
+            active: &self.active,
+            margin,
+        };
+        let inv_mass = &d.inv_mass;
+        self.neighbours
+            .rebuild(&input, self.settings.skin, self.settings.broad, |i, j| {
+                inv_mass[i as usize] > 0.0 || inv_mass[j as usize] > 0.0
+            });
+    }
+
+    /// Marks the neighbour list out of date: call after moving discs or changing walls by hand.
+    pub fn invalidate_neighbours(&mut self) {
+        self.neighbours.valid = false;
+    }
+
+    /// Disc-disc contacts of the last evaluation, sorted by `(i, j)`.
+    pub fn disc_contacts(&self) -> &[Contact] {
+        self.contact_cache.get_or_init(|| {
+            let d = &self.discs;
+            self.neighbours
+                .links
+                .iter()
+                .filter(|l| l.touching)
+                .map(|l| {
+                    let (i, j) = (l.i as usize, l.j as usize);
+                    let delta = d.pos[i] - d.pos[j];
+                    let dist = delta.length();
+                    let normal = if dist > 0.0 { delta / dist } else { DVec2::Y };
+                    let overlap = d.radius[i] + d.radius[j] - dist;
+                    Contact {
+                        i: l.i,
+                        j: l.j,
+                        ft: l.ft,
+                        mr: l.mr,
+                        fn_: l.fn_,
+                        normal,
+                        point: d.pos[j] + normal * (d.radius[j] - 0.5 * overlap),
+                        overlap,
+                        damp: self.pair_damp(i, j),
+                    }
+                })
+                .collect()
+        })
+    }
+
+    /// Dashpot coefficient `2 zeta sqrt(kn m*)` of discs `i` and `j`.
+    #[inline]
+    pub(crate) fn pair_damp(&self, i: usize, j: usize) -> f64 {
+        let d = &self.discs;
+        let p = self
+            .pairs
+            .get(d.material[i] as usize, d.material[j] as usize);
+        let m_eff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
+        2.0 * p.zeta * (p.kn * m_eff).sqrt()
     }
 
     /// Recomputes what a saved state does not carry (normals, contact points, overlaps, wall
@@ -187,14 +311,6 @@ impl World {
     /// same contacts and loads as the run it came from.
     fn restore_contact_geometry(&mut self) {
         let d = &self.discs;
-        for c in &mut self.disc_contacts {
-            let (i, j) = (c.i as usize, c.j as usize);
-            let delta = d.pos[i] - d.pos[j];
-            let dist = delta.length();
-            c.normal = if dist > 0.0 { delta / dist } else { DVec2::Y };
-            c.overlap = d.radius[i] + d.radius[j] - dist;
-            c.point = d.pos[j] + c.normal * (d.radius[j] - 0.5 * c.overlap);
-        }
         for c in &mut self.wall_contacts {
             let i = c.i as usize;
             let foot = self.prims[c.j as usize].shape.foot(d.pos[i]);
@@ -208,7 +324,7 @@ impl World {
 
     /// Number of contacts now (disc-disc and disc-wall).
     pub fn contact_count(&self) -> usize {
-        self.disc_contacts.len() + self.wall_contacts.len()
+        self.neighbours.links.iter().filter(|l| l.touching).count() + self.wall_contacts.len()
     }
 
     /// Energy stored in the contact springs (J): `kn delta^2 / 2` normal, `ft^2 / (2 kt)`
@@ -228,7 +344,7 @@ impl World {
             e
         };
         let discs: f64 = self
-            .disc_contacts
+            .disc_contacts()
             .iter()
             .map(|c| {
                 let (i, j) = (c.i as usize, c.j as usize);
@@ -255,43 +371,85 @@ impl World {
         let h = 0.5 * dt;
         let d = &mut self.discs;
         let s = &mut self.scratch;
-        s.pred_vel.resize(d.len(), DVec2::ZERO);
-        s.pred_omega.resize(d.len(), 0.0);
-
-        for i in 0..d.len() {
-            if d.inv_mass[i] == 0.0 {
-                s.pred_vel[i] = DVec2::ZERO;
-                s.pred_omega[i] = 0.0;
-                continue;
-            }
-            let a = d.force[i] * d.inv_mass[i];
-            let alpha = d.torque[i] * d.inv_inertia[i];
-            d.vel[i] += a * h;
-            d.omega[i] += alpha * h;
-            d.pos[i] += d.vel[i] * dt;
-            d.angle[i] += d.omega[i] * dt;
-            s.pred_vel[i] = d.vel[i] + a * h;
-            s.pred_omega[i] = d.omega[i] + alpha * h;
-        }
+        s.bodies.resize(d.len(), Body::default());
+        let (drift2, pred2) = (
+            d.pos.par_iter_mut(),
+            d.vel.par_iter_mut(),
+            d.angle.par_iter_mut(),
+            d.omega.par_iter_mut(),
+            d.force.par_iter(),
+            d.torque.par_iter(),
+            d.inv_mass.par_iter(),
+            d.inv_inertia.par_iter(),
+            d.radius.par_iter(),
+            d.material.par_iter(),
+            s.bodies.par_iter_mut(),
+        )
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|(x, v, angle, w, f, t, im, ii, r, m, b)| {
+                let (mut pv, mut pw) = (DVec2::ZERO, 0.0);
+                if *im > 0.0 {
+                    let a = *f * *im;
+                    let alpha = *t * *ii;
+                    *v += a * h;
+                    *w += alpha * h;
+                    *x += *v * dt;
+                    *angle += *w * dt;
+                    pv = *v + a * h;
+                    pw = *w + alpha * h;
+                }
+                *b = Body {
+                    pos: *x,
+                    vel: pv,
+                    omega: pw,
+                    radius: *r,
+                    inv_mass: *im,
+                    material: *m,
+                };
+                (v.length_squared(), pv.length_squared())
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        s.vmax_pred = pred2.sqrt();
+        self.neighbours.travel += drift2.sqrt() * dt;
         self.time += dt;
         self.steps += 1;
         let drifted = clock.map(|c| c.elapsed());
         self.evaluate()?;
         let kick = self.timing.is_some().then(std::time::Instant::now);
         let d = &mut self.discs;
-        for i in 0..d.len() {
-            if d.inv_mass[i] > 0.0 {
-                d.vel[i] += d.force[i] * (d.inv_mass[i] * h);
-                d.omega[i] += d.torque[i] * (d.inv_inertia[i] * h);
-            }
-        }
+        let (max_speed, motion) = (self.settings.max_speed, self.settings.max_step_motion);
+        // Squared bounds: `!(x <= bound)` is also true for a NaN.
+        let max_speed2 = max_speed * max_speed;
+        let bad = (
+            d.vel.par_iter_mut(),
+            d.omega.par_iter_mut(),
+            d.force.par_iter(),
+            d.torque.par_iter(),
+            d.inv_mass.par_iter(),
+            d.inv_inertia.par_iter(),
+            d.pos.par_iter(),
+            d.radius.par_iter(),
+        )
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|(v, w, f, t, im, ii, x, r)| {
+                if *im > 0.0 {
+                    *v += *f * (*im * h);
+                    *w += *t * (*ii * h);
+                }
+                let v2 = v.length_squared();
+                let reach = motion * *r / dt;
+                !(v2 <= max_speed2 && v2 <= reach * reach && w.is_finite() && x.is_finite())
+            })
+            .reduce(|| false, |a, b| a || b);
         if let (Some(t), Some(a), Some(b)) = (&mut self.timing, drifted, kick) {
             t.integration += a + b.elapsed();
         }
-        self.check_motion()
+        if bad { self.check_motion() } else { Ok(()) }
     }
 
-    fn divergence(&self, disc: usize, reason: String) -> SimError {
+    pub(crate) fn divergence(&self, disc: usize, reason: String) -> SimError {
         SimError::Diverged(Divergence {
             step: self.steps,
             time: self.time,
@@ -334,7 +492,7 @@ impl World {
     }
 
     /// Places the walls at the current time and returns the fastest wall point speed bound.
-    fn place_walls(&mut self) -> f64 {
+    pub(crate) fn place_walls(&mut self) -> f64 {
         let t = self.time;
         let mut fastest: f64 = 0.0;
         for (w, wall) in self.walls.iter().enumerate() {
@@ -366,272 +524,5 @@ impl World {
             }
         }
         fastest
-    }
-
-    /// Velocity at `x` of the wall that primitive `p` belongs to.
-    fn wall_velocity(&self, p: usize, x: DVec2) -> DVec2 {
-        let w = self.prims[p].wall as usize;
-        self.walls[w]
-            .motion
-            .as_ref()
-            .map_or(DVec2::ZERO, |m| m.velocity_at(x, self.time))
-    }
-
-    /// Detects contacts and computes every force and torque at the current positions, using
-    /// the predicted velocities of the scratch buffers.
-    fn evaluate(&mut self) -> Result<(), SimError> {
-        let wall_speed = self.place_walls();
-        let dt = self.settings.dt;
-        let vmax = self
-            .scratch
-            .pred_vel
-            .iter()
-            .map(|v| v.length_squared())
-            .fold(0.0, f64::max)
-            .sqrt();
-        // A pair is a candidate when its gap can close within half a step (see `contact`).
-        let rmax = self.discs.max_radius();
-        let margin = 1.1 * (2.0 * vmax + wall_speed) * 0.5 * dt + 1e-9 * rmax;
-        let clock = self.timing.is_some().then(std::time::Instant::now);
-        let mut s = std::mem::take(&mut self.scratch);
-        s.nbs.detect(
-            &DetectInput {
-                pos: &self.discs.pos,
-                radius: &self.discs.radius,
-                prims: &self.prims,
-                active: &self.active,
-                margin,
-            },
-            &mut s.cand,
-        );
-        let detected = clock.map(|c| c.elapsed());
-        let result = self.forces(&mut s);
-        self.scratch = s;
-        if let (Some(t), Some(c), Some(d)) = (&mut self.timing, clock, detected) {
-            t.detection += d;
-            t.forces += c.elapsed() - d;
-        }
-        result
-    }
-
-    fn forces(&mut self, s: &mut Scratch) -> Result<(), SimError> {
-        let g = self.settings.gravity;
-        let d = &mut self.discs;
-        for i in 0..d.len() {
-            d.force[i] = if d.inv_mass[i] > 0.0 {
-                g * d.mass[i]
-            } else {
-                DVec2::ZERO
-            };
-            d.torque[i] = 0.0;
-        }
-        for f in &mut self.wall_force {
-            *f = DVec2::ZERO;
-        }
-        s.cand.discs.sort_unstable();
-        s.cand.walls.sort_unstable();
-        self.disc_forces(s)?;
-        self.wall_forces(s)?;
-        damping::apply(
-            &self.settings.damping,
-            &mut s.auto,
-            &mut self.discs,
-            &s.pred_vel,
-            &s.pred_omega,
-            self.settings.dt,
-        );
-        std::mem::swap(&mut self.disc_contacts, &mut s.disc_contacts);
-        std::mem::swap(&mut self.wall_contacts, &mut s.wall_contacts);
-        Ok(())
-    }
-
-    fn too_deep(&self, i: usize, overlap: f64, r: f64) -> Option<SimError> {
-        (overlap > self.settings.max_overlap * r).then(|| {
-            self.divergence(
-                i,
-                format!(
-                    "overlap {overlap:.4e} m is {:.3} of the radius (bound {})",
-                    overlap / r,
-                    self.settings.max_overlap
-                ),
-            )
-        })
-    }
-
-    fn disc_forces(&mut self, s: &mut Scratch) -> Result<(), SimError> {
-        let beta = self.settings.damping.contact_stiffness();
-        s.disc_contacts.clear();
-        let mut old = 0usize;
-        let dt = self.settings.dt;
-        for &[i, j] in &s.cand.discs {
-            let (iu, ju) = (i as usize, j as usize);
-            let d = &self.discs;
-            if d.inv_mass[iu] == 0.0 && d.inv_mass[ju] == 0.0 {
-                continue;
-            }
-            let delta = d.pos[iu] - d.pos[ju];
-            let dist = delta.length();
-            let (ri, rj) = (d.radius[iu], d.radius[ju]);
-            let overlap = ri + rj - dist;
-            let n = if dist > 0.0 { delta / dist } else { DVec2::Y };
-            let t = n.perp();
-            let v_rel = (s.pred_vel[iu] - t * (s.pred_omega[iu] * ri))
-                - (s.pred_vel[ju] + t * (s.pred_omega[ju] * rj));
-            let prev = history(&self.disc_contacts, &mut old, i, j);
-            let params = self
-                .pairs
-                .get(d.material[iu] as usize, d.material[ju] as usize);
-            let damp = prev.map_or_else(
-                || {
-                    let m_eff = 1.0 / (d.inv_mass[iu] + d.inv_mass[ju]);
-                    2.0 * params.zeta * (params.kn * m_eff).sqrt()
-                },
-                |c| c.damp,
-            );
-            let out = law(&LawInput {
-                params,
-                model: self.settings.model,
-                overlap,
-                normal: n,
-                v_rel,
-                omega_rel: s.pred_omega[iu] - s.pred_omega[ju],
-                r_eff: ri * rj / (ri + rj),
-                damp,
-                dt,
-                ft: prev.map_or(0.0, |c| c.ft),
-                mr: prev.map_or(0.0, |c| c.mr),
-                onset: self.settings.onset,
-                inv_mass: d.inv_mass[iu] + d.inv_mass[ju],
-                fn_old: prev.map_or(0.0, |c| c.fn_),
-                beta,
-            });
-            if out.frac == 0.0 {
-                continue;
-            }
-            if let Some(e) = self.too_deep(iu, overlap, ri.min(rj)) {
-                return Err(e);
-            }
-            let f = n * out.fn_ + t * out.ft_total;
-            let d = &mut self.discs;
-            d.force[iu] += f;
-            d.force[ju] -= f;
-            d.torque[iu] += -ri * out.ft_total + out.mr;
-            d.torque[ju] += -rj * out.ft_total - out.mr;
-            s.disc_contacts.push(Contact {
-                i,
-                j,
-                ft: out.ft,
-                mr: out.mr,
-                fn_: out.fn_,
-                normal: n,
-                point: d.pos[ju] + n * (rj - 0.5 * overlap),
-                overlap,
-                damp,
-            });
-        }
-        Ok(())
-    }
-
-    /// Tangential history for a new wall contact of disc `i` on primitive `p`: the contact it
-    /// continues, if it just moved over from a neighbouring segment of the same polyline
-    /// (rolling along a linearised curve must not lose its friction at each joint).
-    fn handed_over(&self, i: u32, p: u32, hits: &[WallHit]) -> Option<Contact> {
-        let prim = &self.prims[p as usize];
-        let start = self.wall_contacts.partition_point(|c| c.i < i);
-        self.wall_contacts[start..]
-            .iter()
-            .take_while(|c| c.i == i)
-            .find(|c| {
-                (prim.prev == Some(c.j) || prim.next == Some(c.j))
-                    && !hits
-                        .iter()
-                        .any(|h| h.prim == c.j && keeps(&self.prims, hits, h))
-            })
-            .copied()
-    }
-
-    fn wall_forces(&mut self, s: &mut Scratch) -> Result<(), SimError> {
-        let beta = self.settings.damping.contact_stiffness();
-        s.wall_contacts.clear();
-        let dt = self.settings.dt;
-        let mut old = 0usize;
-        let mut k = 0usize;
-        while k < s.cand.walls.len() {
-            let i = s.cand.walls[k][0];
-            let iu = i as usize;
-            s.hits.clear();
-            while k < s.cand.walls.len() && s.cand.walls[k][0] == i {
-                let p = s.cand.walls[k][1];
-                s.hits.push(WallHit {
-                    prim: p,
-                    foot: self.prims[p as usize].shape.foot(self.discs.pos[iu]),
-                });
-                k += 1;
-            }
-            if self.discs.inv_mass[iu] == 0.0 {
-                continue;
-            }
-            for h in 0..s.hits.len() {
-                let hit = s.hits[h];
-                if !keeps(&self.prims, &s.hits, &hit) {
-                    continue;
-                }
-                let p = hit.prim;
-                let pu = p as usize;
-                let r = self.discs.radius[iu];
-                let overlap = r - hit.foot.distance;
-                let n = hit.foot.normal;
-                let t = n.perp();
-                let v_wall = self.wall_velocity(pu, hit.foot.point);
-                let v_rel = s.pred_vel[iu] - t * (s.pred_omega[iu] * r) - v_wall;
-                let prev = history(&self.wall_contacts, &mut old, i, p)
-                    .or_else(|| self.handed_over(i, p, &s.hits));
-                let w = self.prims[pu].wall as usize;
-                let params = self.pairs.get(
-                    self.discs.material[iu] as usize,
-                    self.walls[w].material as usize,
-                );
-                let damp = 2.0 * params.zeta * (params.kn * self.discs.mass[iu]).sqrt();
-                let out = law(&LawInput {
-                    params,
-                    model: self.settings.model,
-                    overlap,
-                    normal: n,
-                    v_rel,
-                    omega_rel: s.pred_omega[iu],
-                    r_eff: r,
-                    damp,
-                    dt,
-                    ft: prev.map_or(0.0, |c| c.ft),
-                    mr: prev.map_or(0.0, |c| c.mr),
-                    onset: self.settings.onset,
-                    inv_mass: self.discs.inv_mass[iu],
-                    fn_old: prev.map_or(0.0, |c| c.fn_),
-                    beta,
-                });
-                if out.frac == 0.0 {
-                    continue;
-                }
-                if let Some(e) = self.too_deep(iu, overlap, r) {
-                    return Err(e);
-                }
-                let f = n * out.fn_ + t * out.ft_total;
-                self.discs.force[iu] += f;
-                self.discs.torque[iu] += -r * out.ft_total + out.mr;
-                self.wall_force[w] -= f;
-                s.wall_contacts.push(Contact {
-                    i,
-                    j: p,
-                    ft: out.ft,
-                    mr: out.mr,
-                    fn_: out.fn_,
-                    normal: n,
-                    point: hit.foot.point,
-                    overlap,
-                    damp,
-                });
-            }
-        }
-        Ok(())
     }
 }

@@ -1,0 +1,24 @@
+//! Runs the settled pile of the bench for profiling (`valgrind --tool=callgrind`, `perf`):
+//! `cargo run --release --example profile_pile -- [N] [STEPS]`.
+
+use sand::bench::pile;
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let n: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(10_000);
+    let steps: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(100);
+    let reference = pile::reference();
+    let (atoms, width) = reference.sized(n);
+    let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));
+    let start = std::time::Instant::now();
+    for _ in 0..steps {
+        w.step().expect("the pile runs");
+    }
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "{n} discs, {steps} steps: {:.3e} particle-steps/s, {} contacts, {} list builds",
+        n as f64 * steps as f64 / secs,
+        w.contact_count(),
+        w.neighbours.builds
+    );
+}

@@ -1,0 +1,162 @@
+//! The Verlet neighbour list: the pairs that may touch before the list is rebuilt, each with
+//! its contact history.
+//!
+//! The list holds every disc-disc pair and every disc-primitive pair whose gap was below
+//! `skin + margin` when it was built (by NBS or by the hierarchical grid, see
+//! [`super::detect`]). `travel` bounds how far any disc has moved since then (the sum over the
+//! steps of the largest drift), `wall_travel` how far any wall point has. A pair missing from the
+//! list had a gap of at least `cutoff`, so it is now at least `cutoff - 2 travel` apart
+//! (two discs) or `cutoff - travel - wall_travel` (a disc and a wall); the list stays exact while
+//! both bounds exceed the step's own `margin` (a gap that may close within the step), and is
+//! rebuilt as soon as one does not. A static pile never rebuilds; a fast flow rebuilds every few
+//! steps.
+//!
+//! Every step checks each listed pair against the same `margin` the per-step detector uses,
+//! so the contacts, their order and the forces are the same to the bit whether the list is
+//! rebuilt every step (`skin = 0`, the per-step NBS) or rarely.
+//!
+//! The history of a disc-disc contact (tangential spring, rolling moment, last normal force)
+//! lives in the list, beside its pair: no search per step. A rebuild merges the old list into
+//! the new one (both sorted by pair).
+
+use super::contact::Contact;
+use super::detect::{Candidates, DetectInput, Nbs};
+
+/// One disc-disc pair of the list and its contact state.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Link {
+    /// The discs, `i < j`.
+    pub i: u32,
+    /// See `i`.
+    pub j: u32,
+    /// True when the pair was in contact at the last evaluation.
+    pub touching: bool,
+    /// Tangential spring force (N).
+    pub ft: f64,
+    /// Rolling moment on `i` (N m).
+    pub mr: f64,
+    /// Normal force of the last evaluation (N).
+    pub fn_: f64,
+}
+
+impl Link {
+    /// Forgets the contact (the pair stays listed).
+    #[inline]
+    pub fn release(&mut self) {
+        self.touching = false;
+        self.ft = 0.0;
+        self.mr = 0.0;
+        self.fn_ = 0.0;
+    }
+}
+
+/// Which broad phase builds the list.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Broad {
+    /// Munjiza's NBS, cells of the largest diameter.
+    #[default]
+    Nbs,
+    /// A hierarchy of grids, one per size class: flat in the size ratio.
+    Hierarchical,
+}
+
+/// The list and the buffers that build it.
+#[derive(Clone, Debug, Default)]
+pub struct Neighbours {
+    /// Disc-disc pairs, sorted by `(i, j)`.
+    pub links: Vec<Link>,
+    /// Disc-primitive candidate pairs `[disc, primitive]`, sorted.
+    pub walls: Vec<[u32; 2]>,
+    /// Gap below which a pair was listed at the last build (m).
+    pub cutoff: f64,
+    /// Bound on any disc's displacement since the last build (m).
+    pub travel: f64,
+    /// Bound on any wall point's displacement since the last build (m).
+    pub wall_travel: f64,
+    /// False until built, and after anything that changes the discs or the walls present.
+    pub valid: bool,
+    /// Rebuilds so far.
+    pub builds: u64,
+    cand: Candidates,
+    nbs: Nbs,
+}
+
+impl Neighbours {
+    /// True when the list no longer covers every pair within `margin`.
+    pub fn stale(&self, margin: f64) -> bool {
+        !self.valid
+            || 2.0 * self.travel + margin > self.cutoff
+            || self.travel + self.wall_travel + margin > self.cutoff
+    }
+
+    /// Rebuilds the list with every pair within `skin + input.margin`, keeping the history of
+    /// the pairs that stay. `keep` tells which new pairs can interact at all (not two fixed
+    /// discs).
+    pub fn rebuild(
+        &mut self,
+        input: &DetectInput,
+        skin: f64,
+        broad: Broad,
+        keep: impl Fn(u32, u32) -> bool,
+    ) {
+        let cutoff = skin + input.margin;
+        let wide = DetectInput {
+            margin: cutoff,
+            ..*input
+        };
+        match broad {
+            Broad::Nbs => self.nbs.detect(&wide, &mut self.cand),
+            Broad::Hierarchical => self.nbs.detect(&wide, &mut self.cand), // HGRID
+        }
+        self.cand.sort();
+        let old = std::mem::replace(&mut self.links, Vec::with_capacity(self.cand.discs.len()));
+        let mut k = 0;
+        for &[i, j] in &self.cand.discs {
+            while k < old.len() && (old[k].i, old[k].j) < (i, j) {
+                k += 1;
+            }
+            match old.get(k) {
+                Some(l) if l.i == i && l.j == j => self.links.push(*l),
+                _ if keep(i, j) => self.links.push(Link {
+                    i,
+                    j,
+                    ..Link::default()
+                }),
+                _ => {}
+            }
+        }
+        std::mem::swap(&mut self.walls, &mut self.cand.walls);
+        self.cutoff = cutoff;
+        self.travel = 0.0;
+        self.wall_travel = 0.0;
+        self.valid = true;
+        self.builds += 1;
+    }
+
+    /// Takes over the history of saved contacts (sorted by pair), for the pairs listed.
+    pub fn restore(&mut self, contacts: &[Contact]) {
+        let mut k = 0;
+        for l in &mut self.links {
+            while k < contacts.len() && (contacts[k].i, contacts[k].j) < (l.i, l.j) {
+                k += 1;
+            }
+            if let Some(c) = contacts.get(k).filter(|c| c.i == l.i && c.j == l.j) {
+                *l = Link {
+                    i: l.i,
+                    j: l.j,
+                    touching: true,
+                    ft: c.ft,
+                    mr: c.mr,
+                    fn_: c.fn_,
+                };
+            }
+        }
+    }
+
+    /// Heap memory held (bytes).
+    pub fn heap_bytes(&self) -> usize {
+        self.links.capacity() * std::mem::size_of::<Link>()
+            + (self.walls.capacity() + self.cand.discs.capacity() + self.cand.walls.capacity())
+                * std::mem::size_of::<[u32; 2]>()
+    }
+}

@@ -1,0 +1,107 @@
+//! The neighbour list against per-step detection, the hierarchical grid against NBS, and one
+//! thread against two: each pair of runs must agree to the bit.
+
+use sand::scene::{Scene, build};
+use sand::sim::World;
+use serde_json::{Value, json};
+
+/// A scene of the examples, with `edit` applied to its JSON.
+fn example(name: &str, edit: impl FnOnce(&mut Value)) -> Scene {
+    let path = format!("{}/assets/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    edit(&mut v);
+    serde_json::from_value(v).unwrap()
+}
+
+/// The state that must agree: positions, velocities, spins, forces, the contacts.
+fn fingerprint(w: &World) -> Vec<u64> {
+    let d = &w.discs;
+    let mut out = Vec::new();
+    for i in 0..d.len() {
+        for x in [
+            d.pos[i].x,
+            d.pos[i].y,
+            d.vel[i].x,
+            d.vel[i].y,
+            d.omega[i],
+            d.force[i].x,
+            d.force[i].y,
+            d.torque[i],
+        ] {
+            out.push(x.to_bits());
+        }
+    }
+    for c in w.disc_contacts().iter().chain(&w.wall_contacts) {
+        out.extend([c.i as u64, c.j as u64, c.ft.to_bits(), c.fn_.to_bits()]);
+    }
+    out
+}
+
+/// Runs `steps` steps and returns the fingerprints every `every` steps, and the list builds.
+fn run(scene: &Scene, steps: u64, every: u64) -> (Vec<Vec<u64>>, u64) {
+    let mut w = build(scene).expect("the scene builds");
+    let mut prints = Vec::new();
+    for k in 1..=steps {
+        w.step().expect("the run stays sound");
+        if k % every == 0 {
+            prints.push(fingerprint(&w));
+        }
+    }
+    (prints, w.neighbours.builds)
+}
+
+fn with_detection(name: &str, skin: f64, broad: &str) -> Scene {
+    example(name, |v| {
+        v["settings"] = json!({"neighbour_skin": skin, "broad_phase": broad});
+    })
+}
+
+#[test]
+fn the_list_gives_the_same_run_as_detection_at_every_step() {
+    // A collapsing column (discs flow, contacts open and close) and a debris run on a spline
+    // with a gate that opens (walls change): 3000 steps each.
+    for name in ["column_collapse", "debris_spline"] {
+        let steps = 3000;
+        let (every_step, builds) = run(&with_detection(name, 0.0, "nbs"), steps, 500);
+        assert!(builds > steps, "{name}: skin 0 rebuilds every step");
+        for (skin, broad) in [(0.1, "nbs"), (0.4, "nbs"), (0.1, "hierarchical")] {
+            let (listed, builds) = run(&with_detection(name, skin, broad), steps, 500);
+            assert!(
+                builds > 1 && builds < steps / 4,
+                "{name}, skin {skin}, {broad}: {builds} builds in {steps} steps"
+            );
+            for (k, (a, b)) in every_step.iter().zip(&listed).enumerate() {
+                assert!(
+                    a == b,
+                    "{name}, skin {skin}, {broad}: differs from per-step detection by step {}",
+                    (k + 1) * 500
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn one_thread_and_two_give_the_same_bits() {
+    // A column of 6,400 discs, enough for the parallel paths (pairs in chunks, discs in
+    // pieces), collapsing: contacts open, close and slide.
+    let scene = example("column_collapse", |v| {
+        v["generators"][0]["n"] = json!(80);
+        v["generators"][0]["m"] = json!(80);
+        v["walls"][2]["a"] = json!([0.5, 0.0]);
+        v["walls"][2]["b"] = json!([0.5, 0.5]);
+        v["walls"][2]["until"] = json!(0.001);
+    });
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let (one, _) = pool(1).install(|| run(&scene, 400, 100));
+    let (two, _) = pool(2).install(|| run(&scene, 400, 100));
+    assert_eq!(one.len(), 4);
+    for (k, (a, b)) in one.iter().zip(&two).enumerate() {
+        assert!(a == b, "1 and 2 threads differ by step {}", (k + 1) * 100);
+    }
+}
