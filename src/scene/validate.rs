@@ -329,6 +329,7 @@ pub fn validate(scene: &Scene) -> Check {
     }
     positive("settings.max_overlap", s.max_overlap)?;
     positive("settings.max_step_motion", s.max_step_motion)?;
+    non_negative("settings.neighbour_skin", s.neighbour_skin)?;
     if let Some(v) = s.max_speed {
         positive("settings.max_speed", v)?;
     }
