@@ -57,13 +57,23 @@ struct BenchArgs {
     /// Folder for the CSV tables and report.md.
     #[arg(long, default_value = "target/bench")]
     out: PathBuf,
-    /// Also run LAMMPS (`lmp`), if installed; it first builds its pile (minutes).
+    /// Also run LAMMPS (`lmp`, and `mpirun` for two ranks), if installed, on the same pile.
     #[arg(long)]
     lammps: bool,
+    /// Internal: build and run the pile of N discs in this process and print its memory
+    /// figures (used by the bench's memory table).
+    #[arg(long, hide = true, value_name = "N")]
+    memory_probe: Option<usize>,
 }
 
 /// Runs the bench and writes its tables.
 fn bench(args: &BenchArgs) -> Result<(), Failure> {
+    if let Some(n) = args.memory_probe {
+        let m = sand::bench::race::memory_probe(n, 20)
+            .ok_or_else(|| Failure::Other(anyhow::anyhow!("the memory probe failed")))?;
+        println!("{} {} {}", m.before, m.build_peak, m.run_peak);
+        return Ok(());
+    }
     let opts = sand::bench::Options {
         quick: args.quick,
         max_n: args

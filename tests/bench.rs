@@ -34,6 +34,7 @@ fn quick_bench_prints_and_writes_every_table() {
         "Size ratio",
         "each term on and off",
         "Threads",
+        "Memory: peak resident set",
         "Side by side with LAMMPS",
     ] {
         assert!(stdout.contains(title), "no table {title:?} in:\n{stdout}");

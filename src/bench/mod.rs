@@ -3,6 +3,7 @@
 
 mod accuracy;
 pub mod pile;
+pub mod race;
 pub mod report;
 mod scaling;
 
@@ -15,45 +16,49 @@ pub struct Options {
     pub quick: bool,
     /// Largest N of the scaling table (the full bench: 1e6; quick: 1e4).
     pub max_n: usize,
-    /// Run LAMMPS too, if installed (full bench only: it builds its pile first, minutes).
+    /// Run LAMMPS too, if installed (`lmp`, and `mpirun` for two ranks).
     pub lammps: bool,
 }
 
-/// Runs the bench, calling `progress` with the title of each table as it starts.
-pub fn run(opts: Options, mut progress: impl FnMut(&str)) -> Vec<Table> {
-    let mut tables = Vec::new();
-    progress("speed against error");
-    tables.extend(accuracy::tables(opts.quick));
+/// Runs the bench, calling `progress` with the title of each table as it starts. Every table
+/// but the threads' and the race's runs on one thread.
+pub fn run(opts: Options, mut progress: impl FnMut(&str) + Send) -> Vec<Table> {
     let pile = pile::reference();
     let sizes: Vec<usize> = [1_000, 10_000, 100_000, 1_000_000]
         .into_iter()
         .filter(|&n| n <= opts.max_n)
         .collect();
     let budget = if opts.quick { 2e6 } else { 3e7 };
-    progress("scaling");
-    tables.push(scaling::scaling(&pile, &sizes, budget));
-    progress("detection");
-    let small: Vec<usize> = sizes.iter().copied().filter(|&n| n <= 100_000).collect();
-    tables.push(scaling::detection(&pile, &small));
-    progress("size ratio");
-    tables.push(scaling::size_ratio(opts.max_n.min(if opts.quick {
-        2_000
-    } else {
-        10_000
-    })));
-    progress("terms");
-    tables.push(scaling::terms(&pile, opts.max_n.min(10_000), budget));
-    let mut threads = Table::new(
-        "Threads",
-        "the engine runs on one thread so far: results are the same to the bit on any machine, \
-         and a second thread is not used yet",
-        &["threads", "status"],
-    );
-    threads.row(vec!["1".into(), "measured above".into()]);
-    threads.row(vec!["2".into(), "not implemented".into()]);
-    tables.push(threads);
+    let mut tables = race::with_threads(1, || {
+        let mut tables = Vec::new();
+        progress("speed against error");
+        tables.extend(accuracy::tables(opts.quick));
+        progress("scaling");
+        tables.push(scaling::scaling(&pile, &sizes, budget));
+        progress("detection");
+        let small: Vec<usize> = sizes.iter().copied().filter(|&n| n <= 100_000).collect();
+        tables.push(scaling::detection(&pile, &small));
+        progress("size ratio");
+        tables.push(scaling::size_ratio(opts.max_n.min(if opts.quick {
+            2_000
+        } else {
+            10_000
+        })));
+        progress("terms");
+        tables.push(scaling::terms(&pile, opts.max_n.min(10_000), budget));
+        tables
+    });
+    progress("threads");
+    let big: Vec<usize> = sizes.iter().copied().filter(|&n| n >= 10_000).collect();
+    tables.push(race::threads(
+        &pile,
+        if big.is_empty() { &sizes } else { &big },
+        budget,
+    ));
+    progress("memory");
+    tables.push(race::memory(&[*sizes.last().unwrap_or(&1_000)]));
     progress("LAMMPS");
     let steps = if opts.quick { 500 } else { 10_000 };
-    tables.push(scaling::lammps(&pile, steps, opts.lammps && !opts.quick));
+    tables.push(race::lammps(&pile, steps, opts.lammps));
     tables
 }

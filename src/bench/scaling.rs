@@ -10,38 +10,42 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
 use std::time::Instant;
 
-/// Resident memory of this process now (bytes), from /proc.
-fn resident() -> Option<f64> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with("VmRSS:"))?;
-    Some(line.split_whitespace().nth(1)?.parse::<f64>().ok()? * 1024.0)
-}
+/// Timed blocks per throughput figure; the median block is reported.
+const BLOCKS: u64 = 5;
 
-/// Runs `steps` steps (after 2 of warm-up) and returns particle-steps per second.
-fn throughput(w: &mut World, steps: u64) -> f64 {
+/// Runs `steps` steps (after 2 of warm-up) in five timed blocks and returns the median
+/// block's particle-steps per second.
+pub(super) fn throughput(w: &mut World, steps: u64) -> f64 {
     for _ in 0..2 {
         w.step().expect("the pile runs");
     }
-    let start = Instant::now();
-    for _ in 0..steps {
-        w.step().expect("the pile runs");
-    }
-    w.discs.len() as f64 * steps as f64 / start.elapsed().as_secs_f64()
+    let per_block = steps.div_ceil(BLOCKS).max(1);
+    let mut rates: Vec<f64> = (0..BLOCKS)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..per_block {
+                w.step().expect("the pile runs");
+            }
+            w.discs.len() as f64 * per_block as f64 / start.elapsed().as_secs_f64()
+        })
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    rates[rates.len() / 2]
 }
 
 /// Steps for about `budget` particle-steps, at least 10.
-fn steps_for(n: usize, budget: f64) -> u64 {
+pub(super) fn steps_for(n: usize, budget: f64) -> u64 {
     ((budget / n as f64) as u64).max(10)
 }
 
-/// Scaling with N, split by phase, and memory per disc.
+/// Scaling with N, split by phase.
 pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut t = Table::new(
         "Scaling: the settled pile at growing N (one thread)",
         &format!(
-            "pile from {}; LAMMPS's law, dt = 1e-6 s; ns per particle-step split by phase; \
-             bytes/disc is the growth of the resident set while the scene and its world were \
-             built (the scene document and allocator slack included: an upper bound)",
+            "pile from {}; LAMMPS's law, dt = 1e-6 s; the median of five timed blocks; ns per \
+             particle-step split by phase (detection is the neighbour list's rebuilds); \
+             pairs/disc is the length of the neighbour list (skin 0.1 of the mean diameter)",
             pile.source
         ),
         &[
@@ -49,37 +53,38 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
             "steps",
             "particle-steps/s",
             "ns/particle-step",
+            "relative to the smallest N",
             "detection ns",
             "forces ns",
             "integration ns",
             "contacts/disc",
-            "bytes/disc",
+            "pairs/disc",
+            "list builds",
         ],
     );
+    let mut base = None;
     for &n in sizes {
         let (atoms, width) = pile.sized(n);
-        let before = resident();
-        let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));
-        let after = resident();
+        let mut w = pile::world_direct(&atoms, width);
         let steps = steps_for(n, budget);
         w.timing = Some(PhaseTimes::default());
         let rate = throughput(&mut w, steps);
         let p = w.timing.unwrap_or_default();
-        let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * (steps + 2) as f64);
-        let bytes = match (before, after) {
-            (Some(a), Some(b)) => num((b - a).max(0.0) / n as f64),
-            _ => "-".into(),
-        };
+        let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * w.steps as f64);
+        let ns = 1e9 / rate;
+        let b = *base.get_or_insert(ns);
         t.row(vec![
             n.to_string(),
             steps.to_string(),
             num(rate),
-            num(1e9 / rate),
+            num(ns),
+            format!("{:.2}", ns / b),
             num(per(p.detection)),
             num(per(p.forces)),
             num(per(p.integration)),
             format!("{:.2}", w.contact_count() as f64 / n as f64),
-            bytes,
+            format!("{:.2}", w.neighbours.links.len() as f64 / n as f64),
+            w.neighbours.builds.to_string(),
         ]);
     }
     t
@@ -231,75 +236,4 @@ pub fn terms(pile: &Pile, n: usize, budget: f64) -> Table {
         t.row(vec![name.to_string(), num(ns), format!("{:.2}", ns / b)]);
     }
     t
-}
-
-/// sand on LAMMPS's pile, and LAMMPS itself when `lmp` is installed and `run_lammps`.
-pub fn lammps(pile: &Pile, steps: u64, run_lammps: bool) -> Table {
-    let mut t = Table::new(
-        "Side by side with LAMMPS: the 10,000-disc settled pile",
-        "same discs, law, time step and number of steps; particle-steps per second on one core",
-        &[
-            "code",
-            "steps",
-            "particle-steps/s",
-            "ratio sand / LAMMPS",
-            "how",
-        ],
-    );
-    let (atoms, width) = pile.sized(10_000.min(pile.atoms.len()));
-    let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));
-    let sand = throughput(&mut w, steps);
-    let measured = run_lammps.then(run_lmp).flatten();
-    let (lmp_rate, how) = match measured {
-        Some(r) => (r, "measured in this run (lmp -in in.bench_10k)".to_string()),
-        None => (
-            7.4e6,
-            "recorded on this kind of machine (shared/bench/lammps/README.md), not in this run: \
-             LAMMPS not installed or skipped"
-                .to_string(),
-        ),
-    };
-    t.row(vec![
-        "sand".into(),
-        steps.to_string(),
-        num(sand),
-        num(sand / lmp_rate),
-        "measured in this run".into(),
-    ]);
-    t.row(vec![
-        "LAMMPS".into(),
-        "10000".into(),
-        num(lmp_rate),
-        "1".into(),
-        how,
-    ]);
-    t
-}
-
-/// Runs LAMMPS's pile and bench inputs in a scratch copy; `None` without `lmp`.
-fn run_lmp() -> Option<f64> {
-    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench/lammps");
-    std::process::Command::new("lmp").arg("-h").output().ok()?;
-    let dir = std::env::temp_dir().join(format!("sand-lammps-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).ok()?;
-    for f in ["in.pile_10k", "in.bench_10k"] {
-        std::fs::copy(src.join(f), dir.join(f)).ok()?;
-    }
-    let run = |input: &str| {
-        std::process::Command::new("lmp")
-            .args(["-in", input, "-log", "none"])
-            .current_dir(&dir)
-            .output()
-            .ok()
-    };
-    run("in.pile_10k")?;
-    let out = run("in.bench_10k")?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    // "Loop time of T on P procs for S steps with A atoms"
-    let line = text.lines().rev().find(|l| l.starts_with("Loop time of"))?;
-    let f: Vec<&str> = line.split_whitespace().collect();
-    let secs: f64 = f.get(3)?.parse().ok()?;
-    let steps: f64 = f.get(8)?.parse().ok()?;
-    let atoms: f64 = f.get(11)?.parse().ok()?;
-    Some(atoms * steps / secs)
 }

@@ -1,0 +1,277 @@
+//! Threads, memory, and the race with LAMMPS on its own pile.
+
+use super::pile::{self, Pile};
+use super::report::{Table, num};
+use super::scaling::{steps_for, throughput};
+use crate::sim::World;
+use std::path::Path;
+use std::process::Command;
+
+/// Runs `f` on a rayon pool of `threads` threads.
+pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+        .install(f)
+}
+
+/// Every position, velocity and spin of a world, as bits.
+fn bits(w: &World) -> Vec<u64> {
+    let d = &w.discs;
+    (0..d.len())
+        .flat_map(|i| [d.pos[i].x, d.pos[i].y, d.vel[i].x, d.vel[i].y, d.omega[i]])
+        .map(f64::to_bits)
+        .collect()
+}
+
+/// Throughput of the pile of `n` discs on `threads` threads, and its final state.
+fn pile_run(pile: &Pile, n: usize, steps: u64, threads: usize) -> (f64, Vec<u64>) {
+    let (atoms, width) = pile.sized(n);
+    with_threads(threads, || {
+        let mut w = pile::world_direct(&atoms, width);
+        let rate = throughput(&mut w, steps);
+        (rate, bits(&w))
+    })
+}
+
+/// One thread against two, with the states compared to the bit.
+pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
+    let mut t = Table::new(
+        "Threads: one against two",
+        "the settled pile; the same steps on a pool of one thread and of two; pair forces are \
+         computed in parallel chunks and summed in the list's order, so the final positions, \
+         velocities and spins must be identical to the bit",
+        &[
+            "N",
+            "steps",
+            "1 thread particle-steps/s",
+            "2 threads particle-steps/s",
+            "speed-up",
+            "identical to the bit",
+        ],
+    );
+    for &n in sizes {
+        let steps = steps_for(n, budget);
+        let (one, a) = pile_run(pile, n, steps, 1);
+        let (two, b) = pile_run(pile, n, steps, 2);
+        t.row(vec![
+            n.to_string(),
+            steps.to_string(),
+            num(one),
+            num(two),
+            format!("{:.2}", two / one),
+            (a == b).to_string(),
+        ]);
+    }
+    t
+}
+
+/// sand and LAMMPS on LAMMPS's pile, one core and two.
+pub fn lammps(pile: &Pile, steps: u64, run_lammps: bool) -> Table {
+    let mut t = Table::new(
+        "Side by side with LAMMPS: the 10,000-disc settled pile",
+        "the discs of pile_10k.data, LAMMPS's law (kn, kt = 2/7 kn, restitution 0.5, friction \
+         0.5), dt = 1e-6 s, floor and side walls, the same number of steps; sand's figure is \
+         the median of five blocks, LAMMPS's its loop time; LAMMPS reads the same data file \
+         (in.bench_10k with read_data in place of read_restart), two ranks by mpirun",
+        &[
+            "code",
+            "cores",
+            "steps",
+            "particle-steps/s",
+            "sand / LAMMPS on as many cores",
+            "how",
+        ],
+    );
+    let n = pile.atoms.len().min(10_000);
+    let sand: Vec<f64> = [1, 2].map(|k| pile_run(pile, n, steps, k).0).to_vec();
+    let lmp: Vec<Option<f64>> = [1, 2]
+        .map(|k| run_lammps.then(|| run_lmp(steps, k)).flatten())
+        .to_vec();
+    for (k, rate) in sand.iter().enumerate() {
+        let ratio = lmp[k].map_or_else(
+            || {
+                if k == 0 {
+                    format!("{} (against the recorded 7.4e6)", num(rate / 7.4e6))
+                } else {
+                    format!("{} (against the recorded 1.46e7)", num(rate / 1.46e7))
+                }
+            },
+            |l| num(rate / l),
+        );
+        t.row(vec![
+            "sand".into(),
+            (k + 1).to_string(),
+            steps.to_string(),
+            num(*rate),
+            ratio,
+            "measured in this run".into(),
+        ]);
+    }
+    for (k, rate) in lmp.iter().enumerate() {
+        t.row(vec![
+            "LAMMPS".into(),
+            (k + 1).to_string(),
+            steps.to_string(),
+            rate.map_or("-".into(), num),
+            "1".into(),
+            match rate {
+                Some(_) => "measured in this run".into(),
+                None if run_lammps => "lmp (or mpirun) not found or failed".into(),
+                None => "not run (sand bench --lammps runs it)".into(),
+            },
+        ]);
+    }
+    t
+}
+
+/// Runs LAMMPS on `ranks` ranks over `steps` steps of the pile of `pile_10k.data`; `None`
+/// without `lmp` (or `mpirun` for two ranks).
+fn run_lmp(steps: u64, ranks: usize) -> Option<f64> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench/lammps");
+    let dir = std::env::temp_dir().join(format!("sand-lammps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    std::fs::copy(src.join("pile_10k.data"), dir.join("pile_10k.data")).ok()?;
+    let input = std::fs::read_to_string(src.join("in.bench_10k"))
+        .ok()?
+        .replace(
+            "read_restart    pile_10k.rst",
+            "dimension 2\nunits si\natom_style sphere\nboundary f f p\nread_data pile_10k.data",
+        );
+    std::fs::write(dir.join("in.side"), input).ok()?;
+    let lmp_args = ["lmp", "-in", "in.side", "-log", "none", "-var", "nbench"];
+    let mut cmd = if ranks == 1 {
+        Command::new("lmp")
+    } else {
+        let mut c = Command::new("mpirun");
+        c.args([
+            "--allow-run-as-root",
+            "--oversubscribe",
+            "-np",
+            &ranks.to_string(),
+        ])
+        .arg("lmp");
+        c
+    };
+    let out = cmd
+        .args(&lmp_args[1..])
+        .arg(steps.to_string())
+        .current_dir(&dir)
+        .output()
+        .ok()?;
+    let _ = std::fs::remove_dir_all(&dir);
+    let text = String::from_utf8_lossy(&out.stdout);
+    // "Loop time of T on P procs for S steps with A atoms"
+    let line = text.lines().rev().find(|l| l.starts_with("Loop time of"))?;
+    let f: Vec<&str> = line.split_whitespace().collect();
+    let secs: f64 = f.get(3)?.parse().ok()?;
+    let done: f64 = f.get(8)?.parse().ok()?;
+    let atoms: f64 = f.get(11)?.parse().ok()?;
+    Some(atoms * done / secs)
+}
+
+/// A field of /proc/self/status in bytes (`VmRSS`, `VmHWM`).
+fn status_bytes(field: &str) -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with(field))?;
+    Some(line.split_whitespace().nth(1)?.parse::<f64>().ok()? * 1024.0)
+}
+
+/// What [`memory_probe`] measured, in bytes.
+#[derive(Clone, Copy, Debug)]
+pub struct Memory {
+    /// Resident set before the world was built.
+    pub before: f64,
+    /// Peak resident set while the world was built.
+    pub build_peak: f64,
+    /// Peak resident set over the steps and a rebuild of the neighbour list, the build's
+    /// peak forgotten (`/proc/self/clear_refs`).
+    pub run_peak: f64,
+}
+
+/// Builds the pile of `n` discs in this process and runs it (on the current thread pool),
+/// reading the peaks of the resident set. Run in a fresh process (`sand bench
+/// --memory-probe N`), so that nothing else is counted.
+pub fn memory_probe(n: usize, steps: u64) -> Option<Memory> {
+    let pile = pile::reference();
+    let (atoms, width) = pile.sized(n);
+    let before = status_bytes("VmRSS:")?;
+    let mut w = pile::world_direct(&atoms, width);
+    drop(atoms);
+    let build_peak = status_bytes("VmHWM:")?;
+    std::fs::write("/proc/self/clear_refs", "5").ok()?;
+    for k in 0..steps {
+        if k == steps / 2 {
+            w.invalidate_neighbours();
+        }
+        w.step().ok()?;
+    }
+    Some(Memory {
+        before,
+        build_peak,
+        run_peak: status_bytes("VmHWM:")?,
+    })
+}
+
+/// Peak memory per disc, each N measured in a fresh `sand` process.
+pub fn memory(sizes: &[usize]) -> Table {
+    let mut t = Table::new(
+        "Memory: peak resident set per disc",
+        "the settled pile built straight into the core (no scene document) in a fresh process \
+         (`sand bench --memory-probe N`), then 20 steps with one rebuild of the neighbour \
+         list; per disc: (peak - resident set before the build) / N; the run's peak is read \
+         after clearing the build's (/proc/self/clear_refs)",
+        &[
+            "N",
+            "threads",
+            "build peak bytes/disc",
+            "run peak bytes/disc",
+            "process before the build (MB)",
+        ],
+    );
+    let exe = std::env::current_exe().ok();
+    let is_sand = exe
+        .as_ref()
+        .and_then(|e| e.file_stem())
+        .is_some_and(|s| s == "sand");
+    for &n in sizes {
+        for threads in [1, 2] {
+            let probe = exe.as_ref().filter(|_| is_sand).and_then(|exe| {
+                let out = Command::new(exe)
+                    .args(["bench", "--memory-probe", &n.to_string()])
+                    .env("RAYON_NUM_THREADS", threads.to_string())
+                    .output()
+                    .ok()?;
+                let text = String::from_utf8_lossy(&out.stdout);
+                let v: Vec<f64> = text
+                    .split_whitespace()
+                    .filter_map(|x| x.parse().ok())
+                    .collect();
+                (v.len() == 3).then(|| Memory {
+                    before: v[0],
+                    build_peak: v[1],
+                    run_peak: v[2],
+                })
+            });
+            let per = |x: f64, m: &Memory| num((x - m.before) / n as f64);
+            t.row(match probe {
+                Some(m) => vec![
+                    n.to_string(),
+                    threads.to_string(),
+                    per(m.build_peak, &m),
+                    per(m.run_peak, &m),
+                    format!("{:.1}", m.before / 1e6),
+                ],
+                None => vec![
+                    n.to_string(),
+                    threads.to_string(),
+                    "-".into(),
+                    "-".into(),
+                    "not measured (not run from the sand binary, or no /proc)".into(),
+                ],
+            });
+        }
+    }
+    t
+}
