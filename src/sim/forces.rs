@@ -11,7 +11,7 @@ use super::discs::Discs;
 use super::error::SimError;
 use super::neighbours::Link;
 use super::polyline::{WallHit, keeps};
-use super::world::{Body, PAR_MIN, Scratch, World};
+use super::world::{Body, Scratch, World};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -182,20 +182,7 @@ impl World {
     }
 
     fn forces(&mut self, margin: f64) -> Result<(), SimError> {
-        let g = self.settings.gravity;
-        let d = &mut self.discs;
-        (
-            d.force.par_iter_mut(),
-            d.torque.par_iter_mut(),
-            d.mass.par_iter(),
-            d.inv_mass.par_iter(),
-        )
-            .into_par_iter()
-            .with_min_len(PAR_MIN)
-            .for_each(|(f, t, m, im)| {
-                *f = if *im > 0.0 { g * *m } else { DVec2::ZERO };
-                *t = 0.0;
-            });
+        // The drift (or the world's construction) has set the body forces.
         for f in &mut self.wall_force {
             *f = DVec2::ZERO;
         }

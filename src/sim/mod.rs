@@ -10,6 +10,7 @@ pub mod discs;
 pub mod error;
 mod forces;
 pub mod geometry;
+mod integrate;
 pub mod lattice;
 pub mod material;
 pub mod neighbours;

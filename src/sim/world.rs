@@ -19,17 +19,14 @@ use super::detect::DetectInput;
 use super::discs::Discs;
 use super::error::{Divergence, SimError};
 use super::forces::PairForce;
+use super::integrate;
 use super::material::{Material, NormalModel, PairTable};
 use super::neighbours::{Broad, Neighbours};
 use super::polyline::WallHit;
 use super::walls::{PrimShape, Primitive, Wall, compile};
 use glam::DVec2;
-use rayon::prelude::*;
 use std::ops::Range;
 use std::sync::OnceLock;
-
-/// Loops shorter than this run on the calling thread alone.
-pub(crate) const PAR_MIN: usize = 4096;
 
 /// Run settings the core needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -215,6 +212,7 @@ impl World {
         if evaluated {
             w.restore_contact_geometry();
         } else {
+            integrate::reset_forces(&mut w.discs, w.settings.gravity);
             w.evaluate()?;
         }
         Ok(w)
@@ -368,48 +366,9 @@ impl World {
     pub fn step(&mut self) -> Result<(), SimError> {
         let clock = self.timing.is_some().then(std::time::Instant::now);
         let dt = self.settings.dt;
-        let h = 0.5 * dt;
         let d = &mut self.discs;
         let s = &mut self.scratch;
-        s.bodies.resize(d.len(), Body::default());
-        let (drift2, pred2) = (
-            d.pos.par_iter_mut(),
-            d.vel.par_iter_mut(),
-            d.angle.par_iter_mut(),
-            d.omega.par_iter_mut(),
-            d.force.par_iter(),
-            d.torque.par_iter(),
-            d.inv_mass.par_iter(),
-            d.inv_inertia.par_iter(),
-            d.radius.par_iter(),
-            d.material.par_iter(),
-            s.bodies.par_iter_mut(),
-        )
-            .into_par_iter()
-            .with_min_len(PAR_MIN)
-            .map(|(x, v, angle, w, f, t, im, ii, r, m, b)| {
-                let (mut pv, mut pw) = (DVec2::ZERO, 0.0);
-                if *im > 0.0 {
-                    let a = *f * *im;
-                    let alpha = *t * *ii;
-                    *v += a * h;
-                    *w += alpha * h;
-                    *x += *v * dt;
-                    *angle += *w * dt;
-                    pv = *v + a * h;
-                    pw = *w + alpha * h;
-                }
-                *b = Body {
-                    pos: *x,
-                    vel: pv,
-                    omega: pw,
-                    radius: *r,
-                    inv_mass: *im,
-                    material: *m,
-                };
-                (v.length_squared(), pv.length_squared())
-            })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        let (drift2, pred2) = integrate::drift(d, &mut s.bodies, self.settings.gravity, dt);
         s.vmax_pred = pred2.sqrt();
         self.neighbours.travel += drift2.sqrt() * dt;
         self.time += dt;
@@ -417,32 +376,8 @@ impl World {
         let drifted = clock.map(|c| c.elapsed());
         self.evaluate()?;
         let kick = self.timing.is_some().then(std::time::Instant::now);
-        let d = &mut self.discs;
-        let (max_speed, motion) = (self.settings.max_speed, self.settings.max_step_motion);
-        // Squared bounds: `!(x <= bound)` is also true for a NaN.
-        let max_speed2 = max_speed * max_speed;
-        let bad = (
-            d.vel.par_iter_mut(),
-            d.omega.par_iter_mut(),
-            d.force.par_iter(),
-            d.torque.par_iter(),
-            d.inv_mass.par_iter(),
-            d.inv_inertia.par_iter(),
-            d.pos.par_iter(),
-            d.radius.par_iter(),
-        )
-            .into_par_iter()
-            .with_min_len(PAR_MIN)
-            .map(|(v, w, f, t, im, ii, x, r)| {
-                if *im > 0.0 {
-                    *v += *f * (*im * h);
-                    *w += *t * (*ii * h);
-                }
-                let v2 = v.length_squared();
-                let reach = motion * *r / dt;
-                !(v2 <= max_speed2 && v2 <= reach * reach && w.is_finite() && x.is_finite())
-            })
-            .reduce(|| false, |a, b| a || b);
+        let s = &self.settings;
+        let bad = integrate::kick(&mut self.discs, dt, s.max_speed, s.max_step_motion);
         if let (Some(t), Some(a), Some(b)) = (&mut self.timing, drifted, kick) {
             t.integration += a + b.elapsed();
         }

@@ -1,0 +1,137 @@
+//! The loops of velocity Verlet over the discs, in chunks on rayon's threads. Each disc is
+//! updated on its own and the reductions are maxima, so the result does not depend on how the
+//! discs are shared among threads.
+
+use super::discs::Discs;
+use super::world::Body;
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// Discs per parallel task.
+const CHUNK: usize = 4096;
+
+/// The first half kick and the drift: `v += a dt/2`, `x += v dt` (spin likewise); fills the
+/// contact loop's bodies with the positions and the velocities predicted to the end of the
+/// step (`v + a dt/2`), and sets each force to the body force (gravity), ready for the
+/// contacts. Returns the largest squared speed of the drift and of the prediction.
+pub(crate) fn drift(d: &mut Discs, bodies: &mut Vec<Body>, gravity: DVec2, dt: f64) -> (f64, f64) {
+    bodies.resize(d.len(), Body::default());
+    (
+        d.pos.par_chunks_mut(CHUNK),
+        d.vel.par_chunks_mut(CHUNK),
+        d.angle.par_chunks_mut(CHUNK),
+        d.omega.par_chunks_mut(CHUNK),
+        d.force.par_chunks_mut(CHUNK),
+        d.torque.par_chunks_mut(CHUNK),
+        d.mass.par_chunks(CHUNK),
+        d.inv_mass.par_chunks(CHUNK),
+        d.inv_inertia.par_chunks(CHUNK),
+        d.radius.par_chunks(CHUNK),
+        d.material.par_chunks(CHUNK),
+        bodies.par_chunks_mut(CHUNK),
+    )
+        .into_par_iter()
+        .map(|(x, v, angle, w, f, t, m, im, ii, r, mat, b)| {
+            let n = x.len();
+            let (v, angle, w, f, t) = (
+                &mut v[..n],
+                &mut angle[..n],
+                &mut w[..n],
+                &mut f[..n],
+                &mut t[..n],
+            );
+            let (m, im, ii, r, mat, b) =
+                (&m[..n], &im[..n], &ii[..n], &r[..n], &mat[..n], &mut b[..n]);
+            let h = 0.5 * dt;
+            let (mut drift2, mut pred2) = (0.0f64, 0.0f64);
+            for k in 0..n {
+                let (mut pv, mut pw) = (DVec2::ZERO, 0.0);
+                if im[k] > 0.0 {
+                    let a = f[k] * im[k];
+                    let alpha = t[k] * ii[k];
+                    v[k] += a * h;
+                    w[k] += alpha * h;
+                    x[k] += v[k] * dt;
+                    angle[k] += w[k] * dt;
+                    pv = v[k] + a * h;
+                    pw = w[k] + alpha * h;
+                    f[k] = gravity * m[k];
+                } else {
+                    f[k] = DVec2::ZERO;
+                }
+                t[k] = 0.0;
+                b[k] = Body {
+                    pos: x[k],
+                    vel: pv,
+                    omega: pw,
+                    radius: r[k],
+                    inv_mass: im[k],
+                    material: mat[k],
+                };
+                drift2 = drift2.max(v[k].length_squared());
+                pred2 = pred2.max(pv.length_squared());
+            }
+            (drift2, pred2)
+        })
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+}
+
+/// Sets each force to the body force and each torque to zero.
+pub(crate) fn reset_forces(d: &mut Discs, gravity: DVec2) {
+    for i in 0..d.len() {
+        d.force[i] = if d.inv_mass[i] > 0.0 {
+            gravity * d.mass[i]
+        } else {
+            DVec2::ZERO
+        };
+        d.torque[i] = 0.0;
+    }
+}
+
+/// The second half kick, `v += a dt/2`; returns true when some disc is not finite, is faster
+/// than `max_speed`, or would move more than `max_step_motion` of its radius in a step (the
+/// caller then finds which).
+pub(crate) fn kick(d: &mut Discs, dt: f64, max_speed: f64, max_step_motion: f64) -> bool {
+    // Squared bounds: `!(x <= bound)` is also true for a NaN.
+    let max_speed2 = max_speed * max_speed;
+    let per_radius = max_step_motion / dt;
+    (
+        d.vel.par_chunks_mut(CHUNK),
+        d.omega.par_chunks_mut(CHUNK),
+        d.force.par_chunks(CHUNK),
+        d.torque.par_chunks(CHUNK),
+        d.inv_mass.par_chunks(CHUNK),
+        d.inv_inertia.par_chunks(CHUNK),
+        d.pos.par_chunks(CHUNK),
+        d.radius.par_chunks(CHUNK),
+    )
+        .into_par_iter()
+        .map(|(v, w, f, t, im, ii, x, r)| {
+            let n = v.len();
+            let (w, f, t, im, ii, x, r) = (
+                &mut w[..n],
+                &f[..n],
+                &t[..n],
+                &im[..n],
+                &ii[..n],
+                &x[..n],
+                &r[..n],
+            );
+            let h = 0.5 * dt;
+            let mut bad = false;
+            for k in 0..n {
+                if im[k] > 0.0 {
+                    v[k] += f[k] * (im[k] * h);
+                    w[k] += t[k] * (ii[k] * h);
+                }
+                let v2 = v[k].length_squared();
+                let reach = per_radius * r[k];
+                bad |= !(v2 <= max_speed2
+                    && v2 <= reach * reach
+                    && w[k].is_finite()
+                    && x[k].is_finite());
+            }
+            bad
+        })
+        .reduce(|| false, |a, b| a || b)
+}
