@@ -50,9 +50,10 @@ struct PairInput<'a> {
 }
 
 impl PairInput<'_> {
-    /// The contact of `l` now (updating its history), or `None` when the pair does not touch.
+    /// The contact of `l` now (updating its history), or `None` when the pair does not touch;
+    /// with it, whether it overlaps more than the run allows.
     #[inline]
-    fn pair(&self, l: &mut Link, bodies: &[Body]) -> Option<PairForce> {
+    fn pair(&self, l: &mut Link, bodies: &[Body]) -> Option<(PairForce, bool)> {
         let w = self.w;
         let (bi, bj) = (&bodies[l.i as usize], &bodies[l.j as usize]);
         let (ri, rj) = (bi.radius, bj.radius);
@@ -104,18 +105,12 @@ impl PairInput<'_> {
             fn_: out.fn_,
             ..*l
         };
-        Some(PairForce {
+        let force = PairForce {
             f: n * out.fn_ + t * out.ft_total,
             ft: out.ft_total,
             mr: out.mr,
-        })
-    }
-
-    /// True when the touching pair `l` overlaps more than the run allows.
-    fn too_deep(&self, l: &Link, bodies: &[Body]) -> bool {
-        let (bi, bj) = (&bodies[l.i as usize], &bodies[l.j as usize]);
-        let overlap = bi.radius + bj.radius - bi.pos.distance(bj.pos);
-        overlap > self.w.settings.max_overlap * bi.radius.min(bj.radius)
+        };
+        Some((force, overlap > w.settings.max_overlap * ri.min(rj)))
     }
 
     /// Evaluates `links` into `out`; returns the index (within `links`) of the first pair that
@@ -124,9 +119,9 @@ impl PairInput<'_> {
         let bodies = &self.w.scratch.bodies;
         let mut deep = None;
         for (k, (l, o)) in links.iter_mut().zip(out.iter_mut()).enumerate() {
-            if let Some(f) = self.pair(l, bodies) {
+            if let Some((f, too_deep)) = self.pair(l, bodies) {
                 *o = f;
-                if deep.is_none() && self.too_deep(l, bodies) {
+                if too_deep && deep.is_none() {
                     deep = Some(k);
                 }
             }
@@ -234,9 +229,9 @@ impl World {
         let deep = if rayon::current_num_threads() == 1 || links.len() < 2 * CHUNK {
             let mut deep = None;
             for (k, l) in links.iter_mut().enumerate() {
-                if let Some(f) = input.pair(l, bodies) {
+                if let Some((f, too_deep)) = input.pair(l, bodies) {
                     scatter(&mut discs, l, &f);
-                    if deep.is_none() && input.too_deep(l, bodies) {
+                    if too_deep && deep.is_none() {
                         deep = Some(k);
                     }
                 }
