@@ -13,8 +13,15 @@ const CHUNK: usize = 4096;
 /// The first half kick and the drift: `v += a dt/2`, `x += v dt` (spin likewise); fills the
 /// contact loop's bodies with the positions and the velocities predicted to the end of the
 /// step (`v + a dt/2`), and sets each force to the body force (gravity), ready for the
-/// contacts. Returns the largest squared speed of the drift and of the prediction.
-pub(crate) fn drift(d: &mut Discs, bodies: &mut Vec<Body>, gravity: DVec2, dt: f64) -> (f64, f64) {
+/// contacts. Returns the largest squared speed of the drift and of the prediction. Without
+/// `spin` (no disc turns and nothing can make a torque) the rotation is left alone.
+pub(crate) fn drift(
+    d: &mut Discs,
+    bodies: &mut Vec<Body>,
+    gravity: DVec2,
+    dt: f64,
+    spin: bool,
+) -> (f64, f64) {
     bodies.resize(d.len(), Body::default());
     (
         d.pos.par_chunks_mut(CHUNK),
@@ -48,13 +55,15 @@ pub(crate) fn drift(d: &mut Discs, bodies: &mut Vec<Body>, gravity: DVec2, dt: f
                 let (mut pv, mut pw) = (DVec2::ZERO, 0.0);
                 if im[k] > 0.0 {
                     let a = f[k] * im[k];
-                    let alpha = t[k] * ii[k];
                     v[k] += a * h;
-                    w[k] += alpha * h;
                     x[k] += v[k] * dt;
-                    angle[k] += w[k] * dt;
                     pv = v[k] + a * h;
-                    pw = w[k] + alpha * h;
+                    if spin {
+                        let alpha = t[k] * ii[k];
+                        w[k] += alpha * h;
+                        angle[k] += w[k] * dt;
+                        pw = w[k] + alpha * h;
+                    }
                     f[k] = gravity * m[k];
                 } else {
                     f[k] = DVec2::ZERO;
@@ -91,7 +100,13 @@ pub(crate) fn reset_forces(d: &mut Discs, gravity: DVec2) {
 /// The second half kick, `v += a dt/2`; returns true when some disc is not finite, is faster
 /// than `max_speed`, or would move more than `max_step_motion` of its radius in a step (the
 /// caller then finds which).
-pub(crate) fn kick(d: &mut Discs, dt: f64, max_speed: f64, max_step_motion: f64) -> bool {
+pub(crate) fn kick(
+    d: &mut Discs,
+    dt: f64,
+    max_speed: f64,
+    max_step_motion: f64,
+    spin: bool,
+) -> bool {
     // Squared bounds: `!(x <= bound)` is also true for a NaN.
     let max_speed2 = max_speed * max_speed;
     let per_radius = max_step_motion / dt;
@@ -122,7 +137,9 @@ pub(crate) fn kick(d: &mut Discs, dt: f64, max_speed: f64, max_step_motion: f64)
             for k in 0..n {
                 if im[k] > 0.0 {
                     v[k] += f[k] * (im[k] * h);
-                    w[k] += t[k] * (ii[k] * h);
+                    if spin {
+                        w[k] += t[k] * (ii[k] * h);
+                    }
                 }
                 let v2 = v[k].length_squared();
                 let reach = per_radius * r[k];

@@ -229,6 +229,11 @@ impl PairTable {
         &self.params[a * self.n + b]
     }
 
+    /// True when no pair has friction or rolling resistance: no contact can make a torque.
+    pub fn torque_free(&self) -> bool {
+        self.params.iter().all(|p| p.mu == 0.0 && p.mu_roll == 0.0)
+    }
+
     /// Number of materials.
     pub fn len(&self) -> usize {
         self.n

@@ -151,6 +151,9 @@ pub struct World {
     pub timing: Option<PhaseTimes>,
     pub(crate) prim_ref: Vec<PrimShape>,
     pub(crate) scratch: Scratch,
+    /// False when no disc turns and no contact can make a torque (no friction, no rolling
+    /// resistance): the step then leaves rotation alone.
+    pub(crate) spin: bool,
     /// Per-pair forces of a parallel evaluation.
     pub(crate) parallel_out: Vec<PairForce>,
     /// The disc-disc contacts as records, made when first asked for after an evaluation.
@@ -194,9 +197,11 @@ impl World {
             timing: None,
             prim_ref,
             scratch: Scratch::default(),
+            spin: false,
             parallel_out: Vec::new(),
             contact_cache: OnceLock::new(),
         };
+        w.spin = !w.pairs.torque_free() || w.discs.omega.iter().any(|&o| o != 0.0);
         w.fill_bodies();
         w.scratch.vmax_pred = w
             .discs
@@ -368,7 +373,8 @@ impl World {
         let dt = self.settings.dt;
         let d = &mut self.discs;
         let s = &mut self.scratch;
-        let (drift2, pred2) = integrate::drift(d, &mut s.bodies, self.settings.gravity, dt);
+        let (drift2, pred2) =
+            integrate::drift(d, &mut s.bodies, self.settings.gravity, dt, self.spin);
         s.vmax_pred = pred2.sqrt();
         self.neighbours.travel += drift2.sqrt() * dt;
         self.time += dt;
@@ -377,7 +383,13 @@ impl World {
         self.evaluate()?;
         let kick = self.timing.is_some().then(std::time::Instant::now);
         let s = &self.settings;
-        let bad = integrate::kick(&mut self.discs, dt, s.max_speed, s.max_step_motion);
+        let bad = integrate::kick(
+            &mut self.discs,
+            dt,
+            s.max_speed,
+            s.max_step_motion,
+            self.spin,
+        );
         if let (Some(t), Some(a), Some(b)) = (&mut self.timing, drifted, kick) {
             t.integration += a + b.elapsed();
         }
