@@ -34,6 +34,10 @@ struct Cli {
     /// GUI: pause the run when its time reaches this (s).
     #[arg(long, value_name = "T")]
     pause_at: Option<f64>,
+    /// Threads for the simulation (default: one per core). Results are the same to the bit
+    /// whatever the number.
+    #[arg(long, global = true, value_name = "N")]
+    threads: Option<usize>,
 }
 
 #[derive(Subcommand)]
@@ -395,6 +399,19 @@ fn gui(
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("error: --threads must be at least 1");
+            return ExitCode::from(2);
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
+            eprintln!("error: setting up {n} threads: {e}");
+            return ExitCode::from(1);
+        }
+    }
     let outcome = match cli.command {
         None => gui(cli.scene.as_deref(), cli.play, cli.forces, cli.pause_at),
         Some(Command::Bench(args)) => bench(&args),
