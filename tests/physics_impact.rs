@@ -4,6 +4,24 @@
 //! with the force clamped at zero (Schwager and Poeschel 2007) the contact ends when
 //! `k x + c x' = 0`, at `t*` from `sand::sim::material::duration_clamped`, and the overlap then
 //! closes in free flight, so the overlap returns to zero at `t* + x(t*) / (e v0)`.
+//!
+//! What the scheme guarantees (src/sim/contact.rs): second order in `W = Omega dt`, where
+//! `Omega` is the fastest rate of the contact's oscillator (`w0 = sqrt(kn / m*)`, or the fast
+//! root `w0 (zeta + sqrt(zeta^2 - 1))` when over-damped), with a leading term that does not
+//! depend on where in a step the contact begins. Its known part is velocity Verlet's own: an
+//! undamped contact is short by `W^2 / 24`; the damped decay and the clamp add terms of the same
+//! order. The assertions:
+//!
+//! - at the default step (0.1 of critical) every error is below `W^2 / 8`, three times the
+//!   undamped phase error (the lasting contact's own map, solved exactly, errs in duration by
+//!   `0.09 W^2` at zeta = 0.6), and the undamped duration is short by `W^2 / 24` within 10%;
+//! - over the onset phases the errors vary by less than `W^2 / 20`: an order below the leading
+//!   term (crossings that the step before and the step after do not place alike swing the
+//!   restitution by 0.3 to 0.6 `W^2` at e = 0.1; the naive scheme by `c dt / m*`, first order);
+//! - halving the step divides the worst error by at least 3 (4 is exact second order), twice;
+//! - with at least 100 steps while the force acts every error is below 1e-3.
+//!
+//! `cargo test --release --test physics_impact -- --nocapture` prints the table.
 
 mod common;
 use common::{disc_mass, material, rel, world};
@@ -14,8 +32,13 @@ use serde_json::json;
 const R: f64 = 0.01;
 const RHO: f64 = 2500.0;
 const KN: f64 = 1e6;
-/// Initial gap: not a multiple of any step used, so contacts begin part-way through a step.
-const GAP: f64 = 0.37e-4;
+/// Steps of free flight before the contact. `World::new` evaluates the first force as the mean
+/// over the step around the start, of which only the half after the start is applied; a contact
+/// beginning within that half step would lose half of its first impulse (a start-up effect of
+/// velocity Verlet, first order, about 1% at e = 0.5), so the discs start further apart.
+const LEAD: f64 = 3.0;
+/// Onset phases tried (the contact begins at `k / PHASES` of a step, plus a little).
+const PHASES: usize = 8;
 
 #[derive(Clone, Copy)]
 struct Setup {
@@ -25,6 +48,8 @@ struct Setup {
     dt_safety: f64,
     dt: Option<f64>,
     onset: bool,
+    /// Where in a step the contact begins, as a fraction of the step.
+    phase: f64,
 }
 
 struct Measured {
@@ -35,9 +60,20 @@ struct Measured {
     /// clamped: the discs part with an overlap still to close).
     force_duration: f64,
     steps_per_contact: f64,
+    /// `Omega dt`.
+    w_dt: f64,
 }
 
-fn scene(s: Setup) -> serde_json::Value {
+impl Measured {
+    fn e_err(&self, e: f64) -> f64 {
+        (self.e - e) / e
+    }
+    fn t_err(&self) -> f64 {
+        (self.duration - self.exact_duration) / self.exact_duration
+    }
+}
+
+fn scene(s: Setup, gap: f64) -> serde_json::Value {
     let mut settings = json!({
         "dt_safety": s.dt_safety,
         "normal_model": if s.tension { "tension" } else { "clamped" },
@@ -49,14 +85,14 @@ fn scene(s: Setup) -> serde_json::Value {
     let (discs, walls) = if s.discs {
         (
             json!([
-                {"pos": [-(R + GAP / 2.0), 0.0], "radius": R, "material": "m", "vel": [1.0, 0.0]},
-                {"pos": [R + GAP / 2.0, 0.0], "radius": R, "material": "m", "vel": [-1.0, 0.0]}
+                {"pos": [-(R + gap / 2.0), 0.0], "radius": R, "material": "m", "vel": [1.0, 0.0]},
+                {"pos": [R + gap / 2.0, 0.0], "radius": R, "material": "m", "vel": [-1.0, 0.0]}
             ]),
             json!([]),
         )
     } else {
         (
-            json!([{"pos": [0.0, R + GAP], "radius": R, "material": "m", "vel": [0.0, -1.0]}]),
+            json!([{"pos": [0.0, R + gap], "radius": R, "material": "m", "vel": [0.0, -1.0]}]),
             json!([{"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0], "material": "m"}]),
         )
     };
@@ -79,23 +115,27 @@ fn gap_and_speed(w: &World, discs: bool) -> (f64, f64) {
 }
 
 fn impact(s: Setup) -> Measured {
-    let mut w = world(scene(s));
     let approach = if s.discs { 2.0 } else { 1.0 };
+    // The step the scene gets, then the gap that makes the contact begin at `phase` of a step.
+    let dt = world(scene(s, 1.0)).settings.dt;
+    let gap = (LEAD + s.phase) * approach * dt;
+    let mut w = world(scene(s, gap));
+    assert_eq!(w.settings.dt, dt);
     let m_eff = if s.discs { 0.5 } else { 1.0 } * disc_mass(R, RHO);
     let w0 = (KN / m_eff).sqrt();
     let zeta = w.pairs.get(0, 0).zeta;
-    let start = GAP / approach;
+    let start = gap / approach;
     loop {
         w.step().expect("impact runs");
-        let (gap, speed) = gap_and_speed(&w, s.discs);
-        if gap > GAP && speed > 0.0 && w.contact_count() == 0 {
+        let (g, speed) = gap_and_speed(&w, s.discs);
+        if g > gap && speed > 0.0 && w.contact_count() == 0 {
             break;
         }
         assert!(w.time < 1.0, "no rebound");
     }
-    let (gap, speed) = gap_and_speed(&w, s.discs);
+    let (g, speed) = gap_and_speed(&w, s.discs);
     // Free flight is exact in velocity Verlet: extrapolate back to where the gap closed.
-    let end = w.time - gap / speed;
+    let end = w.time - g / speed;
     let (exact_duration, force_duration) = if s.tension {
         (duration_tension(w0, zeta), duration_tension(w0, zeta))
     } else {
@@ -103,13 +143,45 @@ fn impact(s: Setup) -> Measured {
         let t = duration_clamped(w0, zeta);
         (t + x / (s.e * approach), t)
     };
+    let omega = w0
+        * if zeta > 1.0 {
+            zeta + (zeta * zeta - 1.0).sqrt()
+        } else {
+            1.0
+        };
     Measured {
         e: speed / approach,
         duration: end - start,
         exact_duration,
         force_duration,
-        steps_per_contact: force_duration / w.settings.dt,
+        steps_per_contact: force_duration / dt,
+        w_dt: omega * dt,
     }
+}
+
+/// The impact at `PHASES` onset phases.
+fn phases(base: Setup) -> Vec<Measured> {
+    (0..PHASES)
+        .map(|k| {
+            impact(Setup {
+                phase: (k as f64 + 0.13) / PHASES as f64,
+                ..base
+            })
+        })
+        .collect()
+}
+
+/// Worst relative error (restitution, duration) and its spread (max - min) over the phases.
+fn worst(ms: &[Measured], e: f64) -> ([f64; 2], [f64; 2]) {
+    let errs = |f: &dyn Fn(&Measured) -> f64| {
+        let v: Vec<f64> = ms.iter().map(f).collect();
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        (hi.abs().max(lo.abs()), hi - lo)
+    };
+    let (we, se) = errs(&|m| m.e_err(e));
+    let (wt, st) = errs(&|m| m.t_err());
+    ([we, wt], [se, st])
 }
 
 const RESTITUTIONS: [f64; 4] = [0.1, 0.5, 0.9, 1.0];
@@ -123,48 +195,71 @@ fn sweep(discs: bool, tension: bool) {
             dt_safety: 0.1,
             dt: None,
             onset: true,
+            phase: 0.0,
         };
-        let m = impact(base);
-        let (err_e, err_t) = (rel(m.e, e), rel(m.duration, m.exact_duration));
+        let mut rows = Vec::new();
+        for div in [1.0, 2.0, 4.0] {
+            let ms = phases(Setup {
+                dt_safety: 0.1 / div,
+                ..base
+            });
+            rows.push((worst(&ms, e), ms[0].w_dt, ms[0].steps_per_contact));
+        }
+        let ([e1, t1], [se, st]) = rows[0].0;
+        let w2 = rows[0].1 * rows[0].1;
         println!(
-            "discs={discs} tension={tension} e={e}: default step ({:.1} steps/contact) \
-             e err {err_e:.2e}, duration err {err_t:.2e}",
-            m.steps_per_contact
+            "discs={discs} tension={tension} e={e} (W = Omega dt = {:.3} at the default step, \
+             {:.1} steps/contact): worst e err {:.2e} {:.2e} {:.2e}, duration err {:.2e} {:.2e} \
+             {:.2e} (default, half, quarter step); spread over phases {se:.1e} {st:.1e}",
+            rows[0].1,
+            rows[0].2,
+            rows[0].0.0[0],
+            rows[1].0.0[0],
+            rows[2].0.0[0],
+            rows[0].0.0[1],
+            rows[1].0.0[1],
+            rows[2].0.0[1],
         );
         assert!(
-            err_e < 2e-2 && err_t < 2e-2,
-            "default step: {err_e:.3e} {err_t:.3e}"
+            e1 < w2 / 8.0 && t1 < w2 / 8.0,
+            "default step: {e1:.3e} {t1:.3e} against W^2/8 = {:.3e}",
+            w2 / 8.0
         );
+        assert!(
+            se < w2 / 20.0 && st < w2 / 20.0,
+            "the error depends on the onset phase: spread {se:.3e} {st:.3e}, W^2/20 = {:.3e}",
+            w2 / 20.0
+        );
+        for k in 0..2 {
+            for q in 0..2 {
+                let (coarse, fine) = (rows[k].0.0[q], rows[k + 1].0.0[q]);
+                // An error already at the rounding level (e = 1: 3e-5 and below) need not
+                // fall at the rate.
+                assert!(
+                    fine < coarse / 3.0 || coarse < 1e-4 * w2,
+                    "not second order: {fine:.3e} after {coarse:.3e}"
+                );
+            }
+        }
+        if e == 1.0 {
+            // Velocity Verlet's phase error: sin(theta / 2) = W / 2, the contact short by W^2/24.
+            let t = impact(base).t_err();
+            assert!(
+                rel(-t, w2 / 24.0) < 0.1,
+                "undamped duration error {t:.4e}, W^2/24 = {:.4e}",
+                w2 / 24.0
+            );
+        }
         // At least 100 steps while the force acts: the error is second order, led by
         // (w0 dt)^2 = 1e-3 there.
         let per_contact = 100.0;
         let fine = impact(Setup {
-            dt: Some(m.force_duration / per_contact),
+            dt: Some(impact(base).force_duration / per_contact),
             ..base
         });
-        let (fe, ft) = (rel(fine.e, e), rel(fine.duration, fine.exact_duration));
+        let (fe, ft) = (fine.e_err(e).abs(), fine.t_err().abs());
         println!("  {per_contact} steps/contact: e err {fe:.2e}, duration err {ft:.2e}");
         assert!(fe < 1e-3 && ft < 1e-3, "fine step: {fe:.3e} {ft:.3e}");
-        // Falling as the step shrinks. The error depends on where in a step the contact
-        // begins, so compare the worst over several onset phases.
-        let worst = |safety: f64| {
-            (0..6)
-                .map(|k| {
-                    let m = impact(Setup {
-                        dt_safety: safety * (1.0 - 0.017 * k as f64),
-                        ..base
-                    });
-                    rel(m.e, e).max(rel(m.duration, m.exact_duration))
-                })
-                .fold(0.0, f64::max)
-        };
-        let (coarse, quarter) = (worst(0.1), worst(0.025));
-        println!("  worst over phases: default {coarse:.2e}, quarter step {quarter:.2e}");
-        assert!(coarse < 2e-2, "default step, worst phase: {coarse:.3e}");
-        assert!(
-            quarter < coarse,
-            "no convergence: {quarter:.3e} vs {coarse:.3e}"
-        );
     }
 }
 
@@ -196,19 +291,18 @@ fn disc_on_disc_tension() {
 #[test]
 fn onset_treatment_is_second_order_where_naive_verlet_is_first() {
     let worst = |safety: f64, onset: bool| {
-        (0..12)
-            .map(|k| {
-                let m = impact(Setup {
-                    e: 0.5,
-                    tension: true,
-                    discs: false,
-                    dt_safety: safety * (1.0 + 0.0173 * k as f64),
-                    dt: None,
-                    onset,
-                });
-                rel(m.e, 0.5)
-            })
-            .fold(0.0, f64::max)
+        phases(Setup {
+            e: 0.5,
+            tension: true,
+            discs: false,
+            dt_safety: safety,
+            dt: None,
+            onset,
+            phase: 0.0,
+        })
+        .iter()
+        .map(|m| m.e_err(0.5).abs())
+        .fold(0.0, f64::max)
     };
     let (naive, naive_half) = (worst(0.1, false), worst(0.05, false));
     let (onset, onset_half) = (worst(0.1, true), worst(0.05, true));
@@ -223,5 +317,5 @@ fn onset_treatment_is_second_order_where_naive_verlet_is_first() {
         "onset ratio {}",
         onset / onset_half
     );
-    assert!(onset < naive / 3.0);
+    assert!(onset < naive / 20.0);
 }

@@ -34,18 +34,24 @@ struct Point {
 
 /// Normal impact on a floor, e = 0.5, tension allowed: restitution and duration against
 /// `exp(-pi zeta / sqrt(1 - zeta^2))` and `pi / (w0 sqrt(1 - zeta^2))`, the worst of three
-/// onset phases.
+/// onset phases. The disc starts a few steps away, so that the contact begins inside the run
+/// and not inside the half step that the first evaluation stands for.
 fn impact(safety: f64, onset: bool) -> Point {
     let (e, kn) = (0.5, 1e6);
     let (mut error, mut wall, mut sim) = (0.0f64, 0.0, 0.0);
-    for gap in [0.37e-4, 0.52e-4, 0.61e-4] {
-        let mut w = world(json!({
+    let scene = |gap: f64| {
+        world(json!({
             "version": 1, "gravity": [0.0, 0.0],
             "settings": {"dt_safety": safety, "normal_model": "tension", "onset": onset},
             "materials": {"m": material(kn, 0.0, e)},
             "discs": [{"pos": [0.0, R + gap], "radius": R, "material": "m", "vel": [0.0, -1.0]}],
             "walls": [{"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0], "material": "m"}]
-        }));
+        }))
+    };
+    let dt = scene(1.0).settings.dt;
+    for phase in [0.13, 0.47, 0.81] {
+        let gap = (3.0 + phase) * dt;
+        let mut w = scene(gap);
         let start = Instant::now();
         while !(w.discs.vel[0].y > 0.0 && w.contact_count() == 0) {
             w.step().expect("impact runs");

@@ -5,15 +5,47 @@
 //! `|Ft| <= mu Fn`. Optional rolling resistance: an incremental moment of stiffness
 //! `kt r*^2`, capped by `mu_r r* Fn` (Ai et al. 2011, model C without dashpot).
 //!
-//! **Contact onset.** Velocity Verlet samples forces at whole steps, holding each over the step
-//! around it. A contact that starts part-way through that interval gets its force (and the
-//! dashpot's jump from zero) for too long or not at all: a first-order error, about 4% in the
-//! restitution at e = 0.5 and a tenth of the critical step. Here the normal force applied is
-//! instead the exact mean, over the interval `[t - dt/2, t + dt/2]`, of the law along the
-//! overlap's linear motion through it, `delta(tau) = delta + rate tau`: the spring and dashpot
-//! count only where the overlap is positive (and, when clamped, only where their sum is). In a
-//! contact that lasts the whole interval the mean equals the sampled force, so nothing changes
-//! there; at onset and separation the impulse is right to second order.
+//! # The normal force in the time step
+//!
+//! The world advances by velocity Verlet, i.e. leapfrog: the rate of the overlap over the half
+//! step before the instant `t` is `base`, the contact's force `f` (with every other force)
+//! kicks it by `dt f / m*` at `t`, and the overlap moves in straight lines between steps, at
+//! `base` before `t` and at `base - dt f / m*` after it. The force is the mean of the law over
+//! the interval `[t - dt/2, t + dt/2]` that its kick stands for.
+//!
+//! - **Lasting contact** (the common case). When the overlap stays positive along both lines
+//!   over the whole interval (and, clamped, the force too), the mean is the law of the
+//!   instant, `f = kn delta + c rate` with the rate of the instant `rate = base - dt/2 f / m*`
+//!   (the mean of the half-step rates): the dashpot is implicit, solved in closed form,
+//!   `f = (kn delta + c base) / (1 + c dt/2 / m*)`, checked in a few flops. This is the
+//!   time-symmetric velocity Verlet with an implicit-midpoint dashpot, second order; a lasting
+//!   static contact keeps its exact overlap `m g / kn`.
+//! - **Onset and separation.** The law acts only where the overlap is positive and, clamped,
+//!   where spring plus dashpot is (the force reaches zero before the overlap does), with the law
+//!   along the interval taken linear, `f0 + slope tau` (see [`normal_force`]). Where the overlap
+//!   crosses zero is found on the scheme's own straight lines: at `base` before `t`, at
+//!   `base - dt f / m*` after it when in contact at `t`; out of contact at `t`, on the line of
+//!   the side in free flight (`base` for a gap closing ahead, the rate after the kick for a
+//!   contact that ended behind). The step before and the step after then agree on which of
+//!   them holds the crossing, so no part of the contact is counted twice or lost whatever the
+//!   phase of the step (extrapolated with the rate of the instant, as this code once did, they
+//!   disagreed near the edges of the interval: an error of 0.3 to 0.6 `(w0 dt)^2` in the
+//!   restitution at e = 0.1, depending on the phase). The rule is the same run backwards (onset
+//!   and separation swap): an elastic bounce retraces its steps when its velocity is reversed,
+//!   so it neither gains nor loses energy on average (a grazing bounce stays bounded,
+//!   docs/hard-cases.md). The mean depends on `f` through the rate after the kick: the fixed
+//!   point is found by secants, exact after two evaluations where the mean is linear in `f`, a
+//!   few more otherwise (eight at most).
+//!
+//! Naive velocity Verlet samples the law at `t`: the dashpot's jump `c v` at onset then acts for
+//! a wrong fraction of a step, a first-order error (4% in the restitution at e = 0.5 and a
+//! tenth of the critical step). With the mean above the scheme is second order at onset and
+//! separation too, and what is left is the leapfrog's own error inside the contact, in `w0 dt`
+//! with `w0 = sqrt(kn / m*)`: the oscillation runs fast by `(w0 dt)^2 / 24` (the contact is
+//! that much shorter), and the damped decay per contact errs by a similar amount,
+//! `(w0 dt)^2` times a function of `zeta` (tests/physics_impact.rs prints the table). Removing
+//! these would need a stiffness or dashpot pre-warped for the step (the first changes static
+//! overlaps) or a higher-order integrator; `onset: false` gives the naive law, for measurement.
 
 use super::material::{ContactParams, NormalModel};
 use glam::DVec2;
@@ -105,10 +137,57 @@ fn positive_part(lo: f64, hi: f64, a: f64, b: f64) -> (f64, f64) {
     }
 }
 
-/// Mean normal force over the step and the fraction of it spent in contact. `inv_mass` is
-/// `1 / m*`: the force's own rate of change, `kn rate + damp rate'`, includes the dashpot's
-/// response to the deceleration that the force itself causes, `rate' = -f inv_mass`, which
-/// dominates near the end of a strongly damped contact.
+/// Mean normal force over the step `[-dt/2, dt/2]` and the fraction of it in contact, for an
+/// overlap `overlap` now that moves at `back` before now and at `front` after it (straight
+/// lines). The law along the step is `f0 + slope tau`, `f0 = kn overlap + damp rate` (the law of
+/// the instant) and `slope = kn rate - damp inv_mass f0`: the force's own rate of change
+/// includes the dashpot's response to the deceleration that the force itself causes,
+/// `rate' = -f inv_mass`, which dominates near the end of a strongly damped contact. It counts
+/// where the overlap is positive and, when clamped, where the force is.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn mean_force(
+    overlap: f64,
+    back: f64,
+    front: f64,
+    rate: f64,
+    kn: f64,
+    damp: f64,
+    inv_mass: f64,
+    dt: f64,
+    model: NormalModel,
+) -> (f64, f64) {
+    let h = 0.5 * dt;
+    let f0 = kn * overlap + damp * rate;
+    let pushing = match model {
+        NormalModel::Clamped => f0.max(0.0),
+        NormalModel::Tension => f0,
+    };
+    let slope = kn * rate - damp * inv_mass * pushing;
+    let (mut impulse, mut time) = (0.0, 0.0);
+    for (lo, hi, s) in [(-h, 0.0, back), (0.0, h, front)] {
+        let (lo, hi) = positive_part(lo, hi, overlap, s);
+        if hi <= lo {
+            continue;
+        }
+        time += hi - lo;
+        let (lo, hi) = match model {
+            NormalModel::Clamped => positive_part(lo, hi, f0, slope),
+            NormalModel::Tension => (lo, hi),
+        };
+        if hi > lo {
+            impulse += (f0 + slope * 0.5 * (lo + hi)) * (hi - lo);
+        }
+    }
+    (impulse / dt, time / dt)
+}
+
+/// Mean normal force over the step and the fraction of it spent in contact, for an overlap
+/// that moves at `rate` throughout the step (the same line before and after now). The law
+/// along the step is `f0 + slope tau`, `f0 = kn overlap + damp rate`, `slope = kn rate -
+/// damp inv_mass f0` (`inv_mass` is `1 / m*`: the dashpot's response to the deceleration the
+/// force causes), counted where the overlap is positive and, when clamped, where the force is.
+/// With `onset` false, the naive law sampled at the instant.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub fn normal_force(
@@ -131,54 +210,87 @@ pub fn normal_force(
             NormalModel::Tension => (f, 1.0),
         };
     }
-    let h = 0.5 * dt;
-    let (lo, hi) = positive_part(-h, h, overlap, rate);
-    if hi <= lo {
-        return (0.0, 0.0);
-    }
-    let frac = (hi - lo) / dt;
-    // The law along the interval, linear in tau.
-    let f0 = kn * overlap + damp * rate;
-    let slope = kn * rate - damp * inv_mass * f0;
-    let (lo, hi) = match model {
-        NormalModel::Clamped => positive_part(lo, hi, f0, slope),
-        NormalModel::Tension => (lo, hi),
-    };
-    if hi <= lo {
-        return (0.0, frac);
-    }
-    let mean = f0 + slope * 0.5 * (lo + hi);
-    (mean * (hi - lo) / dt, frac)
+    mean_force(overlap, rate, rate, rate, kn, damp, inv_mass, dt, model)
 }
 
-/// The normal force with the overlap rate of the instant, found together with the force.
+/// Evaluations of the mean force allowed to solve for it at onset and separation.
+const MAX_EVALUATIONS: usize = 8;
+
+/// The normal force of the step and the fraction of it in contact (see the module doc).
 ///
-/// The predicted velocities carry this contact's last force over the half step; the rate at the
-/// instant carries its new force instead: `rate = rate_pred + (fn_old - fn) dt/2 / m*`. Solving
-/// that with `fn` the mean force of the step (a fixed point, contracting by about
-/// `zeta w0 dt`) makes the dashpot implicit and the onset treatment symmetric in time: the same
-/// rate serves the approach and the separation, so collisions neither gain nor lose energy on
-/// average.
+/// `base` is the overlap rate over the half step before now: the predicted velocities less
+/// this contact's last half kick, `base = -v_rel.n + fn_old dt/2 / m*`. The rate after now is
+/// `base - fn dt / m*`, and the rate of the instant is their mean, `base - fn dt/2 / m*`.
 fn implicit_normal_force(c: &LawInput) -> (f64, f64) {
     let p = c.params;
-    let h = 0.5 * c.dt * c.inv_mass;
-    let base = -c.v_rel.dot(c.normal) + h * c.fn_old;
-    let damp = c.damp + c.beta * p.kn;
-    let force =
-        |rate: f64| normal_force(c.overlap, rate, p.kn, damp, c.inv_mass, c.dt, c.model, true);
-    // Inside a lasting contact with tension allowed the law is linear: solve it directly.
-    if c.model == NormalModel::Tension {
-        let rate = (base - h * p.kn * c.overlap) / (1.0 + h * damp);
-        let reach = 0.5 * c.dt * rate.abs();
-        if c.overlap > reach {
-            return force(rate);
+    let (kn, im, dt, delta) = (p.kn, c.inv_mass, c.dt, c.overlap);
+    let h = 0.5 * dt;
+    let hm = h * im;
+    let damp = c.damp + c.beta * kn;
+    let base = -c.v_rel.dot(c.normal) + hm * c.fn_old;
+    // A lasting contact: the law is linear in the rate, f = kn delta + damp (base - hm f).
+    let f = (kn * delta + damp * base) / (1.0 + damp * hm);
+    let front = base - dt * im * f;
+    if delta > h * base && delta + h * front > 0.0 && delta > 0.0 {
+        match c.model {
+            NormalModel::Tension => return (f, 1.0),
+            NormalModel::Clamped => {
+                // Positive over the whole step too (then the clamp is not reached).
+                let slope = kn * (base - hm * f) - damp * im * f;
+                if f > h * slope.abs() {
+                    return (f, 1.0);
+                }
+            }
         }
     }
-    let mut rate = base - h * c.fn_old;
-    let mut out = force(rate);
-    for _ in 0..4 {
-        rate = base - h * out.0;
-        out = force(rate);
+    // Out of contact now and not touching during the step.
+    if delta <= 0.0 {
+        let apart = if base > 0.0 {
+            delta + h * base <= 0.0
+        } else {
+            c.fn_old == 0.0 && delta - h * base <= 0.0
+        };
+        if apart {
+            return (0.0, 0.0);
+        }
+    }
+    // Onset or separation within the step. Before now the overlap moves at `base`, after now
+    // at `base - dt fn / m*`; out of contact now, the side in free flight sets the line.
+    let mean = |f: f64| {
+        let front = base - dt * im * f;
+        let (back, front) = if delta > 0.0 {
+            (base, front)
+        } else if base > 0.0 {
+            (base, base)
+        } else {
+            (front, front)
+        };
+        mean_force(delta, back, front, base - hm * f, kn, damp, im, dt, c.model)
+    };
+    // The fixed point f = mean(f), by secants: exact in two steps where the mean is linear in
+    // f (everything but the moving end of a separation and the clamp), a few more otherwise.
+    let scale = kn * delta.abs() + damp * base.abs();
+    let mut x0 = match c.model {
+        NormalModel::Clamped => f.max(0.0),
+        NormalModel::Tension => f,
+    };
+    let mut out = mean(x0);
+    let mut r0 = out.0 - x0;
+    let mut x1 = out.0;
+    for _ in 1..MAX_EVALUATIONS {
+        out = mean(x1);
+        let r1 = out.0 - x1;
+        if r1.abs() <= 1e-12 * (scale + out.0.abs()) {
+            break;
+        }
+        let d = r1 - r0;
+        let x2 = if d != 0.0 {
+            x1 - r1 * (x1 - x0) / d
+        } else {
+            out.0
+        };
+        (x0, r0) = (x1, r1);
+        x1 = if x2.is_finite() { x2 } else { out.0 };
     }
     out
 }
@@ -263,6 +375,138 @@ mod tests {
         assert!(frac > 0.0);
         let (f, _) = normal_force(1e-7, -1.0, K, 100.0, 1.0, 1e-5, NormalModel::Tension, true);
         assert!(f < 0.0);
+    }
+
+    /// The law for a disc of unit mass on a wall with normal +y, gap `-overlap`, moving at
+    /// `vy` (predicted velocity).
+    fn wall_law(
+        params: &ContactParams,
+        model: NormalModel,
+        overlap: f64,
+        vy: f64,
+        fn_old: f64,
+        dt: f64,
+    ) -> LawOutput {
+        law(&LawInput {
+            params,
+            model,
+            overlap,
+            normal: DVec2::Y,
+            v_rel: DVec2::new(0.0, vy),
+            omega_rel: 0.0,
+            r_eff: 0.01,
+            damp: 2.0 * params.zeta * params.kn.sqrt(),
+            dt,
+            ft: 0.0,
+            mr: 0.0,
+            onset: true,
+            inv_mass: 1.0,
+            fn_old,
+            beta: 0.0,
+        })
+    }
+
+    fn params(zeta: f64) -> ContactParams {
+        ContactParams {
+            kn: 1.0,
+            kt: 0.0,
+            mu: 0.0,
+            zeta,
+            mu_roll: 0.0,
+            restitution: 1.0,
+        }
+    }
+
+    #[test]
+    fn lasting_contact_is_the_law_of_the_instant() {
+        let (dt, c) = (0.02, 0.6);
+        for model in [NormalModel::Clamped, NormalModel::Tension] {
+            // Predicted velocity -0.3 after a last force 0.5: the half-step rate is 0.3 + 0.005.
+            let out = wall_law(&params(0.3), model, 0.1, -0.3, 0.5, dt);
+            let base = 0.3 + 0.5 * dt / 2.0;
+            let rate = base - out.fn_ * dt / 2.0;
+            assert_eq!(out.frac, 1.0);
+            assert!((out.fn_ - (0.1 + c * rate)).abs() < 1e-15, "{}", out.fn_);
+        }
+    }
+
+    #[test]
+    fn onset_ahead_uses_the_approach_rate() {
+        // A new contact closing at 1, the gap closing a quarter step after now, no dashpot:
+        // the spring acts over [dt/4, dt/2] with the overlap moving at the approach rate, and
+        // the law along the step is kn (delta + rate tau) with the rate of the instant
+        // rate = 1 - f dt/2 (linear in f, solved exactly).
+        let dt = 0.1;
+        let (h, ts) = (0.5 * dt, 0.25 * dt);
+        let out = wall_law(&params(0.0), NormalModel::Tension, -ts, -1.0, 0.0, dt);
+        let f = (-ts * (h - ts) + (h * h - ts * ts) / 2.0)
+            / dt
+            / (1.0 + h * (h * h - ts * ts) / (2.0 * dt));
+        assert!((out.frac - 0.25).abs() < 1e-15);
+        assert!((out.fn_ - f).abs() < 1e-15, "{} {f}", out.fn_);
+    }
+
+    /// Velocity Verlet of a disc of unit mass dropping onto a wall, as the world does it.
+    fn bounce(
+        model: NormalModel,
+        zeta: f64,
+        y0: f64,
+        v0: f64,
+        dt: f64,
+        steps: usize,
+    ) -> (f64, f64, f64) {
+        let p = params(zeta);
+        let (mut y, mut v, mut f) = (y0, v0, 0.0);
+        let h = 0.5 * dt;
+        for _ in 0..steps {
+            v += f * h;
+            y += v * dt;
+            let out = wall_law(&p, model, -y, v + f * h, f, dt);
+            f = out.fn_;
+            v += f * h;
+        }
+        (y, v, f)
+    }
+
+    #[test]
+    fn elastic_bounce_is_reversible() {
+        // Run through a bounce, turn the velocity round, run back: the elastic scheme retraces
+        // its steps to rounding, whatever the phase at which the contact begins and ends.
+        let dt = 0.2;
+        for model in [NormalModel::Clamped, NormalModel::Tension] {
+            for phase in [0.1, 0.37, 0.6, 0.85] {
+                let y0 = (3.0 + phase) * dt;
+                let (y, v, f) = bounce(model, 0.0, y0, -1.0, dt, 40);
+                assert!(y > 0.0 && f == 0.0, "out of contact again");
+                let (y1, v1, _) = bounce(model, 0.0, y, -v, dt, 40);
+                assert!(
+                    (y1 - y0).abs() < 1e-14 && (v1 - 1.0).abs() < 1e-14,
+                    "{y1} {v1}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn damped_bounce_restitution_is_second_order() {
+        // e = 0.5 with tension: the error at 16 and 32 steps per contact falls by about 4.
+        let zeta = crate::sim::material::zeta_tension(0.5);
+        let err = |dt: f64| {
+            let (_, v, _) = bounce(
+                NormalModel::Tension,
+                zeta,
+                3.37 * dt,
+                -1.0,
+                dt,
+                (8.0 / dt) as usize,
+            );
+            (v - 0.5).abs() / 0.5
+        };
+        let (coarse, fine) = (err(0.2), err(0.1));
+        assert!(
+            coarse < 2e-3 && (3.5..4.5).contains(&(coarse / fine)),
+            "{coarse} {fine}"
+        );
     }
 
     #[test]
