@@ -221,6 +221,7 @@ const MAX_EVALUATIONS: usize = 8;
 /// `base` is the overlap rate over the half step before now: the predicted velocities less
 /// this contact's last half kick, `base = -v_rel.n + fn_old dt/2 / m*`. The rate after now is
 /// `base - fn dt / m*`, and the rate of the instant is their mean, `base - fn dt/2 / m*`.
+#[inline(always)]
 fn implicit_normal_force(c: &LawInput) -> (f64, f64) {
     let p = c.params;
     let (kn, im, dt, delta) = (p.kn, c.inv_mass, c.dt, c.overlap);
@@ -243,6 +244,18 @@ fn implicit_normal_force(c: &LawInput) -> (f64, f64) {
             }
         }
     }
+    onset_or_separation(c, f, base, damp)
+}
+
+/// [`implicit_normal_force`] at onset and separation, and out of contact: `f` is the lasting
+/// contact's force, `base` the rate before now, `damp` the dashpot with Rayleigh's part.
+#[cold]
+#[inline(never)]
+fn onset_or_separation(c: &LawInput, f: f64, base: f64, damp: f64) -> (f64, f64) {
+    let p = c.params;
+    let (kn, im, dt, delta) = (p.kn, c.inv_mass, c.dt, c.overlap);
+    let h = 0.5 * dt;
+    let hm = h * im;
     // Out of contact now and not touching during the step.
     if delta <= 0.0 {
         let apart = if base > 0.0 {
@@ -296,7 +309,7 @@ fn implicit_normal_force(c: &LawInput) -> (f64, f64) {
 }
 
 /// The contact law for one contact over one step.
-#[inline]
+#[inline(always)]
 pub fn law(c: &LawInput) -> LawOutput {
     let p = c.params;
     let (fn_, frac) = if c.onset {

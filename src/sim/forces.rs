@@ -20,10 +20,10 @@ use rayon::prelude::*;
 pub(crate) struct PairForce {
     /// Force on `i` (N).
     f: DVec2,
-    /// Tangential force along `normal.perp()` (N).
-    ft: f64,
-    /// Rolling moment on `i` (N m).
-    mr: f64,
+    /// Torque on `i` (N m).
+    ti: f64,
+    /// Torque on `j` (N m).
+    tj: f64,
 }
 
 /// The contact `(i, j)` of the last step, if it existed. `contacts` is sorted by pair and the
@@ -67,12 +67,15 @@ impl PairInput<'_> {
         }
         let dist = dist2.sqrt();
         let overlap = ri + rj - dist;
-        let n = if dist > 0.0 { delta / dist } else { DVec2::Y };
+        let n = if dist > 0.0 {
+            delta * (1.0 / dist)
+        } else {
+            DVec2::Y
+        };
         let t = n.perp();
         let v_rel = (bi.vel - t * (bi.omega * ri)) - (bj.vel + t * (bj.omega * rj));
         let params = w.pairs.get(bi.material as usize, bj.material as usize);
         let inv_mass = bi.inv_mass + bj.inv_mass;
-        let m_eff = 1.0 / inv_mass;
         let out = law(&LawInput {
             params,
             model: w.settings.model,
@@ -85,7 +88,7 @@ impl PairInput<'_> {
             } else {
                 0.0
             },
-            damp: 2.0 * params.zeta * (params.kn * m_eff).sqrt(),
+            damp: l.damp,
             dt: w.settings.dt,
             ft: l.ft,
             mr: l.mr,
@@ -107,8 +110,8 @@ impl PairInput<'_> {
         };
         let force = PairForce {
             f: n * out.fn_ + t * out.ft_total,
-            ft: out.ft_total,
-            mr: out.mr,
+            ti: -ri * out.ft_total + out.mr,
+            tj: -rj * out.ft_total - out.mr,
         };
         Some((force, overlap > w.settings.max_overlap * ri.min(rj)))
     }
@@ -136,8 +139,8 @@ fn scatter(d: &mut Discs, l: &Link, o: &PairForce) {
     let (iu, ju) = (l.i as usize, l.j as usize);
     d.force[iu] += o.f;
     d.force[ju] -= o.f;
-    d.torque[iu] += -d.radius[iu] * o.ft + o.mr;
-    d.torque[ju] += -d.radius[ju] * o.ft - o.mr;
+    d.torque[iu] += o.ti;
+    d.torque[ju] += o.tj;
 }
 
 impl World {

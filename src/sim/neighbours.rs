@@ -20,7 +20,7 @@
 //! the new one (both sorted by pair).
 
 use super::contact::Contact;
-use super::detect::{Candidates, DetectInput, Nbs};
+use super::detect::{Candidates, DetectInput, HGrid, Nbs};
 
 /// One disc-disc pair of the list and its contact state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -31,6 +31,8 @@ pub struct Link {
     pub j: u32,
     /// True when the pair was in contact at the last evaluation.
     pub touching: bool,
+    /// Dashpot coefficient of the pair, `2 zeta sqrt(kn m*)` (N s/m): a constant of the pair.
+    pub damp: f64,
     /// Tangential spring force (N).
     pub ft: f64,
     /// Rolling moment on `i` (N m).
@@ -79,6 +81,7 @@ pub struct Neighbours {
     pub builds: u64,
     cand: Candidates,
     nbs: Nbs,
+    hgrid: HGrid,
 }
 
 impl Neighbours {
@@ -90,14 +93,14 @@ impl Neighbours {
     }
 
     /// Rebuilds the list with every pair within `skin + input.margin`, keeping the history of
-    /// the pairs that stay. `keep` tells which new pairs can interact at all (not two fixed
-    /// discs).
+    /// the pairs that stay. `damp` gives a new pair's dashpot coefficient, or `None` for a
+    /// pair that cannot interact (two fixed discs).
     pub fn rebuild(
         &mut self,
         input: &DetectInput,
         skin: f64,
         broad: Broad,
-        keep: impl Fn(u32, u32) -> bool,
+        damp: impl Fn(u32, u32) -> Option<f64>,
     ) {
         let cutoff = skin + input.margin;
         let wide = DetectInput {
@@ -106,7 +109,7 @@ impl Neighbours {
         };
         match broad {
             Broad::Nbs => self.nbs.detect(&wide, &mut self.cand),
-            Broad::Hierarchical => self.nbs.detect(&wide, &mut self.cand), // HGRID
+            Broad::Hierarchical => self.hgrid.detect(&wide, &mut self.cand),
         }
         self.cand.sort();
         let old = std::mem::replace(&mut self.links, Vec::with_capacity(self.cand.discs.len()));
@@ -117,12 +120,16 @@ impl Neighbours {
             }
             match old.get(k) {
                 Some(l) if l.i == i && l.j == j => self.links.push(*l),
-                _ if keep(i, j) => self.links.push(Link {
-                    i,
-                    j,
-                    ..Link::default()
-                }),
-                _ => {}
+                _ => {
+                    if let Some(damp) = damp(i, j) {
+                        self.links.push(Link {
+                            i,
+                            j,
+                            damp,
+                            ..Link::default()
+                        });
+                    }
+                }
             }
         }
         std::mem::swap(&mut self.walls, &mut self.cand.walls);
@@ -142,12 +149,11 @@ impl Neighbours {
             }
             if let Some(c) = contacts.get(k).filter(|c| c.i == l.i && c.j == l.j) {
                 *l = Link {
-                    i: l.i,
-                    j: l.j,
                     touching: true,
                     ft: c.ft,
                     mr: c.mr,
                     fn_: c.fn_,
+                    ..*l
                 };
             }
         }

@@ -256,10 +256,11 @@ impl World {
             active: &self.active,
             margin,
         };
-        let inv_mass = &d.inv_mass;
+        let pairs = &self.pairs;
         self.neighbours
             .rebuild(&input, self.settings.skin, self.settings.broad, |i, j| {
-                inv_mass[i as usize] > 0.0 || inv_mass[j as usize] > 0.0
+                let (i, j) = (i as usize, j as usize);
+                (d.inv_mass[i] > 0.0 || d.inv_mass[j] > 0.0).then(|| pair_damp(d, pairs, i, j))
             });
     }
 
@@ -291,22 +292,11 @@ impl World {
                         normal,
                         point: d.pos[j] + normal * (d.radius[j] - 0.5 * overlap),
                         overlap,
-                        damp: self.pair_damp(i, j),
+                        damp: l.damp,
                     }
                 })
                 .collect()
         })
-    }
-
-    /// Dashpot coefficient `2 zeta sqrt(kn m*)` of discs `i` and `j`.
-    #[inline]
-    pub(crate) fn pair_damp(&self, i: usize, j: usize) -> f64 {
-        let d = &self.discs;
-        let p = self
-            .pairs
-            .get(d.material[i] as usize, d.material[j] as usize);
-        let m_eff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
-        2.0 * p.zeta * (p.kn * m_eff).sqrt()
     }
 
     /// Recomputes what a saved state does not carry (normals, contact points, overlaps, wall
@@ -472,4 +462,11 @@ impl World {
         }
         fastest
     }
+}
+
+/// Dashpot coefficient `2 zeta sqrt(kn m*)` of discs `i` and `j`.
+fn pair_damp(d: &Discs, pairs: &PairTable, i: usize, j: usize) -> f64 {
+    let p = pairs.get(d.material[i] as usize, d.material[j] as usize);
+    let m_eff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
+    2.0 * p.zeta * (p.kn * m_eff).sqrt()
 }
