@@ -6,6 +6,7 @@ pub mod pile;
 pub mod race;
 pub mod report;
 mod scaling;
+mod sizes;
 
 use report::Table;
 
@@ -39,11 +40,12 @@ pub fn run(opts: Options, mut progress: impl FnMut(&str) + Send) -> Vec<Table> {
         let small: Vec<usize> = sizes.iter().copied().filter(|&n| n <= 100_000).collect();
         tables.push(scaling::detection(&pile, &small));
         progress("size ratio");
-        tables.push(scaling::size_ratio(opts.max_n.min(if opts.quick {
-            2_000
+        let (n, steps) = if opts.quick {
+            (10_000, 50)
         } else {
-            10_000
-        })));
+            (100_000, 100)
+        };
+        tables.push(sizes::size_ratio(opts.max_n.min(n), steps));
         progress("terms");
         tables.push(scaling::terms(&pile, opts.max_n.min(10_000), budget));
         tables

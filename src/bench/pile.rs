@@ -147,7 +147,7 @@ pub fn world(scene: &Scene) -> World {
 
 /// The world of the plain pile scene, its discs pushed straight into the core (no scene
 /// document of a million discs on the way: what the memory figure must not count).
-pub fn world_direct(atoms: &[Atom], width: f64) -> World {
+pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
     let empty = world(&scene(&[], width, |_| {}));
     let mut discs = Discs::default();
     for a in atoms {
@@ -166,7 +166,7 @@ pub fn world_direct(atoms: &[Atom], width: f64) -> World {
     let mean = atoms.iter().map(|a| a.r).sum::<f64>() / atoms.len().max(1) as f64;
     let settings = Settings {
         skin: 0.1 * 2.0 * mean,
-        broad: Broad::Nbs,
+        broad,
         ..empty.settings
     };
     World::new(

@@ -4,6 +4,7 @@ use super::pile::{self, Pile};
 use super::report::{Table, num};
 use super::scaling::{steps_for, throughput};
 use crate::sim::World;
+use crate::sim::neighbours::Broad;
 use std::path::Path;
 use std::process::Command;
 
@@ -29,7 +30,7 @@ fn bits(w: &World) -> Vec<u64> {
 fn pile_run(pile: &Pile, n: usize, steps: u64, threads: usize) -> (f64, Vec<u64>) {
     let (atoms, width) = pile.sized(n);
     with_threads(threads, || {
-        let mut w = pile::world_direct(&atoms, width);
+        let mut w = pile::world_direct(&atoms, width, Broad::Nbs);
         let rate = throughput(&mut w, steps);
         (rate, bits(&w))
     })
@@ -197,7 +198,7 @@ pub fn memory_probe(n: usize, steps: u64) -> Option<Memory> {
     let pile = pile::reference();
     let (atoms, width) = pile.sized(n);
     let before = status_bytes("VmRSS:")?;
-    let mut w = pile::world_direct(&atoms, width);
+    let mut w = pile::world_direct(&atoms, width, Broad::Nbs);
     drop(atoms);
     let build_peak = status_bytes("VmHWM:")?;
     std::fs::write("/proc/self/clear_refs", "5").ok()?;

@@ -4,10 +4,9 @@
 use super::pile::{self, Pile};
 use super::report::{Table, num};
 use crate::sim::PhaseTimes;
+use crate::sim::World;
 use crate::sim::detect::{Candidates, DetectInput, Nbs, brute_force};
-use crate::sim::{DVec2, World};
-use rand_chacha::ChaCha8Rng;
-use rand_core::{Rng, SeedableRng};
+use crate::sim::neighbours::Broad;
 use std::time::Instant;
 
 /// Timed blocks per throughput figure; the median block is reported.
@@ -65,7 +64,7 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut base = None;
     for &n in sizes {
         let (atoms, width) = pile.sized(n);
-        let mut w = pile::world_direct(&atoms, width);
+        let mut w = pile::world_direct(&atoms, width, Broad::Nbs);
         let steps = steps_for(n, budget);
         w.timing = Some(PhaseTimes::default());
         let rate = throughput(&mut w, steps);
@@ -145,57 +144,6 @@ pub fn detection(pile: &Pile, sizes: &[usize]) -> Table {
             } else {
                 "(brute force skipped)".into()
             },
-        ]);
-    }
-    t
-}
-
-/// The cost of a wide size ratio for NBS with cells of the largest diameter.
-pub fn size_ratio(n: usize) -> Table {
-    let mut t = Table::new(
-        "Size ratio: NBS detection at fixed N",
-        &format!(
-            "{n} discs, radii uniform in [Rmax / ratio, Rmax], placed at random in a box at an \
-             area fraction of 0.6 (overlaps allowed: detection only); candidates are pairs \
-             within reach. NBS's cells follow the largest disc; in a dense polydisperse packing \
-             a small disc then sees (Rmax/Rmin)^2 more neighbours, which this random placement \
-             does not reproduce. A hierarchy of grids is not built yet."
-        ),
-        &[
-            "Rmax/Rmin",
-            "NBS ns/disc",
-            "relative to ratio 1",
-            "candidate pairs/disc",
-        ],
-    );
-    let mut base = None;
-    for ratio in [1.0, 2.0, 5.0, 10.0, 20.0] {
-        let mut rng = ChaCha8Rng::seed_from_u64(ratio as u64);
-        let unit = |rng: &mut ChaCha8Rng| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
-        let rmax = 1e-3;
-        let radius: Vec<f64> = (0..n)
-            .map(|_| rmax / ratio + (rmax - rmax / ratio) * unit(&mut rng))
-            .collect();
-        let area: f64 = radius.iter().map(|r| std::f64::consts::PI * r * r).sum();
-        let side = (area / 0.6).sqrt();
-        let pos: Vec<DVec2> = (0..n)
-            .map(|_| DVec2::new(side * unit(&mut rng), side * unit(&mut rng)))
-            .collect();
-        let input = DetectInput {
-            pos: &pos,
-            radius: &radius,
-            prims: &[],
-            active: &[],
-            margin: 0.0,
-        };
-        let (dt, out) = detect_time(&input, false, 10);
-        let per = dt * 1e9 / n as f64;
-        let b = *base.get_or_insert(per);
-        t.row(vec![
-            format!("{ratio}"),
-            num(per),
-            format!("{:.2}", per / b),
-            format!("{:.2}", out.discs.len() as f64 / n as f64),
         ]);
     }
     t

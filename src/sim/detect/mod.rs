@@ -1,14 +1,18 @@
 //! Broad and narrow phase: which discs are near which discs and wall primitives.
 //!
-//! Two detectors give the same set of candidates: [`Nbs`], Munjiza's linear-time grid, used
-//! by every run, and [`brute_force`], the O(N^2) reference for tests and benchmarks. A
-//! candidate is a pair whose gap is below `margin`, so that a contact starting part-way
-//! through the next step is seen in time.
+//! Three detectors give the same set of candidates: [`Nbs`], Munjiza's linear-time grid with
+//! cells of the largest diameter; [`HGrid`], a hierarchy of grids, one per group of size
+//! classes, whose cost does not grow with the size ratio; and [`brute_force`], the O(N^2)
+//! reference for tests and benchmarks. A candidate is a pair whose gap is below `margin`. The
+//! neighbour list ([`super::neighbours`]) is built by the first or the second with the margin
+//! grown by its skin.
 
 mod brute;
+mod hgrid;
 mod nbs;
 
 pub use brute::brute_force;
+pub use hgrid::HGrid;
 pub use nbs::Nbs;
 
 use super::walls::{PrimShape, Primitive};
