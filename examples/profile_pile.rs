@@ -7,6 +7,15 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let n: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(10_000);
     let steps: u64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(100);
+    // On a worker of the pool, as the bench runs (a call from outside the pool pays for a
+    // hand-over at every parallel loop).
+    rayon::ThreadPoolBuilder::new()
+        .build()
+        .expect("a thread pool")
+        .install(|| profile(n, steps));
+}
+
+fn profile(n: usize, steps: u64) {
     let reference = pile::reference();
     let (atoms, width) = reference.sized(n);
     let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));

@@ -40,7 +40,7 @@ fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<C
 }
 
 /// Pairs per parallel task.
-const CHUNK: usize = 2048;
+const CHUNK: usize = 512;
 
 /// Everything a disc-disc pair reads.
 struct PairInput<'a> {
@@ -248,11 +248,35 @@ impl World {
                 .enumerate()
                 .filter_map(|(c, (l, o))| input.run(l, o).map(|k| c * CHUNK + k))
                 .min();
-            for (l, o) in links.iter().zip(&out) {
-                if l.touching {
-                    scatter(&mut discs, l, o);
-                }
-            }
+            // Each disc gathers its links' forces in increasing link order: the additions the
+            // one-thread loop makes, in the same order.
+            let (incidence, starts) = self.neighbours.incidence(&links, discs.len());
+            (
+                discs.force.par_chunks_mut(CHUNK),
+                discs.torque.par_chunks_mut(CHUNK),
+            )
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(c, (force, torque))| {
+                    for (local, (f, t)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
+                        let i = c * CHUNK + local;
+                        let entries = &incidence[starts[i] as usize..starts[i + 1] as usize];
+                        for &e in entries {
+                            let k = (e >> 1) as usize;
+                            if !links[k].touching {
+                                continue;
+                            }
+                            let o = &out[k];
+                            if e & 1 == 0 {
+                                *f += o.f;
+                                *t += o.ti;
+                            } else {
+                                *f -= o.f;
+                                *t += o.tj;
+                            }
+                        }
+                    }
+                });
             deep
         };
         self.parallel_out = out;

@@ -8,7 +8,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 /// Discs per parallel task.
-const CHUNK: usize = 4096;
+const CHUNK: usize = 1024;
 
 /// The first half kick and the drift: `v += a dt/2`, `x += v dt` (spin likewise); fills the
 /// contact loop's bodies with the positions and the velocities predicted to the end of the
