@@ -19,6 +19,7 @@ fn profile(n: usize, steps: u64) {
     let reference = pile::reference();
     let (atoms, width) = reference.sized(n);
     let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));
+    w.timing = Some(Default::default());
     let start = std::time::Instant::now();
     for _ in 0..steps {
         w.step().expect("the pile runs");
@@ -29,5 +30,13 @@ fn profile(n: usize, steps: u64) {
         n as f64 * steps as f64 / secs,
         w.contact_count(),
         w.neighbours.builds
+    );
+    let t = w.timing.unwrap_or_default();
+    let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * steps as f64);
+    println!(
+        "ns per particle-step: detection {:.1}, forces {:.1}, integration {:.1}",
+        per(t.detection),
+        per(t.forces),
+        per(t.integration)
     );
 }

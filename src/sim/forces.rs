@@ -52,7 +52,7 @@ struct PairInput<'a> {
 impl PairInput<'_> {
     /// The contact of `l` now (updating its history), or `None` when the pair does not touch;
     /// with it, whether it overlaps more than the run allows.
-    #[inline]
+    #[inline(always)]
     fn pair(&self, l: &mut Link, bodies: &[Body]) -> Option<(PairForce, bool)> {
         let w = self.w;
         let (bi, bj) = (&bodies[l.i as usize], &bodies[l.j as usize]);
