@@ -167,6 +167,9 @@ impl World {
         let margin = self.margin();
         let clock = self.timing.is_some().then(std::time::Instant::now);
         if self.settings.skin == 0.0 || self.neighbours.stale(margin) {
+            // The parallel path's buffers follow the list: freed before the rebuild, so that
+            // they never add to its peak (the old and the new list side by side).
+            self.parallel_out = Vec::new();
             self.rebuild_neighbours(margin);
         }
         let detected = clock.map(|c| c.elapsed());

@@ -108,6 +108,8 @@ impl Neighbours {
         broad: Broad,
         damp: impl Fn(u32, u32) -> Option<f64>,
     ) {
+        self.incidence = Vec::new();
+        self.starts = Vec::new();
         let cutoff = skin + input.margin;
         let wide = DetectInput {
             margin: cutoff,
