@@ -281,7 +281,12 @@ impl World {
                     let (i, j) = (l.i as usize, l.j as usize);
                     let delta = d.pos[i] - d.pos[j];
                     let dist = delta.length();
-                    let normal = if dist > 0.0 { delta / dist } else { DVec2::Y };
+                    // As the contact loop computes it.
+                    let normal = if dist > 0.0 {
+                        delta * (1.0 / dist)
+                    } else {
+                        DVec2::Y
+                    };
                     let overlap = d.radius[i] + d.radius[j] - dist;
                     Contact {
                         i: l.i,
