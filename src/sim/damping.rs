@@ -74,8 +74,8 @@ pub struct AutoState {
 const SERVO_GAIN: f64 = 0.02;
 
 /// Applies `damping` to the forces and torques of `d`, with the velocities of the instant
-/// (`bodies`, as predicted by the step); `dt` bounds the viscous coefficients (`c dt <= 0.5`, stable and never
-/// reversing a velocity).
+/// (`bodies`, as predicted by the step); `dt` bounds the viscous coefficients (`c dt <= 0.5`,
+/// stable and never reversing a velocity).
 pub fn apply(damping: &Damping, auto: &mut AutoState, d: &mut Discs, bodies: &[Body], dt: f64) {
     let vel = |i: usize| bodies[i].vel;
     let omega = |i: usize| bodies[i].omega;

@@ -7,7 +7,6 @@
 
 use super::contact::{Contact, LawInput, law};
 use super::damping;
-use super::discs::Discs;
 use super::error::SimError;
 use super::neighbours::Link;
 use super::polyline::{WallHit, keeps};
@@ -55,8 +54,10 @@ impl PairInput<'_> {
     #[inline(always)]
     fn pair(&self, l: &mut Link, bodies: &[Body]) -> Option<(PairForce, bool)> {
         let w = self.w;
-        let (bi, bj) = (&bodies[l.i as usize], &bodies[l.j as usize]);
-        let (ri, rj) = (bi.radius, bj.radius);
+        let (iu, ju) = (l.i as usize, l.j as usize);
+        let (bi, bj) = (&bodies[iu], &bodies[ju]);
+        let d = &w.discs;
+        let (ri, rj) = (d.radius[iu], d.radius[ju]);
         let delta = bi.pos - bj.pos;
         // The same test as the detectors' `near_discs`.
         let reach = ri + rj + self.margin;
@@ -74,8 +75,10 @@ impl PairInput<'_> {
         };
         let t = n.perp();
         let v_rel = (bi.vel - t * (bi.omega * ri)) - (bj.vel + t * (bj.omega * rj));
-        let params = w.pairs.get(bi.material as usize, bj.material as usize);
-        let inv_mass = bi.inv_mass + bj.inv_mass;
+        let params = w
+            .pairs
+            .get(d.material[iu] as usize, d.material[ju] as usize);
+        let inv_mass = d.inv_mass[iu] + d.inv_mass[ju];
         let out = law(&LawInput {
             params,
             model: w.settings.model,
@@ -135,12 +138,12 @@ impl PairInput<'_> {
 
 /// Adds the force of the pair `l` to its discs.
 #[inline]
-fn scatter(d: &mut Discs, l: &Link, o: &PairForce) {
+fn scatter(force: &mut [DVec2], torque: &mut [f64], l: &Link, o: &PairForce) {
     let (iu, ju) = (l.i as usize, l.j as usize);
-    d.force[iu] += o.f;
-    d.force[ju] -= o.f;
-    d.torque[iu] += o.ti;
-    d.torque[ju] += o.tj;
+    force[iu] += o.f;
+    force[ju] -= o.f;
+    torque[iu] += o.ti;
+    torque[ju] += o.tj;
 }
 
 impl World {
@@ -224,7 +227,9 @@ impl World {
     /// kept per pair and added afterwards in the same order: the same sums either way.
     fn disc_forces(&mut self, margin: f64) -> Result<(), SimError> {
         let mut links = std::mem::take(&mut self.neighbours.links);
-        let mut discs = std::mem::take(&mut self.discs);
+        // The sums, taken out while the discs are read.
+        let mut force = std::mem::take(&mut self.discs.force);
+        let mut torque = std::mem::take(&mut self.discs.torque);
         let mut out = std::mem::take(&mut self.parallel_out);
         let input = PairInput {
             w: self,
@@ -236,7 +241,7 @@ impl World {
             let mut deep = None;
             for (k, l) in links.iter_mut().enumerate() {
                 if let Some((f, too_deep)) = input.pair(l, bodies) {
-                    scatter(&mut discs, l, &f);
+                    scatter(&mut force, &mut torque, l, &f);
                     if too_deep && deep.is_none() {
                         deep = Some(k);
                     }
@@ -253,11 +258,8 @@ impl World {
                 .min();
             // Each disc gathers its links' forces in increasing link order: the additions the
             // one-thread loop makes, in the same order.
-            let (incidence, starts) = self.neighbours.incidence(&links, discs.len());
-            (
-                discs.force.par_chunks_mut(CHUNK),
-                discs.torque.par_chunks_mut(CHUNK),
-            )
+            let (incidence, starts) = self.neighbours.incidence(&links, force.len());
+            (force.par_chunks_mut(CHUNK), torque.par_chunks_mut(CHUNK))
                 .into_par_iter()
                 .enumerate()
                 .for_each(|(c, (force, torque))| {
@@ -283,7 +285,8 @@ impl World {
             deep
         };
         self.parallel_out = out;
-        self.discs = discs;
+        self.discs.force = force;
+        self.discs.torque = torque;
         let error = deep.and_then(|k| {
             let (iu, ju) = (links[k].i as usize, links[k].j as usize);
             let d = &self.discs;

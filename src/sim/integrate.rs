@@ -33,12 +33,10 @@ pub(crate) fn drift(
         d.mass.par_chunks(CHUNK),
         d.inv_mass.par_chunks(CHUNK),
         d.inv_inertia.par_chunks(CHUNK),
-        d.radius.par_chunks(CHUNK),
-        d.material.par_chunks(CHUNK),
         bodies.par_chunks_mut(CHUNK),
     )
         .into_par_iter()
-        .map(|(x, v, angle, w, f, t, m, im, ii, r, mat, b)| {
+        .map(|(x, v, angle, w, f, t, m, im, ii, b)| {
             let n = x.len();
             let (v, angle, w, f, t) = (
                 &mut v[..n],
@@ -47,8 +45,7 @@ pub(crate) fn drift(
                 &mut f[..n],
                 &mut t[..n],
             );
-            let (m, im, ii, r, mat, b) =
-                (&m[..n], &im[..n], &ii[..n], &r[..n], &mat[..n], &mut b[..n]);
+            let (m, im, ii, b) = (&m[..n], &im[..n], &ii[..n], &mut b[..n]);
             let h = 0.5 * dt;
             let (mut drift2, mut pred2) = (0.0f64, 0.0f64);
             for k in 0..n {
@@ -73,9 +70,6 @@ pub(crate) fn drift(
                     pos: x[k],
                     vel: pv,
                     omega: pw,
-                    radius: r[k],
-                    inv_mass: im[k],
-                    material: mat[k],
                 };
                 drift2 = drift2.max(v[k].length_squared());
                 pred2 = pred2.max(pv.length_squared());

@@ -42,13 +42,16 @@ pub struct Link {
 }
 
 impl Link {
-    /// Forgets the contact (the pair stays listed).
+    /// Forgets the contact (the pair stays listed). A link out of contact already holds no
+    /// history, and is left unwritten.
     #[inline]
     pub fn release(&mut self) {
-        self.touching = false;
-        self.ft = 0.0;
-        self.mr = 0.0;
-        self.fn_ = 0.0;
+        if self.touching {
+            self.touching = false;
+            self.ft = 0.0;
+            self.mr = 0.0;
+            self.fn_ = 0.0;
+        }
     }
 }
 

@@ -85,10 +85,11 @@ pub struct PhaseTimes {
     pub integration: std::time::Duration,
 }
 
-/// What the contact loop reads of a disc, packed in one cache line: the position, the
-/// velocities predicted to the instant of the evaluation, and the constants.
+/// What the contact loop reads of a disc that changes every step: the position and the
+/// velocities predicted to the instant of the evaluation (the constants, radius, inverse mass
+/// and material, it reads from [`Discs`]).
 #[derive(Clone, Copy, Debug, Default)]
-#[repr(C, align(64))]
+#[repr(C)]
 pub struct Body {
     /// Centre (m).
     pub pos: DVec2,
@@ -96,12 +97,6 @@ pub struct Body {
     pub vel: DVec2,
     /// Predicted angular velocity (rad/s).
     pub omega: f64,
-    /// Radius (m).
-    pub radius: f64,
-    /// Inverse mass (1/kg), zero for a fixed disc.
-    pub inv_mass: f64,
-    /// Material index.
-    pub material: u16,
 }
 
 /// Scratch buffers of the step, kept to avoid allocating in the loop.
@@ -231,9 +226,6 @@ impl World {
                 pos: d.pos[i],
                 vel: d.vel[i],
                 omega: d.omega[i],
-                radius: d.radius[i],
-                inv_mass: d.inv_mass[i],
-                material: d.material[i],
             })
             .collect();
     }
