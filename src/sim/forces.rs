@@ -1,9 +1,11 @@
 //! Forces at one instant: the neighbour list brought up to date, then every disc-disc pair,
 //! every disc-wall contact, body forces and damping.
 //!
-//! Disc-disc pairs are evaluated on their own, in parallel chunks, each writing its
-//! [`PairForce`] beside it; the forces are then summed into the discs in the list's order.
-//! The sum's order, and so the result to the bit, does not depend on the number of threads.
+//! Disc-disc pairs are evaluated on their own. On one thread each pair's force is added to its
+//! discs as soon as it is known, in the list's order. On more, the pairs are evaluated in
+//! parallel chunks, each writing its [`PairForce`] beside it, and then each disc gathers its
+//! links' forces in increasing link order: the same additions in the same order, so the result
+//! to the bit does not depend on the number of threads.
 
 use super::contact::{Contact, LawInput, law};
 use super::damping;
