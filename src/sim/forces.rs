@@ -161,14 +161,10 @@ impl World {
     /// Brings the neighbour list up to date and computes every force and torque at the
     /// current positions, using the predicted velocities of the scratch buffers.
     pub(crate) fn evaluate(&mut self) -> Result<(), SimError> {
-        let was_active = self.active.clone();
         let speed = self.place_walls();
         let dt = self.settings.dt;
         self.neighbours.wall_travel += 1.1 * speed.max(self.scratch.wall_speed) * dt;
         self.scratch.wall_speed = speed;
-        if was_active != self.active {
-            self.neighbours.valid = false;
-        }
         let margin = self.margin();
         let clock = self.timing.is_some().then(std::time::Instant::now);
         if self.settings.skin == 0.0 || self.neighbours.stale(margin) {

@@ -77,7 +77,7 @@ impl Default for Settings {
 /// measured at all otherwise.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
-    /// Contact detection (NBS, walls placed).
+    /// Contact detection: the rebuilds of the neighbour list.
     pub detection: std::time::Duration,
     /// Contact forces, body forces and damping.
     pub forces: std::time::Duration,
@@ -426,6 +426,7 @@ impl World {
     }
 
     /// Places the walls at the current time and returns the fastest wall point speed bound.
+    /// A wall that appears or goes marks the neighbour list out of date.
     pub(crate) fn place_walls(&mut self) -> f64 {
         let t = self.time;
         let mut fastest: f64 = 0.0;
@@ -433,7 +434,10 @@ impl World {
             let present = wall.is_present(t);
             let range = self.wall_prims[w].clone();
             for p in range {
-                self.active[p] = present;
+                if self.active[p] != present {
+                    self.active[p] = present;
+                    self.neighbours.valid = false;
+                }
                 if let Some(m) = &wall.motion {
                     self.prims[p].shape = self.prim_ref[p].placed(m, t);
                     if present && m.is_moving(t) {
