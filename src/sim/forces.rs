@@ -10,7 +10,7 @@
 use super::contact::{Contact, LawInput, law};
 use super::damping;
 use super::error::SimError;
-use super::neighbours::Link;
+use super::neighbours::{Link, merged};
 use super::polyline::{WallHit, keeps};
 use super::world::{Body, Scratch, World};
 use glam::DVec2;
@@ -27,17 +27,10 @@ pub(crate) struct PairForce {
     tj: f64,
 }
 
-/// The contact `(i, j)` of the last step, if it existed. `contacts` is sorted by pair and the
-/// pairs asked for come in increasing order, so `cursor` only moves forward: a merge, linear
-/// in the number of contacts.
+/// The contact `(i, j)` of the last step, if it existed (`contacts` sorted by pair, pairs
+/// asked for in increasing order).
 fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<Contact> {
-    while *cursor < contacts.len() && (contacts[*cursor].i, contacts[*cursor].j) < (i, j) {
-        *cursor += 1;
-    }
-    contacts
-        .get(*cursor)
-        .filter(|c| c.i == i && c.j == j)
-        .copied()
+    merged(contacts, cursor, (i, j), |c| (c.i, c.j)).copied()
 }
 
 /// Pairs per parallel task.

@@ -61,10 +61,8 @@ pub(crate) fn drift(
                         angle[k] += w[k] * dt;
                         pw = w[k] + alpha * h;
                     }
-                    f[k] = gravity * m[k];
-                } else {
-                    f[k] = DVec2::ZERO;
                 }
+                f[k] = body_force(gravity, m[k], im[k]);
                 t[k] = 0.0;
                 b[k] = Body {
                     pos: x[k],
@@ -79,14 +77,20 @@ pub(crate) fn drift(
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
 }
 
+/// The weight of a disc of mass `m`, none for a fixed disc (`inv_mass` zero).
+#[inline]
+fn body_force(gravity: DVec2, m: f64, inv_mass: f64) -> DVec2 {
+    if inv_mass > 0.0 {
+        gravity * m
+    } else {
+        DVec2::ZERO
+    }
+}
+
 /// Sets each force to the body force and each torque to zero.
 pub(crate) fn reset_forces(d: &mut Discs, gravity: DVec2) {
     for i in 0..d.len() {
-        d.force[i] = if d.inv_mass[i] > 0.0 {
-            gravity * d.mass[i]
-        } else {
-            DVec2::ZERO
-        };
+        d.force[i] = body_force(gravity, d.mass[i], d.inv_mass[i]);
         d.torque[i] = 0.0;
     }
 }

@@ -55,6 +55,21 @@ impl Link {
     }
 }
 
+/// The item of `items` (sorted by `key_of`) whose key is `key`, if any. Keys asked for come in
+/// increasing order, so `cursor` only moves forward: a merge, linear in `items`.
+#[inline]
+pub(crate) fn merged<'a, T>(
+    items: &'a [T],
+    cursor: &mut usize,
+    key: (u32, u32),
+    key_of: impl Fn(&T) -> (u32, u32),
+) -> Option<&'a T> {
+    while *cursor < items.len() && key_of(&items[*cursor]) < key {
+        *cursor += 1;
+    }
+    items.get(*cursor).filter(|x| key_of(x) == key)
+}
+
 /// Which broad phase builds the list.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Broad {
@@ -126,21 +141,15 @@ impl Neighbours {
         let old = std::mem::replace(&mut self.links, Vec::with_capacity(self.cand.discs.len()));
         let mut k = 0;
         for &[i, j] in &self.cand.discs {
-            while k < old.len() && (old[k].i, old[k].j) < (i, j) {
-                k += 1;
-            }
-            match old.get(k) {
-                Some(l) if l.i == i && l.j == j => self.links.push(*l),
-                _ => {
-                    if let Some(damp) = damp(i, j) {
-                        self.links.push(Link {
-                            i,
-                            j,
-                            damp,
-                            ..Link::default()
-                        });
-                    }
-                }
+            if let Some(l) = merged(&old, &mut k, (i, j), |l| (l.i, l.j)) {
+                self.links.push(*l);
+            } else if let Some(damp) = damp(i, j) {
+                self.links.push(Link {
+                    i,
+                    j,
+                    damp,
+                    ..Link::default()
+                });
             }
         }
         std::mem::swap(&mut self.walls, &mut self.cand.walls);
@@ -182,10 +191,7 @@ impl Neighbours {
     pub fn restore(&mut self, contacts: &[Contact]) {
         let mut k = 0;
         for l in &mut self.links {
-            while k < contacts.len() && (contacts[k].i, contacts[k].j) < (l.i, l.j) {
-                k += 1;
-            }
-            if let Some(c) = contacts.get(k).filter(|c| c.i == l.i && c.j == l.j) {
+            if let Some(c) = merged(contacts, &mut k, (l.i, l.j), |c| (c.i, c.j)) {
                 *l = Link {
                     touching: true,
                     ft: c.ft,
@@ -195,13 +201,5 @@ impl Neighbours {
                 };
             }
         }
-    }
-
-    /// Heap memory held (bytes).
-    pub fn heap_bytes(&self) -> usize {
-        self.links.capacity() * std::mem::size_of::<Link>()
-            + (self.incidence.capacity() + self.starts.capacity()) * 4
-            + (self.walls.capacity() + self.cand.discs.capacity() + self.cand.walls.capacity())
-                * std::mem::size_of::<[u32; 2]>()
     }
 }
