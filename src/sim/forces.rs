@@ -355,7 +355,7 @@ impl World {
                     self.discs.material[iu] as usize,
                     self.walls[w].material as usize,
                 );
-                let damp = 2.0 * params.zeta * (params.kn * self.discs.mass[iu]).sqrt();
+                let damp = params.dashpot(self.discs.mass[iu]);
                 let out = law(&LawInput {
                     params,
                     model: self.settings.model,

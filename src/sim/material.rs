@@ -54,6 +54,15 @@ pub struct ContactParams {
     pub restitution: f64,
 }
 
+impl ContactParams {
+    /// The normal dashpot's coefficient `2 zeta sqrt(kn m*)` (N s/m) for the effective mass
+    /// `m_eff` (a disc's own mass against a wall).
+    #[inline]
+    pub fn dashpot(&self, m_eff: f64) -> f64 {
+        2.0 * self.zeta * (self.kn * m_eff).sqrt()
+    }
+}
+
 /// Damping ratio giving restitution `e` for the linear spring-dashpot with tension allowed.
 pub fn zeta_tension(e: f64) -> f64 {
     if e >= 1.0 {

@@ -468,6 +468,5 @@ impl World {
 /// Dashpot coefficient `2 zeta sqrt(kn m*)` of discs `i` and `j`.
 fn pair_damp(d: &Discs, pairs: &PairTable, i: usize, j: usize) -> f64 {
     let p = pairs.get(d.material[i] as usize, d.material[j] as usize);
-    let m_eff = 1.0 / (d.inv_mass[i] + d.inv_mass[j]);
-    2.0 * p.zeta * (p.kn * m_eff).sqrt()
+    p.dashpot(1.0 / (d.inv_mass[i] + d.inv_mass[j]))
 }
