@@ -65,11 +65,11 @@ fn pile(damping: Value) -> World {
     }))
 }
 
-/// Steps until the kinetic energy falls below 1e-8 of the pile's energy scale (weight times
-/// one largest radius) and stays there for the next 2000 steps; `None` past `limit`.
-fn settle(w: &mut World, limit: u64) -> Option<u64> {
+/// Steps until the kinetic energy falls below `calm` times the pile's energy scale (weight
+/// times one largest radius) and stays there for the next 2000 steps; `None` past `limit`.
+fn settle_to(w: &mut World, calm: f64, limit: u64) -> Option<u64> {
     let weight: f64 = w.discs.mass.iter().sum::<f64>() * G;
-    let threshold = 1e-8 * weight * 0.003;
+    let threshold = calm * weight * 0.003;
     let (mut steps, mut calm_since) = (0u64, None);
     loop {
         w.step().unwrap();
@@ -94,9 +94,15 @@ fn floor_reaction_matches_weight(w: &World) -> f64 {
     rel(reaction, weight)
 }
 
+/// Settled: a kinetic energy of 1e-8 of the weight times a radius.
+fn settle(w: &mut World, limit: u64) -> Option<u64> {
+    settle_to(w, 1e-8, limit)
+}
+
 /// Every scheme settles the pile to the same static state: the walls carry the weight.
-/// Settled to a kinetic energy of 1e-8 of the weight times a radius, the residual dynamic
-/// load is below 1e-4 of the weight.
+/// The residual dynamic load goes as the square root of the kinetic energy left (a mode of
+/// amplitude `A` holds `M w^2 A^2 / 2` and loads the walls by `M w^2 A`); settled to 1e-10 of
+/// the weight times a radius, it is below 1e-4 of the weight.
 #[test]
 fn every_scheme_settles_the_pile_to_its_weight() {
     for damping in [
@@ -107,7 +113,7 @@ fn every_scheme_settles_the_pile_to_its_weight() {
         json!({"kind": "auto_local"}),
     ] {
         let mut w = pile(damping.clone());
-        let steps = settle(&mut w, 2_000_000).expect("settles");
+        let steps = settle_to(&mut w, 1e-10, 2_000_000).expect("settles");
         let err = floor_reaction_matches_weight(&w);
         println!("{damping}: settled in {steps} steps, reaction error {err:.2e}");
         assert!(err < 1e-4, "{damping}: {err}");

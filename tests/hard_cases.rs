@@ -5,7 +5,7 @@
 
 mod common;
 use common::rel;
-use sand::scene::{Scene, SceneError, build};
+use sand::scene::{DEFAULT_DT_SAFETY, Scene, SceneError, build};
 use sand::sim::detect::{Candidates, DetectInput, Nbs, brute_force};
 use sand::sim::{DVec2, Damping, SimError, World};
 use serde_json::{Value, json};
@@ -85,10 +85,11 @@ fn stiff_and_light_runs_stable_on_the_automatic_step() {
     let mut w = world(&v);
     let (e0, wt) = (energy(&w), weight(&w));
     let mut gain: f64 = 0.0;
-    // 20,000 steps are about 600 periods of a disc on its contact (w0 dt = 0.2 at a tenth of
-    // the critical step, with the pair's mass): long enough for any instability to grow by
-    // orders of magnitude, and for the dashpots to settle the pile.
-    for _ in 0..20_000 {
+    // About 600 periods of a disc on its contact (w0 dt = 2 DEFAULT_DT_SAFETY, with the pair's
+    // mass): long enough for any instability to grow by orders of magnitude, and for the
+    // dashpots to settle the pile.
+    let steps = (600.0 * std::f64::consts::TAU / (2.0 * DEFAULT_DT_SAFETY)) as u64;
+    for _ in 0..steps {
         w.step().expect("stable on the automatic step");
         gain = gain.max(energy(&w) - e0);
     }
@@ -178,8 +179,8 @@ fn stiff_and_light_critical_step_is_the_true_limit() {
         above.is_none_or(|s| s > 1e3),
         "1.1 critical stays bounded: {above:?}"
     );
-    // 1e5 steps on the automatic step with onset on: about 3,000 bounces at the grazing point.
-    let auto = grazing_bounce(0.1, true, 100_000).expect("stable on the automatic step");
+    // 1e5 steps at 0.1 of critical (above the automatic step) with onset on: about 3,000 bounces at the grazing point.
+    let auto = grazing_bounce(0.1, true, 100_000).expect("stable at 0.1 of critical");
     assert!(
         auto < 2.0 * (1.0 + 1e-4),
         "onset at 0.1 critical swings {auto}"
@@ -687,11 +688,21 @@ fn gate_lifted_at_speed_keeps_every_disc_in_the_box() {
 fn piston_compressing_a_pile_keeps_every_disc_in_the_box() {
     let mut w = world(&load("piston"));
     let piston = |t: f64| 0.1 - 0.2 * (t.min(0.31) - 0.1).max(0.0);
+    let wt = weight(&w);
+    // The vertical balance over the last 0.1 s, step by step: its mean is the change of the
+    // pile's vertical momentum over that time, which is small once the pile is at rest.
+    let (mut balance, mut samples, mut lid_sum) = (0.0, 0.0, 0.0);
     while w.time < 0.8 {
         w.step().unwrap();
         inside(&w, 0.0, 0.106, piston(w.time));
+        if w.time > 0.7 {
+            let (floor, lid) = (-w.wall_force[0].y, w.wall_force[3].y);
+            balance += floor - lid - wt;
+            lid_sum += lid;
+            samples += 1.0;
+        }
     }
-    let (floor, lid, wt) = (-w.wall_force[0].y, w.wall_force[3].y, weight(&w));
+    let (balance, lid) = (balance / samples, lid_sum / samples);
     let top = (0..w.discs.len())
         .map(|i| w.discs.pos[i].y + w.discs.radius[i])
         .fold(0.0, f64::max);
@@ -700,14 +711,16 @@ fn piston_compressing_a_pile_keeps_every_disc_in_the_box() {
         piston(w.time)
     );
     eprintln!(
-        "piston: piston load {lid:.3} N ({:.1} weights), (floor - piston - weight) / weight = {:.2e}",
+        "piston: piston load {lid:.3} N ({:.1} weights), mean (floor - piston - weight) / weight \
+         over the last 0.1 s = {:.2e}",
         lid / wt,
-        (floor - lid - wt) / wt
+        balance / wt
     );
     assert!(lid > wt, "the piston compresses the pile");
-    // Frictionless side walls: the floor carries the weight and the piston's load; 1e-4 is the
-    // residual motion 0.5 s after the piston stopped.
-    assert!(((floor - lid - wt) / wt).abs() < 1e-4);
+    // Frictionless side walls: the floor carries the weight and the piston's load. 1e-4 of the
+    // weight over 0.1 s is a change of vertical speed of 1e-5 m/s of the whole pile, 0.4 s after
+    // the piston stopped (one instant may be further off: the pile still rings).
+    assert!((balance / wt).abs() < 1e-4, "{:.3e}", balance / wt);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -3,7 +3,7 @@
 //! closed form and the wall time per simulated second.
 
 use super::report::{Table, num};
-use crate::scene::{Scene, build};
+use crate::scene::{DEFAULT_DT_SAFETY, Scene, build};
 use crate::sim::World;
 use crate::sim::material::{duration_tension, restitution_tension};
 use serde_json::{Value, json};
@@ -141,9 +141,9 @@ fn gas(safety: f64, onset: bool, duration: f64) -> Point {
 /// The speed-against-error tables and their summary.
 pub fn tables(quick: bool) -> Vec<Table> {
     let steps: &[f64] = if quick {
-        &[0.02, 0.05, 0.1, 0.2, 0.5]
+        &[0.02, 0.05, DEFAULT_DT_SAFETY, 0.1, 0.2, 0.5]
     } else {
-        &[0.01, 0.02, 0.05, 0.1, 0.2, 0.5]
+        &[0.01, 0.02, 0.05, DEFAULT_DT_SAFETY, 0.1, 0.2, 0.5]
     };
     let gas_time = if quick { 0.2 } else { 1.0 };
     type Case<'a> = (&'a str, Box<dyn Fn(f64, bool) -> Point + 'a>);
@@ -182,7 +182,11 @@ pub fn tables(quick: bool) -> Vec<Table> {
             let a = run(s, true);
             let b = run(s, false);
             t.row(vec![
-                format!("{s}"),
+                if s == DEFAULT_DT_SAFETY {
+                    format!("{s} (default)")
+                } else {
+                    format!("{s}")
+                },
                 num(a.error),
                 num(a.cost),
                 num(b.error),

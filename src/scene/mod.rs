@@ -62,8 +62,14 @@ fn default_gravity() -> DVec2 {
     DVec2::new(0.0, -9.81)
 }
 
+/// The default step as a fraction of the critical one: about 22 steps per undamped contact.
+/// Velocity Verlet shortens a contact by `(w0 dt)^2 / 24` (`w0 dt = 2 DEFAULT_DT_SAFETY` at
+/// most): 8e-4 here, within the 1e-3 that restitution and duration are held to (at 0.1 of the
+/// critical step it is 1.7e-3). See docs/BENCHMARKS.md, "Speed against error".
+pub const DEFAULT_DT_SAFETY: f64 = 0.07;
+
 fn default_safety() -> f64 {
-    0.1
+    DEFAULT_DT_SAFETY
 }
 
 fn default_true() -> bool {

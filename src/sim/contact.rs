@@ -38,7 +38,7 @@
 //!   few more otherwise (eight at most).
 //!
 //! Naive velocity Verlet samples the law at `t`: the dashpot's jump `c v` at onset then acts for
-//! a wrong fraction of a step, a first-order error (4% in the restitution at e = 0.5 and a
+//! a wrong fraction of a step, a first-order error (5.6% in the restitution at e = 0.5 and a
 //! tenth of the critical step). With the mean above the scheme is second order at onset and
 //! separation too, and what is left is the leapfrog's own error inside the contact, in `w0 dt`
 //! with `w0 = sqrt(kn / m*)`: the oscillation runs fast by `(w0 dt)^2 / 24` (the contact is
