@@ -82,10 +82,11 @@ pub struct LawInput<'a> {
     pub model: NormalModel,
     /// Overlap now (may be slightly negative: a gap closing within the step).
     pub overlap: f64,
-    /// Unit normal from `j` to `i`.
-    pub normal: DVec2,
-    /// Velocity of `i`'s contact point minus `j`'s.
-    pub v_rel: DVec2,
+    /// Velocity of `i`'s contact point minus `j`'s, along the unit normal `n` from `j` to `i`
+    /// (negative while they approach).
+    pub vn: f64,
+    /// The same along `n.perp()`.
+    pub vt: f64,
     /// Angular velocity of `i` minus that of `j` (rolling resistance only).
     pub omega_rel: f64,
     /// Effective radius `ri rj / (ri + rj)` (a wall: `ri`), for rolling resistance.
@@ -216,42 +217,49 @@ pub fn normal_force(
 /// Evaluations of the mean force allowed to solve for it at onset and separation.
 const MAX_EVALUATIONS: usize = 8;
 
-/// The normal force of the step and the fraction of it in contact (see the module doc).
-///
-/// `base` is the overlap rate over the half step before now: the predicted velocities less
-/// this contact's last half kick, `base = -v_rel.n + fn_old dt/2 / m*`. The rate after now is
-/// `base - fn dt / m*`, and the rate of the instant is their mean, `base - fn dt/2 / m*`.
+/// The rate of the overlap over the half step before now: the predicted velocities less this
+/// contact's last half kick, `base = -v_rel.n + fn_old dt/2 / m*`.
 #[inline(always)]
-fn implicit_normal_force(c: &LawInput) -> (f64, f64) {
-    let p = c.params;
-    let (kn, im, dt, delta) = (p.kn, c.inv_mass, c.dt, c.overlap);
-    let h = 0.5 * dt;
-    let hm = h * im;
-    let damp = c.damp + c.beta * kn;
-    let base = -c.v_rel.dot(c.normal) + hm * c.fn_old;
-    // A lasting contact: the law is linear in the rate, f = kn delta + damp (base - hm f).
-    let f = (kn * delta + damp * base) / (1.0 + damp * hm);
-    let front = base - dt * im * f;
-    if delta > h * base && delta + h * front > 0.0 && delta > 0.0 {
-        match c.model {
-            NormalModel::Tension => return (f, 1.0),
-            NormalModel::Clamped => {
-                // Positive over the whole step too (then the clamp is not reached).
-                let slope = kn * (base - hm * f) - damp * im * f;
-                if f > h * slope.abs() {
-                    return (f, 1.0);
-                }
-            }
-        }
-    }
-    onset_or_separation(c, f, base, damp)
+fn base_rate(c: &LawInput) -> f64 {
+    -c.vn + 0.5 * c.dt * c.inv_mass * c.fn_old
 }
 
-/// [`implicit_normal_force`] at onset and separation, and out of contact: `f` is the lasting
-/// contact's force, `base` the rate before now, `damp` the dashpot with Rayleigh's part.
+/// The dashpot with Rayleigh's stiffness-proportional part.
+#[inline(always)]
+fn dashpot(c: &LawInput) -> f64 {
+    c.damp + c.beta * c.params.kn
+}
+
+/// The normal force of a lasting contact, solved in closed form: the law is linear in the rate,
+/// `f = kn delta + damp (base - hm f)` with `hm = dt/2 / m*`. Returns it with `true` when the
+/// overlap (and, clamped, the force) stays positive over the whole step, so that it is the
+/// mean over the step (the module doc); with `false` it is only the first guess of
+/// [`onset_or_separation`].
+#[inline(always)]
+fn lasting_normal_force(c: &LawInput, base: f64, damp: f64) -> (f64, bool) {
+    let (kn, im, dt, delta) = (c.params.kn, c.inv_mass, c.dt, c.overlap);
+    let h = 0.5 * dt;
+    let hm = h * im;
+    let f = (kn * delta + damp * base) / (1.0 + damp * hm);
+    let front = base - dt * im * f;
+    let lasting = delta > h * base
+        && delta + h * front > 0.0
+        && delta > 0.0
+        && match c.model {
+            NormalModel::Tension => true,
+            // Positive over the whole step too (then the clamp is not reached).
+            NormalModel::Clamped => f > h * (kn * (base - hm * f) - damp * im * f).abs(),
+        };
+    (f, lasting)
+}
+
+/// [`lasting_normal_force`]'s cases that are not a lasting contact: onset and separation, and
+/// out of contact. `f` is the lasting contact's force, `base` the rate before now, `damp` the
+/// dashpot with Rayleigh's part. `c` is taken by value: the lasting contact's path then keeps
+/// its input in registers, and only this cold path builds it in memory.
 #[cold]
 #[inline(never)]
-fn onset_or_separation(c: &LawInput, f: f64, base: f64, damp: f64) -> (f64, f64) {
+fn onset_or_separation(c: LawInput, f: f64, base: f64, damp: f64) -> (f64, f64) {
     let p = c.params;
     let (kn, im, dt, delta) = (p.kn, c.inv_mass, c.dt, c.overlap);
     let h = 0.5 * dt;
@@ -308,15 +316,63 @@ fn onset_or_separation(c: &LawInput, f: f64, base: f64, damp: f64) -> (f64, f64)
     out
 }
 
+/// `x` within `[-cap, cap]` (`cap >= 0`); a NaN stays one, for the run's checks to see.
+#[inline(always)]
+fn capped(x: f64, cap: f64) -> f64 {
+    if x > cap {
+        cap
+    } else if x < -cap {
+        -cap
+    } else {
+        x
+    }
+}
+
+/// The tangential spring and the rolling moment, given the normal force `fn_` and the fraction
+/// `frac` of the step in contact.
+#[inline(always)]
+fn with_tangential(c: &LawInput, fn_: f64, frac: f64) -> LawOutput {
+    let p = c.params;
+    let (mut ft, mut ft_total, mut mr) = (0.0, 0.0, 0.0);
+    if p.mu > 0.0 {
+        let vt = c.vt;
+        let cap = p.mu * fn_.max(0.0);
+        ft = capped(c.ft - p.kt * vt * c.dt * frac, cap);
+        ft_total = ft;
+        if c.beta > 0.0 {
+            ft_total = capped(ft - c.beta * p.kt * vt * frac, cap);
+        }
+    }
+    if p.mu_roll > 0.0 {
+        let r_eff = c.r_eff;
+        let kr = p.kt * r_eff * r_eff;
+        let cap = p.mu_roll * r_eff * fn_.max(0.0);
+        mr = capped(c.mr - kr * c.omega_rel * c.dt * frac, cap);
+    }
+    LawOutput {
+        fn_,
+        ft,
+        ft_total,
+        mr,
+        frac,
+    }
+}
+
 /// The contact law for one contact over one step.
 #[inline(always)]
 pub fn law(c: &LawInput) -> LawOutput {
-    let p = c.params;
+    let damp = dashpot(c);
     let (fn_, frac) = if c.onset {
-        implicit_normal_force(c)
+        let base = base_rate(c);
+        let (f, lasting) = lasting_normal_force(c, base, damp);
+        if lasting {
+            // The common case, on a path of its own where the fraction is the constant 1.
+            return with_tangential(c, f, 1.0);
+        }
+        onset_or_separation(*c, f, base, damp)
     } else {
-        let rate = -c.v_rel.dot(c.normal);
-        let damp = c.damp + c.beta * p.kn;
+        let rate = -c.vn;
+        let p = c.params;
         normal_force(
             c.overlap, rate, p.kn, damp, c.inv_mass, c.dt, c.model, false,
         )
@@ -330,28 +386,7 @@ pub fn law(c: &LawInput) -> LawOutput {
             frac,
         };
     }
-    let (mut ft, mut ft_total, mut mr) = (0.0, 0.0, 0.0);
-    if p.mu > 0.0 {
-        let vt = c.v_rel.dot(c.normal.perp());
-        let cap = p.mu * fn_.max(0.0);
-        ft = (c.ft - p.kt * vt * c.dt * frac).clamp(-cap, cap);
-        ft_total = ft;
-        if c.beta > 0.0 {
-            ft_total = (ft - c.beta * p.kt * vt * frac).clamp(-cap, cap);
-        }
-    }
-    if p.mu_roll > 0.0 {
-        let kr = p.kt * c.r_eff * c.r_eff;
-        let cap = p.mu_roll * c.r_eff * fn_.max(0.0);
-        mr = (c.mr - kr * c.omega_rel * c.dt * frac).clamp(-cap, cap);
-    }
-    LawOutput {
-        fn_,
-        ft,
-        ft_total,
-        mr,
-        frac,
-    }
+    with_tangential(c, fn_, frac)
 }
 
 #[cfg(test)]
@@ -404,8 +439,8 @@ mod tests {
             params,
             model,
             overlap,
-            normal: DVec2::Y,
-            v_rel: DVec2::new(0.0, vy),
+            vn: vy,
+            vt: 0.0,
             omega_rel: 0.0,
             r_eff: 0.01,
             damp: 2.0 * params.zeta * params.kn.sqrt(),
@@ -536,8 +571,9 @@ mod tests {
             params: &params,
             model: NormalModel::Clamped,
             overlap: 1e-4,
-            normal: DVec2::Y,
-            v_rel: DVec2::new(-100.0, 0.0),
+            // Sliding at 100 m/s along -x: +100 along the normal's perp (-x) for the normal +y.
+            vn: 0.0,
+            vt: 100.0,
             omega_rel: 0.0,
             r_eff: 0.01,
             damp: 0.0,

@@ -10,6 +10,7 @@
 use super::contact::{Contact, LawInput, law};
 use super::damping;
 use super::error::SimError;
+use super::material::{ContactParams, NormalModel, PairTable};
 use super::neighbours::{Link, merged};
 use super::polyline::{WallHit, keeps};
 use super::world::{Body, Scratch, World};
@@ -36,23 +37,59 @@ fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<C
 /// Pairs per parallel task.
 const CHUNK: usize = 512;
 
-/// Everything a disc-disc pair reads.
+/// Everything a disc-disc pair reads: the loop's invariants, copied out of the world so that
+/// the loop keeps them in registers.
 struct PairInput<'a> {
-    w: &'a World,
+    bodies: &'a [Body],
+    radius: &'a [f64],
+    inv_mass: &'a [f64],
+    material: &'a [u16],
+    pairs: &'a PairTable,
+    /// The parameters of every pair, when the scene has one material.
+    uniform: Option<ContactParams>,
+    model: NormalModel,
+    onset: bool,
+    dt: f64,
     margin: f64,
     beta: f64,
+    max_overlap: f64,
 }
 
-impl PairInput<'_> {
+impl<'a> PairInput<'a> {
+    /// The invariants of `w`'s pair loop. The per-disc slices all have the length of the
+    /// contact loop's bodies, so that one bounds check of a link's discs covers every array.
+    fn new(w: &'a World, margin: f64) -> Self {
+        let s = &w.settings;
+        let n = w.scratch.bodies.len();
+        Self {
+            bodies: &w.scratch.bodies,
+            radius: &w.discs.radius[..n],
+            inv_mass: &w.discs.inv_mass[..n],
+            material: &w.discs.material[..n],
+            pairs: &w.pairs,
+            uniform: (w.pairs.len() == 1).then(|| *w.pairs.get(0, 0)),
+            model: s.model,
+            onset: s.onset,
+            dt: s.dt,
+            margin,
+            beta: s.damping.contact_stiffness(),
+            max_overlap: s.max_overlap,
+        }
+    }
+
+    /// True when some pair has rolling resistance: the kernel with `ROLL` is then the one.
+    fn roll(&self) -> bool {
+        self.pairs.rolling()
+    }
+
     /// The contact of `l` now (updating its history), or `None` when the pair does not touch;
-    /// with it, whether it overlaps more than the run allows.
+    /// with it, whether it overlaps more than the run allows. `ROLL` false leaves rolling
+    /// resistance out (no pair of the scene has any).
     #[inline(always)]
-    fn pair(&self, l: &mut Link, bodies: &[Body]) -> Option<(PairForce, bool)> {
-        let w = self.w;
+    fn pair<const ROLL: bool>(&self, l: &mut Link) -> Option<(PairForce, bool)> {
         let (iu, ju) = (l.i as usize, l.j as usize);
-        let (bi, bj) = (&bodies[iu], &bodies[ju]);
-        let d = &w.discs;
-        let (ri, rj) = (d.radius[iu], d.radius[ju]);
+        let (bi, bj) = (&self.bodies[iu], &self.bodies[ju]);
+        let (ri, rj) = (self.radius[iu], self.radius[ju]);
         let delta = bi.pos - bj.pos;
         // The same test as the detectors' `near_discs`.
         let reach = ri + rj + self.margin;
@@ -66,32 +103,31 @@ impl PairInput<'_> {
         let n = if dist > 0.0 {
             delta * (1.0 / dist)
         } else {
-            DVec2::Y
+            coincident()
         };
         let t = n.perp();
-        let v_rel = (bi.vel - t * (bi.omega * ri)) - (bj.vel + t * (bj.omega * rj));
-        let params = w
-            .pairs
-            .get(d.material[iu] as usize, d.material[ju] as usize);
-        let inv_mass = d.inv_mass[iu] + d.inv_mass[ju];
+        // The spins move the contact points along `t` only.
+        let dv = bi.vel - bj.vel;
+        let params = match &self.uniform {
+            Some(p) => p,
+            None => self
+                .pairs
+                .get(self.material[iu] as usize, self.material[ju] as usize),
+        };
         let out = law(&LawInput {
             params,
-            model: w.settings.model,
+            model: self.model,
             overlap,
-            normal: n,
-            v_rel,
-            omega_rel: bi.omega - bj.omega,
-            r_eff: if params.mu_roll > 0.0 {
-                ri * rj / (ri + rj)
-            } else {
-                0.0
-            },
+            vn: dv.dot(n),
+            vt: dv.dot(t) - (bi.omega * ri + bj.omega * rj),
+            omega_rel: if ROLL { bi.omega - bj.omega } else { 0.0 },
+            r_eff: if ROLL { ri * rj / (ri + rj) } else { 0.0 },
             damp: l.damp,
-            dt: w.settings.dt,
+            dt: self.dt,
             ft: l.ft,
             mr: l.mr,
-            onset: w.settings.onset,
-            inv_mass,
+            onset: self.onset,
+            inv_mass: self.inv_mass[iu] + self.inv_mass[ju],
             fn_old: l.fn_,
             beta: self.beta,
         });
@@ -99,36 +135,66 @@ impl PairInput<'_> {
             l.release();
             return None;
         }
-        *l = Link {
-            touching: true,
-            ft: out.ft,
-            mr: out.mr,
-            fn_: out.fn_,
-            ..*l
+        l.touching = true;
+        l.ft = out.ft;
+        l.fn_ = out.fn_;
+        let f = n * out.fn_ + t * out.ft_total;
+        let force = if ROLL {
+            l.mr = out.mr;
+            PairForce {
+                f,
+                ti: -ri * out.ft_total + out.mr,
+                tj: -rj * out.ft_total - out.mr,
+            }
+        } else {
+            PairForce {
+                f,
+                ti: -ri * out.ft_total,
+                tj: -rj * out.ft_total,
+            }
         };
-        let force = PairForce {
-            f: n * out.fn_ + t * out.ft_total,
-            ti: -ri * out.ft_total + out.mr,
-            tj: -rj * out.ft_total - out.mr,
-        };
-        Some((force, overlap > w.settings.max_overlap * ri.min(rj)))
+        let smaller = if ri < rj { ri } else { rj };
+        Some((force, overlap > self.max_overlap * smaller))
     }
 
-    /// Evaluates `links` into `out`; returns the index (within `links`) of the first pair that
-    /// overlaps too deeply.
-    fn run(&self, links: &mut [Link], out: &mut [PairForce]) -> Option<usize> {
-        let bodies = &self.w.scratch.bodies;
-        let mut deep = None;
-        for (k, (l, o)) in links.iter_mut().zip(out.iter_mut()).enumerate() {
-            if let Some((f, too_deep)) = self.pair(l, bodies) {
+    /// Evaluates `links` into `out`; returns whether some pair overlaps too deeply.
+    fn run<const ROLL: bool>(&self, links: &mut [Link], out: &mut [PairForce]) -> bool {
+        let mut deep = false;
+        for (l, o) in links.iter_mut().zip(out.iter_mut()) {
+            if let Some((f, too_deep)) = self.pair::<ROLL>(l) {
                 *o = f;
-                if too_deep && deep.is_none() {
-                    deep = Some(k);
-                }
+                deep |= too_deep;
             }
         }
         deep
     }
+
+    /// Evaluates `links` and adds each force to its discs as soon as it is known (one
+    /// thread); returns whether some pair overlaps too deeply.
+    fn run_and_add<const ROLL: bool>(
+        &self,
+        links: &mut [Link],
+        force: &mut [DVec2],
+        torque: &mut [f64],
+    ) -> bool {
+        let n = self.bodies.len();
+        let (force, torque) = (&mut force[..n], &mut torque[..n]);
+        let mut deep = false;
+        for l in links.iter_mut() {
+            if let Some((f, too_deep)) = self.pair::<ROLL>(l) {
+                scatter(force, torque, l, &f);
+                deep |= too_deep;
+            }
+        }
+        deep
+    }
+}
+
+/// The normal of two discs whose centres coincide (any will do; +y, as the detectors take).
+#[cold]
+#[inline(never)]
+fn coincident() -> DVec2 {
+    DVec2::Y
 }
 
 /// Adds the force of the pair `l` to its discs.
@@ -222,31 +288,27 @@ impl World {
         let mut force = std::mem::take(&mut self.discs.force);
         let mut torque = std::mem::take(&mut self.discs.torque);
         let mut out = std::mem::take(&mut self.parallel_out);
-        let input = PairInput {
-            w: self,
-            margin,
-            beta: self.settings.damping.contact_stiffness(),
-        };
-        let bodies = &self.scratch.bodies;
+        let input = PairInput::new(self, margin);
+        let roll = input.roll();
         let deep = if rayon::current_num_threads() == 1 || links.len() < 2 * CHUNK {
-            let mut deep = None;
-            for (k, l) in links.iter_mut().enumerate() {
-                if let Some((f, too_deep)) = input.pair(l, bodies) {
-                    scatter(&mut force, &mut torque, l, &f);
-                    if too_deep && deep.is_none() {
-                        deep = Some(k);
-                    }
-                }
+            if roll {
+                input.run_and_add::<true>(&mut links, &mut force, &mut torque)
+            } else {
+                input.run_and_add::<false>(&mut links, &mut force, &mut torque)
             }
-            deep
         } else {
             out.resize(links.len(), PairForce::default());
             let deep = links
                 .par_chunks_mut(CHUNK)
                 .zip(out.par_chunks_mut(CHUNK))
-                .enumerate()
-                .filter_map(|(c, (l, o))| input.run(l, o).map(|k| c * CHUNK + k))
-                .min();
+                .map(|(l, o)| {
+                    if roll {
+                        input.run::<true>(l, o)
+                    } else {
+                        input.run::<false>(l, o)
+                    }
+                })
+                .reduce(|| false, |a, b| a || b);
             // Each disc gathers its links' forces in increasing link order: the additions the
             // one-thread loop makes, in the same order.
             let (incidence, starts) = self.neighbours.incidence(&links, force.len());
@@ -278,12 +340,17 @@ impl World {
         self.parallel_out = out;
         self.discs.force = force;
         self.discs.torque = torque;
-        let error = deep.and_then(|k| {
-            let (iu, ju) = (links[k].i as usize, links[k].j as usize);
-            let d = &self.discs;
-            let overlap = d.radius[iu] + d.radius[ju] - d.pos[iu].distance(d.pos[ju]);
-            self.too_deep(iu, overlap, d.radius[iu].min(d.radius[ju]))
-        });
+        // The first pair of the list that overlaps too deeply.
+        let error = deep
+            .then(|| {
+                let d = &self.discs;
+                links.iter().filter(|l| l.touching).find_map(|l| {
+                    let (iu, ju) = (l.i as usize, l.j as usize);
+                    let overlap = d.radius[iu] + d.radius[ju] - d.pos[iu].distance(d.pos[ju]);
+                    self.too_deep(iu, overlap, d.radius[iu].min(d.radius[ju]))
+                })
+            })
+            .flatten();
         self.neighbours.links = links;
         error.map_or(Ok(()), Err)
     }
@@ -347,7 +414,7 @@ impl World {
                 let t = n.perp();
                 let v_wall = self.wall_velocity(pu, hit.foot.point);
                 let b = s.bodies[iu];
-                let v_rel = b.vel - t * (b.omega * r) - v_wall;
+                let dv = b.vel - v_wall;
                 let prev = history(&self.wall_contacts, &mut old, i, p)
                     .or_else(|| self.handed_over(i, p, &s.hits));
                 let w = self.prims[pu].wall as usize;
@@ -360,8 +427,8 @@ impl World {
                     params,
                     model: self.settings.model,
                     overlap,
-                    normal: n,
-                    v_rel,
+                    vn: dv.dot(n),
+                    vt: dv.dot(t) - b.omega * r,
                     omega_rel: b.omega,
                     r_eff: r,
                     damp,

@@ -243,6 +243,11 @@ impl PairTable {
         self.params.iter().all(|p| p.mu == 0.0 && p.mu_roll == 0.0)
     }
 
+    /// True when some pair has rolling resistance.
+    pub fn rolling(&self) -> bool {
+        self.params.iter().any(|p| p.mu_roll > 0.0)
+    }
+
     /// Number of materials.
     pub fn len(&self) -> usize {
         self.n
