@@ -47,6 +47,8 @@ struct PairInput<'a> {
     pairs: &'a PairTable,
     /// The parameters of every pair, when the scene has one material.
     uniform: Option<ContactParams>,
+    /// The parameters of the first material with itself (those of every pair with `PLAIN`).
+    first: ContactParams,
     model: NormalModel,
     onset: bool,
     dt: f64,
@@ -55,19 +57,26 @@ struct PairInput<'a> {
     max_overlap: f64,
 }
 
+/// The per-disc arrays of the pair loop, all of one length, so that one bounds check of a
+/// link's discs covers them all.
+struct View<'a> {
+    bodies: &'a [Body],
+    radius: &'a [f64],
+    inv_mass: &'a [f64],
+    material: &'a [u16],
+}
+
 impl<'a> PairInput<'a> {
-    /// The invariants of `w`'s pair loop. The per-disc slices all have the length of the
-    /// contact loop's bodies, so that one bounds check of a link's discs covers every array.
     fn new(w: &'a World, margin: f64) -> Self {
         let s = &w.settings;
-        let n = w.scratch.bodies.len();
         Self {
             bodies: &w.scratch.bodies,
-            radius: &w.discs.radius[..n],
-            inv_mass: &w.discs.inv_mass[..n],
-            material: &w.discs.material[..n],
+            radius: &w.discs.radius,
+            inv_mass: &w.discs.inv_mass,
+            material: &w.discs.material,
             pairs: &w.pairs,
             uniform: (w.pairs.len() == 1).then(|| *w.pairs.get(0, 0)),
+            first: w.pairs.first(),
             model: s.model,
             onset: s.onset,
             dt: s.dt,
@@ -75,6 +84,25 @@ impl<'a> PairInput<'a> {
             beta: s.damping.contact_stiffness(),
             max_overlap: s.max_overlap,
         }
+    }
+
+    /// The per-disc arrays, cut to the bodies' length (taken in the loop's own function, so
+    /// that the compiler sees the lengths equal).
+    #[inline(always)]
+    fn view(&self) -> View<'a> {
+        let n = self.bodies.len();
+        View {
+            bodies: self.bodies,
+            radius: &self.radius[..n],
+            inv_mass: &self.inv_mass[..n],
+            material: &self.material[..n],
+        }
+    }
+
+    /// True for the common case that the kernel with `PLAIN` serves: one material, the
+    /// onset treatment on, no stiffness-proportional damping.
+    fn plain(&self) -> bool {
+        self.uniform.is_some() && self.onset && self.beta == 0.0
     }
 
     /// True when some pair has rolling resistance: the kernel with `ROLL` is then the one.
@@ -86,10 +114,14 @@ impl<'a> PairInput<'a> {
     /// with it, whether it overlaps more than the run allows. `ROLL` false leaves rolling
     /// resistance out (no pair of the scene has any).
     #[inline(always)]
-    fn pair<const ROLL: bool>(&self, l: &mut Link) -> Option<(PairForce, bool)> {
+    fn pair<const ROLL: bool, const PLAIN: bool>(
+        &self,
+        v: &View,
+        l: &mut Link,
+    ) -> Option<(PairForce, bool)> {
         let (iu, ju) = (l.i as usize, l.j as usize);
-        let (bi, bj) = (&self.bodies[iu], &self.bodies[ju]);
-        let (ri, rj) = (self.radius[iu], self.radius[ju]);
+        let (bi, bj) = (&v.bodies[iu], &v.bodies[ju]);
+        let (ri, rj) = (v.radius[iu], v.radius[ju]);
         let delta = bi.pos - bj.pos;
         // The same test as the detectors' `near_discs`.
         let reach = ri + rj + self.margin;
@@ -99,20 +131,47 @@ impl<'a> PairInput<'a> {
             return None;
         }
         let dist = dist2.sqrt();
-        let overlap = ri + rj - dist;
-        let n = if dist > 0.0 {
-            delta * (1.0 / dist)
+        if dist > 0.0 {
+            self.touch::<ROLL, PLAIN>(v, l, dist, delta * (1.0 / dist))
         } else {
-            coincident()
-        };
+            self.coincident::<ROLL, PLAIN>(v, l)
+        }
+    }
+
+    /// Two discs whose centres coincide: any normal will do; +y, as the detectors take.
+    #[cold]
+    #[inline(never)]
+    fn coincident<const ROLL: bool, const PLAIN: bool>(
+        &self,
+        v: &View,
+        l: &mut Link,
+    ) -> Option<(PairForce, bool)> {
+        self.touch::<ROLL, PLAIN>(v, l, 0.0, DVec2::Y)
+    }
+
+    /// [`Self::pair`] for two discs within reach, `dist` apart along the unit normal `n`.
+    #[inline(always)]
+    fn touch<const ROLL: bool, const PLAIN: bool>(
+        &self,
+        v: &View,
+        l: &mut Link,
+        dist: f64,
+        n: DVec2,
+    ) -> Option<(PairForce, bool)> {
+        let (iu, ju) = (l.i as usize, l.j as usize);
+        let (bi, bj) = (&v.bodies[iu], &v.bodies[ju]);
+        let (ri, rj) = (v.radius[iu], v.radius[ju]);
+        let overlap = ri + rj - dist;
         let t = n.perp();
         // The spins move the contact points along `t` only.
         let dv = bi.vel - bj.vel;
         let params = match &self.uniform {
+            // With PLAIN there is one material.
+            _ if PLAIN => &self.first,
             Some(p) => p,
             None => self
                 .pairs
-                .get(self.material[iu] as usize, self.material[ju] as usize),
+                .get(v.material[iu] as usize, v.material[ju] as usize),
         };
         let out = law(&LawInput {
             params,
@@ -126,10 +185,10 @@ impl<'a> PairInput<'a> {
             dt: self.dt,
             ft: l.ft,
             mr: l.mr,
-            onset: self.onset,
-            inv_mass: self.inv_mass[iu] + self.inv_mass[ju],
+            onset: PLAIN || self.onset,
+            inv_mass: v.inv_mass[iu] + v.inv_mass[ju],
             fn_old: l.fn_,
-            beta: self.beta,
+            beta: if PLAIN { 0.0 } else { self.beta },
         });
         if out.frac == 0.0 {
             l.release();
@@ -158,10 +217,15 @@ impl<'a> PairInput<'a> {
     }
 
     /// Evaluates `links` into `out`; returns whether some pair overlaps too deeply.
-    fn run<const ROLL: bool>(&self, links: &mut [Link], out: &mut [PairForce]) -> bool {
+    fn run<const ROLL: bool, const PLAIN: bool>(
+        &self,
+        links: &mut [Link],
+        out: &mut [PairForce],
+    ) -> bool {
+        let v = self.view();
         let mut deep = false;
         for (l, o) in links.iter_mut().zip(out.iter_mut()) {
-            if let Some((f, too_deep)) = self.pair::<ROLL>(l) {
+            if let Some((f, too_deep)) = self.pair::<ROLL, PLAIN>(&v, l) {
                 *o = f;
                 deep |= too_deep;
             }
@@ -171,40 +235,28 @@ impl<'a> PairInput<'a> {
 
     /// Evaluates `links` and adds each force to its discs as soon as it is known (one
     /// thread); returns whether some pair overlaps too deeply.
-    fn run_and_add<const ROLL: bool>(
+    fn run_and_add<const ROLL: bool, const PLAIN: bool>(
         &self,
         links: &mut [Link],
         force: &mut [DVec2],
         torque: &mut [f64],
     ) -> bool {
-        let n = self.bodies.len();
+        let v = self.view();
+        let n = v.bodies.len();
         let (force, torque) = (&mut force[..n], &mut torque[..n]);
         let mut deep = false;
         for l in links.iter_mut() {
-            if let Some((f, too_deep)) = self.pair::<ROLL>(l) {
-                scatter(force, torque, l, &f);
+            let (iu, ju) = (l.i as usize, l.j as usize);
+            if let Some((o, too_deep)) = self.pair::<ROLL, PLAIN>(&v, l) {
+                force[iu] += o.f;
+                force[ju] -= o.f;
+                torque[iu] += o.ti;
+                torque[ju] += o.tj;
                 deep |= too_deep;
             }
         }
         deep
     }
-}
-
-/// The normal of two discs whose centres coincide (any will do; +y, as the detectors take).
-#[cold]
-#[inline(never)]
-fn coincident() -> DVec2 {
-    DVec2::Y
-}
-
-/// Adds the force of the pair `l` to its discs.
-#[inline]
-fn scatter(force: &mut [DVec2], torque: &mut [f64], l: &Link, o: &PairForce) {
-    let (iu, ju) = (l.i as usize, l.j as usize);
-    force[iu] += o.f;
-    force[ju] -= o.f;
-    torque[iu] += o.ti;
-    torque[ju] += o.tj;
 }
 
 impl World {
@@ -289,24 +341,25 @@ impl World {
         let mut torque = std::mem::take(&mut self.discs.torque);
         let mut out = std::mem::take(&mut self.parallel_out);
         let input = PairInput::new(self, margin);
-        let roll = input.roll();
+        let (roll, plain) = (input.roll(), input.plain());
         let deep = if rayon::current_num_threads() == 1 || links.len() < 2 * CHUNK {
-            if roll {
-                input.run_and_add::<true>(&mut links, &mut force, &mut torque)
-            } else {
-                input.run_and_add::<false>(&mut links, &mut force, &mut torque)
+            let (l, f, t) = (&mut links[..], &mut force[..], &mut torque[..]);
+            match (roll, plain) {
+                (false, true) => input.run_and_add::<false, true>(l, f, t),
+                (false, false) => input.run_and_add::<false, false>(l, f, t),
+                (true, true) => input.run_and_add::<true, true>(l, f, t),
+                (true, false) => input.run_and_add::<true, false>(l, f, t),
             }
         } else {
             out.resize(links.len(), PairForce::default());
             let deep = links
                 .par_chunks_mut(CHUNK)
                 .zip(out.par_chunks_mut(CHUNK))
-                .map(|(l, o)| {
-                    if roll {
-                        input.run::<true>(l, o)
-                    } else {
-                        input.run::<false>(l, o)
-                    }
+                .map(|(l, o)| match (roll, plain) {
+                    (false, true) => input.run::<false, true>(l, o),
+                    (false, false) => input.run::<false, false>(l, o),
+                    (true, true) => input.run::<true, true>(l, o),
+                    (true, false) => input.run::<true, false>(l, o),
                 })
                 .reduce(|| false, |a, b| a || b);
             // Each disc gathers its links' forces in increasing link order: the additions the

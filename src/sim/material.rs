@@ -38,7 +38,7 @@ pub enum NormalModel {
 }
 
 /// The law's parameters for one pair of materials.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactParams {
     /// Normal stiffness (N/m).
     pub kn: f64,
@@ -241,6 +241,11 @@ impl PairTable {
     /// True when no pair has friction or rolling resistance: no contact can make a torque.
     pub fn torque_free(&self) -> bool {
         self.params.iter().all(|p| p.mu == 0.0 && p.mu_roll == 0.0)
+    }
+
+    /// The parameters of the first material with itself (inert ones when there is none).
+    pub fn first(&self) -> ContactParams {
+        self.params.first().copied().unwrap_or_default()
     }
 
     /// True when some pair has rolling resistance.
