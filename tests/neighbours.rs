@@ -81,27 +81,68 @@ fn the_list_gives_the_same_run_as_detection_at_every_step() {
     }
 }
 
-#[test]
-fn one_thread_and_two_give_the_same_bits() {
-    // A column of 6,400 discs, enough for the parallel paths (pairs in chunks, discs in
-    // pieces), collapsing: contacts open, close and slide.
-    let scene = example("column_collapse", |v| {
-        v["generators"][0]["n"] = json!(80);
-        v["generators"][0]["m"] = json!(80);
-        v["walls"][2]["a"] = json!([0.5, 0.0]);
-        v["walls"][2]["b"] = json!([0.5, 0.5]);
-        v["walls"][2]["until"] = json!(0.001);
-    });
+/// The column of 6,400 discs, enough for the parallel paths (pairs in chunks, discs in
+/// pieces), collapsing: contacts open, close and slide.
+fn widen(v: &mut Value) {
+    v["generators"][0]["n"] = json!(80);
+    v["generators"][0]["m"] = json!(80);
+    v["walls"][2]["a"] = json!([0.5, 0.0]);
+    v["walls"][2]["b"] = json!([0.5, 0.5]);
+    v["walls"][2]["until"] = json!(0.001);
+}
+
+/// Asserts that `scene` runs to the same bits on one thread and on two.
+fn threads_agree(scene: &Scene) {
     let pool = |n| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .unwrap()
     };
-    let (one, _) = pool(1).install(|| run(&scene, 400, 100));
-    let (two, _) = pool(2).install(|| run(&scene, 400, 100));
+    let (one, _) = pool(1).install(|| run(scene, 400, 100));
+    let (two, _) = pool(2).install(|| run(scene, 400, 100));
     assert_eq!(one.len(), 4);
     for (k, (a, b)) in one.iter().zip(&two).enumerate() {
         assert!(a == b, "1 and 2 threads differ by step {}", (k + 1) * 100);
     }
+}
+
+#[test]
+fn one_thread_and_two_give_the_same_bits() {
+    threads_agree(&example("column_collapse", widen));
+}
+
+/// The collapsing column with every disc and wall of one material, or (`twin`) with the walls
+/// of a second material equal to the first: the same law, but two materials take the scalar
+/// pair loop where one takes the four-lane kernel.
+fn one_material(twin: bool, edit: impl FnOnce(&mut Value)) -> Scene {
+    example("column_collapse", |v| {
+        let sand = v["materials"]["sand"].clone();
+        let walls = if twin { "twin" } else { "sand" };
+        v["materials"] = if twin {
+            json!({"sand": sand.clone(), "twin": sand})
+        } else {
+            json!({"sand": sand})
+        };
+        for w in v["walls"].as_array_mut().unwrap() {
+            w["material"] = json!(walls);
+        }
+        edit(v);
+    })
+}
+
+#[test]
+fn the_four_lane_kernel_gives_the_bits_of_the_scalar_law() {
+    // 3000 steps of the collapse: lasting contacts in the lanes, onsets and separations in
+    // the scalar law, both in one block of links.
+    let (lanes, _) = run(&one_material(false, |_| {}), 3000, 500);
+    let (scalar, _) = run(&one_material(true, |_| {}), 3000, 500);
+    for (k, (a, b)) in lanes.iter().zip(&scalar).enumerate() {
+        assert!(a == b, "the kernels differ by step {}", (k + 1) * 500);
+    }
+}
+
+#[test]
+fn one_thread_and_two_give_the_same_bits_in_the_four_lane_kernel() {
+    threads_agree(&one_material(false, widen));
 }

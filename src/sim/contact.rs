@@ -336,7 +336,9 @@ fn with_tangential(c: &LawInput, fn_: f64, frac: f64) -> LawOutput {
     let (mut ft, mut ft_total, mut mr) = (0.0, 0.0, 0.0);
     if p.mu > 0.0 {
         let vt = c.vt;
-        let cap = p.mu * fn_.max(0.0);
+        // The pushing part of the normal force (a select, as the lanes of the pair loop do).
+        let pushing = if fn_ > 0.0 { fn_ } else { 0.0 };
+        let cap = p.mu * pushing;
         ft = capped(c.ft - p.kt * vt * c.dt * frac, cap);
         ft_total = ft;
         if c.beta > 0.0 {

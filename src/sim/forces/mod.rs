@@ -7,6 +7,8 @@
 //! links' forces in increasing link order: the same additions in the same order, so the result
 //! to the bit does not depend on the number of threads.
 
+mod lanes;
+
 use super::contact::{Contact, LawInput, law};
 use super::damping;
 use super::error::SimError;
@@ -26,6 +28,8 @@ pub(crate) struct PairForce {
     ti: f64,
     /// Torque on `j` (N m).
     tj: f64,
+    /// False for a pair out of contact (the default): the rest is then not a force.
+    touching: bool,
 }
 
 /// The contact `(i, j)` of the last step, if it existed (`contacts` sorted by pair, pairs
@@ -204,12 +208,14 @@ impl<'a> PairInput<'a> {
                 f,
                 ti: -ri * out.ft_total + out.mr,
                 tj: -rj * out.ft_total - out.mr,
+                touching: true,
             }
         } else {
             PairForce {
                 f,
                 ti: -ri * out.ft_total,
                 tj: -rj * out.ft_total,
+                touching: true,
             }
         };
         let smaller = if ri < rj { ri } else { rj };
@@ -345,7 +351,13 @@ impl World {
         let deep = if rayon::current_num_threads() == 1 || links.len() < 2 * CHUNK {
             let (l, f, t) = (&mut links[..], &mut force[..], &mut torque[..]);
             match (roll, plain) {
-                (false, true) => input.run_and_add::<false, true>(l, f, t),
+                (false, true) => input.run_lanes(l, |_, l, o| {
+                    let (iu, ju) = (l.i as usize, l.j as usize);
+                    f[iu] += o.f;
+                    f[ju] -= o.f;
+                    t[iu] += o.ti;
+                    t[ju] += o.tj;
+                }),
                 (false, false) => input.run_and_add::<false, false>(l, f, t),
                 (true, true) => input.run_and_add::<true, true>(l, f, t),
                 (true, false) => input.run_and_add::<true, false>(l, f, t),
@@ -355,11 +367,15 @@ impl World {
             let deep = links
                 .par_chunks_mut(CHUNK)
                 .zip(out.par_chunks_mut(CHUNK))
-                .map(|(l, o)| match (roll, plain) {
-                    (false, true) => input.run::<false, true>(l, o),
-                    (false, false) => input.run::<false, false>(l, o),
-                    (true, true) => input.run::<true, true>(l, o),
-                    (true, false) => input.run::<true, false>(l, o),
+                .map(|(l, o)| {
+                    // Out of contact unless written: the gather then reads `out` alone.
+                    o.fill(PairForce::default());
+                    match (roll, plain) {
+                        (false, true) => input.run_lanes(l, |k, _, f| o[k] = *f),
+                        (false, false) => input.run::<false, false>(l, o),
+                        (true, true) => input.run::<true, true>(l, o),
+                        (true, false) => input.run::<true, false>(l, o),
+                    }
                 })
                 .reduce(|| false, |a, b| a || b);
             // Each disc gathers its links' forces in increasing link order: the additions the
@@ -373,11 +389,10 @@ impl World {
                         let i = c * CHUNK + local;
                         let entries = &incidence[starts[i] as usize..starts[i + 1] as usize];
                         for &e in entries {
-                            let k = (e >> 1) as usize;
-                            if !links[k].touching {
+                            let o = &out[(e >> 1) as usize];
+                            if !o.touching {
                                 continue;
                             }
-                            let o = &out[k];
                             if e & 1 == 0 {
                                 *f += o.f;
                                 *t += o.ti;

@@ -1,0 +1,165 @@
+//! The pair loop's common case, four pairs at a time: one material, the onset treatment on,
+//! no stiffness-proportional damping, no rolling resistance (`PairInput::plain`).
+//!
+//! A block of links is first sifted for the pairs within reach (no branch on the outcome, which
+//! no predictor guesses); the pairs found are then evaluated in lanes of four. The law of a
+//! lasting contact is straight-line arithmetic, the same operations in the same order as
+//! [`crate::sim::contact::law`]'s lasting path, so a lane gives the bits that the scalar law
+//! gives. Four independent chains of a square root and two divisions run at once, which the
+//! scalar loop, bound by that chain's latency, cannot do. A pair that is not a lasting contact
+//! (onset, separation, coincident centres) takes the scalar law, in its place in the order of
+//! the links: the results, and the order in which they are added to the discs, are those of the
+//! scalar loop.
+
+use super::{PairForce, PairInput, View};
+use crate::sim::material::NormalModel;
+use crate::sim::neighbours::Link;
+use glam::DVec2;
+use wide::f64x4;
+
+/// Links sifted at a time (the candidates' indices live on the stack).
+const BLOCK: usize = 256;
+
+/// Four pairs' results, and which of them are lasting contacts.
+struct Lanes {
+    fx: [f64; 4],
+    fy: [f64; 4],
+    ti: [f64; 4],
+    tj: [f64; 4],
+    ft: [f64; 4],
+    fn_: [f64; 4],
+    /// Bit `s`: lane `s` is a lasting contact (its results hold).
+    lasting: u32,
+    /// Bit `s`: lane `s` overlaps more than the run allows.
+    deep: u32,
+}
+
+impl PairInput<'_> {
+    /// Evaluates `links`, calling `emit(k, force)` for each pair `k` in contact, in the order
+    /// of the links; returns whether some pair overlaps too deeply.
+    #[inline(always)]
+    pub(super) fn run_lanes(
+        &self,
+        links: &mut [Link],
+        mut emit: impl FnMut(usize, &Link, &PairForce),
+    ) -> bool {
+        let v = self.view();
+        let mut deep = false;
+        let mut found = [0u16; BLOCK];
+        for (b, block) in links.chunks_mut(BLOCK).enumerate() {
+            let base = b * BLOCK;
+            let mut count = 0;
+            for (k, l) in block.iter_mut().enumerate() {
+                let within = self.within(&v, l);
+                found[count] = k as u16;
+                count += within as usize;
+                // Not `&&`: one branch, on a case that is rare (a contact that ended).
+                if !within & l.touching {
+                    l.release();
+                }
+            }
+            for group in found[..count].chunks(4) {
+                let idx: [usize; 4] =
+                    std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
+                let r = self.lanes(&v, block, idx);
+                for (s, &k) in idx.iter().enumerate().take(group.len()) {
+                    let l = &mut block[k];
+                    if r.lasting & (1 << s) != 0 {
+                        l.touching = true;
+                        l.ft = r.ft[s];
+                        l.fn_ = r.fn_[s];
+                        let f = PairForce {
+                            f: DVec2::new(r.fx[s], r.fy[s]),
+                            ti: r.ti[s],
+                            tj: r.tj[s],
+                            touching: true,
+                        };
+                        emit(base + k, l, &f);
+                        deep |= r.deep & (1 << s) != 0;
+                    } else if let Some((f, too_deep)) = self.pair::<false, true>(&v, l) {
+                        emit(base + k, l, &f);
+                        deep |= too_deep;
+                    }
+                }
+            }
+        }
+        deep
+    }
+
+    /// The test of [`PairInput::pair`]: whether the pair `l` is within reach.
+    #[inline(always)]
+    fn within(&self, v: &View, l: &Link) -> bool {
+        let (iu, ju) = (l.i as usize, l.j as usize);
+        let (ri, rj) = (v.radius[iu], v.radius[ju]);
+        let delta = v.bodies[iu].pos - v.bodies[ju].pos;
+        let reach = ri + rj + self.margin;
+        delta.length_squared() < reach * reach
+    }
+
+    /// The lasting-contact law for the four links `idx` of `block` (see the module doc; the
+    /// operations are those of `PairInput::touch` and `contact::law`, lane by lane).
+    #[inline(always)]
+    fn lanes(&self, v: &View, block: &[Link], idx: [usize; 4]) -> Lanes {
+        let l = idx.map(|k| &block[k]);
+        let (i, j) = (l.map(|l| l.i as usize), l.map(|l| l.j as usize));
+        let (bi, bj) = (i.map(|i| &v.bodies[i]), j.map(|j| &v.bodies[j]));
+        let lane = |f: &dyn Fn(usize) -> f64| f64x4::new(std::array::from_fn(f));
+        let ri = lane(&|s| v.radius[i[s]]);
+        let rj = lane(&|s| v.radius[j[s]]);
+        let dx = lane(&|s| bi[s].pos.x - bj[s].pos.x);
+        let dy = lane(&|s| bi[s].pos.y - bj[s].pos.y);
+        let dvx = lane(&|s| bi[s].vel.x - bj[s].vel.x);
+        let dvy = lane(&|s| bi[s].vel.y - bj[s].vel.y);
+        let wi = lane(&|s| bi[s].omega);
+        let wj = lane(&|s| bj[s].omega);
+        let im = lane(&|s| v.inv_mass[i[s]] + v.inv_mass[j[s]]);
+        let damp = lane(&|s| l[s].damp);
+        let ft_old = lane(&|s| l[s].ft);
+        let fn_old = lane(&|s| l[s].fn_);
+
+        let p = &self.first;
+        let zero = f64x4::splat(0.0);
+        let (kn, dt) = (f64x4::splat(p.kn), f64x4::splat(self.dt));
+        let h = f64x4::splat(0.5 * self.dt);
+
+        let dist = (dx * dx + dy * dy).sqrt();
+        let inv = f64x4::splat(1.0) / dist;
+        let (nx, ny) = (dx * inv, dy * inv);
+        let overlap = ri + rj - dist;
+        // vn = dv.n, vt = dv.t - (wi ri + wj rj), with t = n.perp() = (-ny, nx).
+        let vn = dvx * nx + dvy * ny;
+        let vt = (dvx * -ny + dvy * nx) - (wi * ri + wj * rj);
+        // contact::base_rate and contact::lasting_normal_force.
+        let base = -vn + h * im * fn_old;
+        let hm = h * im;
+        let f = (kn * overlap + damp * base) / (f64x4::splat(1.0) + damp * hm);
+        let front = base - dt * im * f;
+        let mut lasting = overlap.simd_gt(h * base)
+            & (overlap + h * front).simd_gt(zero)
+            & overlap.simd_gt(zero)
+            & dist.simd_gt(zero);
+        if self.model == NormalModel::Clamped {
+            lasting &= f.simd_gt(h * (kn * (base - hm * f) - damp * im * f).abs());
+        }
+        // contact::with_tangential with the whole step in contact.
+        let ft = if p.mu > 0.0 {
+            let cap = f64x4::splat(p.mu) * f.simd_gt(zero).select(f, zero);
+            let x = ft_old - f64x4::splat(p.kt) * vt * dt;
+            x.simd_gt(cap).select(cap, x.simd_lt(-cap).select(-cap, x))
+        } else {
+            zero
+        };
+        let smaller = ri.simd_lt(rj).select(ri, rj);
+        let deep = overlap.simd_gt(f64x4::splat(self.max_overlap) * smaller);
+        Lanes {
+            fx: (nx * f + -ny * ft).to_array(),
+            fy: (ny * f + nx * ft).to_array(),
+            ti: (-ri * ft).to_array(),
+            tj: (-rj * ft).to_array(),
+            ft: ft.to_array(),
+            fn_: f.to_array(),
+            lasting: lasting.to_bitmask(),
+            deep: deep.to_bitmask(),
+        }
+    }
+}
