@@ -1,6 +1,7 @@
 //! The neighbour list against per-step detection, the hierarchical grid against NBS, and one
 //! thread against two: each pair of runs must agree to the bit.
 
+use sand::bench::pile;
 use sand::scene::{Scene, build};
 use sand::sim::World;
 use serde_json::{Value, json};
@@ -145,4 +146,25 @@ fn the_four_lane_kernel_gives_the_bits_of_the_scalar_law() {
 #[test]
 fn one_thread_and_two_give_the_same_bits_in_the_four_lane_kernel() {
     threads_agree(&one_material(false, widen));
+}
+
+/// The bench's settled pile of 6,400 discs: every disc in contact, so that forces cross
+/// between the threads' shares of the list everywhere along the cut. With `twin` the walls
+/// are of a second, equal material (the scalar kernel).
+fn pile(twin: bool) -> Scene {
+    let (atoms, width) = pile::reference().sized(6400);
+    pile::scene(&atoms, width, |v| {
+        if twin {
+            v["materials"]["twin"] = v["materials"]["grain"].clone();
+            for w in v["walls"].as_array_mut().unwrap() {
+                w["material"] = json!("twin");
+            }
+        }
+    })
+}
+
+#[test]
+fn one_thread_and_two_give_the_same_bits_on_a_settled_pile() {
+    threads_agree(&pile(false));
+    threads_agree(&pile(true));
 }

@@ -97,12 +97,6 @@ pub struct Neighbours {
     pub valid: bool,
     /// Rebuilds so far.
     pub builds: u64,
-    /// The links of each disc, for summing forces per disc on many threads (built when first
-    /// needed after a rebuild): disc `i`'s entries are `incidence[starts[i]..starts[i + 1]]`,
-    /// each `2 k` (the disc is link `k`'s `i`) or `2 k + 1` (its `j`), in increasing `k`.
-    incidence: Vec<u32>,
-    starts: Vec<u32>,
-    incidence_of: Option<u64>,
     cand: Candidates,
     nbs: Nbs,
     hgrid: HGrid,
@@ -126,8 +120,6 @@ impl Neighbours {
         broad: Broad,
         damp: impl Fn(u32, u32) -> Option<f64>,
     ) {
-        self.incidence = Vec::new();
-        self.starts = Vec::new();
         let cutoff = skin + input.margin;
         let wide = DetectInput {
             margin: cutoff,
@@ -158,33 +150,6 @@ impl Neighbours {
         self.wall_travel = 0.0;
         self.valid = true;
         self.builds += 1;
-    }
-
-    /// The links of every disc (see `incidence`) for `n` discs, `links` being this list's
-    /// links (taken out of it while they are evaluated).
-    pub fn incidence(&mut self, links: &[Link], n: usize) -> (&[u32], &[u32]) {
-        if self.incidence_of != Some(self.builds) || self.starts.len() != n + 1 {
-            self.starts.clear();
-            self.starts.resize(n + 1, 0);
-            for l in links {
-                self.starts[l.i as usize + 1] += 1;
-                self.starts[l.j as usize + 1] += 1;
-            }
-            for i in 0..n {
-                self.starts[i + 1] += self.starts[i];
-            }
-            let mut next = self.starts.clone();
-            self.incidence.resize(2 * links.len(), 0);
-            for (k, l) in links.iter().enumerate() {
-                for (disc, side) in [(l.i, 0), (l.j, 1)] {
-                    let slot = &mut next[disc as usize];
-                    self.incidence[*slot as usize] = 2 * k as u32 + side;
-                    *slot += 1;
-                }
-            }
-            self.incidence_of = Some(self.builds);
-        }
-        (&self.incidence, &self.starts)
     }
 
     /// Takes over the history of saved contacts (sorted by pair), for the pairs listed.

@@ -18,7 +18,7 @@ use super::damping::{AutoState, Damping};
 use super::detect::DetectInput;
 use super::discs::Discs;
 use super::error::{Divergence, SimError};
-use super::forces::PairForce;
+use super::forces::split::Split;
 use super::integrate;
 use super::material::{Material, NormalModel, PairTable};
 use super::neighbours::{Broad, Neighbours};
@@ -149,8 +149,8 @@ pub struct World {
     /// False when no disc turns and no contact can make a torque (no friction, no rolling
     /// resistance): the step then leaves rotation alone.
     pub(crate) spin: bool,
-    /// Per-pair forces of a parallel evaluation.
-    pub(crate) parallel_out: Vec<PairForce>,
+    /// How the pair loop shares the list among threads.
+    pub(crate) split: Split,
     /// The disc-disc contacts as records, made when first asked for after an evaluation.
     pub(crate) contact_cache: OnceLock<Vec<Contact>>,
 }
@@ -193,7 +193,7 @@ impl World {
             prim_ref,
             scratch: Scratch::default(),
             spin: false,
-            parallel_out: Vec::new(),
+            split: Split::default(),
             contact_cache: OnceLock::new(),
         };
         w.spin = !w.pairs.torque_free() || w.discs.omega.iter().any(|&o| o != 0.0);

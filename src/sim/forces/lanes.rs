@@ -72,7 +72,6 @@ impl PairInput<'_> {
                             f: DVec2::new(r.fx[s], r.fy[s]),
                             ti: r.ti[s],
                             tj: r.tj[s],
-                            touching: true,
                         };
                         emit(base + k, l, &f);
                         deep |= r.deep & (1 << s) != 0;

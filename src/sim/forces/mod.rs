@@ -8,6 +8,7 @@
 //! to the bit does not depend on the number of threads.
 
 mod lanes;
+pub(crate) mod split;
 
 use super::contact::{Contact, LawInput, law};
 use super::damping;
@@ -17,7 +18,6 @@ use super::neighbours::{Link, merged};
 use super::polyline::{WallHit, keeps};
 use super::world::{Body, Scratch, World};
 use glam::DVec2;
-use rayon::prelude::*;
 
 /// What one disc-disc contact applies to `i` (and, opposite, to `j`).
 #[derive(Clone, Copy, Debug, Default)]
@@ -28,8 +28,6 @@ pub(crate) struct PairForce {
     ti: f64,
     /// Torque on `j` (N m).
     tj: f64,
-    /// False for a pair out of contact (the default): the rest is then not a force.
-    touching: bool,
 }
 
 /// The contact `(i, j)` of the last step, if it existed (`contacts` sorted by pair, pairs
@@ -38,7 +36,7 @@ fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<C
     merged(contacts, cursor, (i, j), |c| (c.i, c.j)).copied()
 }
 
-/// Pairs per parallel task.
+/// Below twice this many pairs the loop stays on one thread.
 const CHUNK: usize = 512;
 
 /// Everything a disc-disc pair reads: the loop's invariants, copied out of the world so that
@@ -107,11 +105,6 @@ impl<'a> PairInput<'a> {
     /// onset treatment on, no stiffness-proportional damping.
     fn plain(&self) -> bool {
         self.uniform.is_some() && self.onset && self.beta == 0.0
-    }
-
-    /// True when some pair has rolling resistance: the kernel with `ROLL` is then the one.
-    fn roll(&self) -> bool {
-        self.pairs.rolling()
     }
 
     /// The contact of `l` now (updating its history), or `None` when the pair does not touch;
@@ -208,60 +201,46 @@ impl<'a> PairInput<'a> {
                 f,
                 ti: -ri * out.ft_total + out.mr,
                 tj: -rj * out.ft_total - out.mr,
-                touching: true,
             }
         } else {
             PairForce {
                 f,
                 ti: -ri * out.ft_total,
                 tj: -rj * out.ft_total,
-                touching: true,
             }
         };
         let smaller = if ri < rj { ri } else { rj };
         Some((force, overlap > self.max_overlap * smaller))
     }
 
-    /// Evaluates `links` into `out`; returns whether some pair overlaps too deeply.
-    fn run<const ROLL: bool, const PLAIN: bool>(
+    /// Evaluates `links` with the scalar kernel, calling `emit(k, link, force)` for each pair
+    /// `k` in contact, in the order of the links; returns whether some pair overlaps too
+    /// deeply.
+    #[inline(always)]
+    fn run_scalar<const ROLL: bool, const PLAIN: bool>(
         &self,
         links: &mut [Link],
-        out: &mut [PairForce],
+        mut emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
         let v = self.view();
         let mut deep = false;
-        for (l, o) in links.iter_mut().zip(out.iter_mut()) {
-            if let Some((f, too_deep)) = self.pair::<ROLL, PLAIN>(&v, l) {
-                *o = f;
+        for (k, l) in links.iter_mut().enumerate() {
+            if let Some((o, too_deep)) = self.pair::<ROLL, PLAIN>(&v, l) {
+                emit(k, l, &o);
                 deep |= too_deep;
             }
         }
         deep
     }
 
-    /// Evaluates `links` and adds each force to its discs as soon as it is known (one
-    /// thread); returns whether some pair overlaps too deeply.
-    fn run_and_add<const ROLL: bool, const PLAIN: bool>(
-        &self,
-        links: &mut [Link],
-        force: &mut [DVec2],
-        torque: &mut [f64],
-    ) -> bool {
-        let v = self.view();
-        let n = v.bodies.len();
-        let (force, torque) = (&mut force[..n], &mut torque[..n]);
-        let mut deep = false;
-        for l in links.iter_mut() {
-            let (iu, ju) = (l.i as usize, l.j as usize);
-            if let Some((o, too_deep)) = self.pair::<ROLL, PLAIN>(&v, l) {
-                force[iu] += o.f;
-                force[ju] -= o.f;
-                torque[iu] += o.ti;
-                torque[ju] += o.tj;
-                deep |= too_deep;
-            }
+    /// Evaluates `links` with the kernel for this scene (see [`Self::run_scalar`]).
+    fn run(&self, links: &mut [Link], emit: impl FnMut(usize, &Link, &PairForce)) -> bool {
+        match (self.pairs.rolling(), self.plain()) {
+            (false, true) => self.run_lanes(links, emit),
+            (false, false) => self.run_scalar::<false, false>(links, emit),
+            (true, true) => self.run_scalar::<true, true>(links, emit),
+            (true, false) => self.run_scalar::<true, false>(links, emit),
         }
-        deep
     }
 }
 
@@ -287,7 +266,7 @@ impl World {
         if self.settings.skin == 0.0 || self.neighbours.stale(margin) {
             // The parallel path's buffers follow the list: freed before the rebuild, so that
             // they never add to its peak (the old and the new list side by side).
-            self.parallel_out = Vec::new();
+            self.split = Default::default();
             self.rebuild_neighbours(margin);
         }
         let detected = clock.map(|c| c.elapsed());
@@ -337,75 +316,29 @@ impl World {
         })
     }
 
-    /// Every disc-disc pair of the list, then their sum into the discs in the list's order.
-    /// On one thread each force is added as soon as it is known; on more, the forces are
-    /// kept per pair and added afterwards in the same order: the same sums either way.
+    /// Every disc-disc pair of the list, their forces added to the discs in the list's order:
+    /// on one thread as each is known, on more as [`split`] shares the list.
     fn disc_forces(&mut self, margin: f64) -> Result<(), SimError> {
         let mut links = std::mem::take(&mut self.neighbours.links);
         // The sums, taken out while the discs are read.
         let mut force = std::mem::take(&mut self.discs.force);
         let mut torque = std::mem::take(&mut self.discs.torque);
-        let mut out = std::mem::take(&mut self.parallel_out);
+        let mut split = std::mem::take(&mut self.split);
         let input = PairInput::new(self, margin);
-        let (roll, plain) = (input.roll(), input.plain());
-        let deep = if rayon::current_num_threads() == 1 || links.len() < 2 * CHUNK {
-            let (l, f, t) = (&mut links[..], &mut force[..], &mut torque[..]);
-            match (roll, plain) {
-                (false, true) => input.run_lanes(l, |_, l, o| {
-                    let (iu, ju) = (l.i as usize, l.j as usize);
-                    f[iu] += o.f;
-                    f[ju] -= o.f;
-                    t[iu] += o.ti;
-                    t[ju] += o.tj;
-                }),
-                (false, false) => input.run_and_add::<false, false>(l, f, t),
-                (true, true) => input.run_and_add::<true, true>(l, f, t),
-                (true, false) => input.run_and_add::<true, false>(l, f, t),
-            }
+        let threads = rayon::current_num_threads();
+        let deep = if threads == 1 || links.len() < 2 * CHUNK {
+            input.run(&mut links, |_, l, o| {
+                let (iu, ju) = (l.i as usize, l.j as usize);
+                force[iu] += o.f;
+                force[ju] -= o.f;
+                torque[iu] += o.ti;
+                torque[ju] += o.tj;
+            })
         } else {
-            out.resize(links.len(), PairForce::default());
-            let deep = links
-                .par_chunks_mut(CHUNK)
-                .zip(out.par_chunks_mut(CHUNK))
-                .map(|(l, o)| {
-                    // Out of contact unless written: the gather then reads `out` alone.
-                    o.fill(PairForce::default());
-                    match (roll, plain) {
-                        (false, true) => input.run_lanes(l, |k, _, f| o[k] = *f),
-                        (false, false) => input.run::<false, false>(l, o),
-                        (true, true) => input.run::<true, true>(l, o),
-                        (true, false) => input.run::<true, false>(l, o),
-                    }
-                })
-                .reduce(|| false, |a, b| a || b);
-            // Each disc gathers its links' forces in increasing link order: the additions the
-            // one-thread loop makes, in the same order.
-            let (incidence, starts) = self.neighbours.incidence(&links, force.len());
-            (force.par_chunks_mut(CHUNK), torque.par_chunks_mut(CHUNK))
-                .into_par_iter()
-                .enumerate()
-                .for_each(|(c, (force, torque))| {
-                    for (local, (f, t)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-                        let i = c * CHUNK + local;
-                        let entries = &incidence[starts[i] as usize..starts[i + 1] as usize];
-                        for &e in entries {
-                            let o = &out[(e >> 1) as usize];
-                            if !o.touching {
-                                continue;
-                            }
-                            if e & 1 == 0 {
-                                *f += o.f;
-                                *t += o.ti;
-                            } else {
-                                *f -= o.f;
-                                *t += o.tj;
-                            }
-                        }
-                    }
-                });
-            deep
+            split.prepare(&links, force.len(), threads, self.neighbours.builds);
+            split.run(&input, &mut links, &mut force, &mut torque)
         };
-        self.parallel_out = out;
+        self.split = split;
         self.discs.force = force;
         self.discs.torque = torque;
         // The first pair of the list that overlaps too deeply.

@@ -1,0 +1,152 @@
+//! Pair forces on several threads, to the bits of one thread.
+//!
+//! One thread adds each pair's force to its two discs in the order of the list (sorted by
+//! `(i, j)`), so a disc `d` receives first the pairs where it is the second disc, from lower
+//! discs `i < d`, then those where it is the first. The list is cut into parts at disc
+//! boundaries, with about as many links each; part `t` owns the discs `[disc[t], disc[t+1])`
+//! and the links whose first disc it owns. A disc of part `t` gets forces from other parts only
+//! through links of lower parts (`i` below `disc[t]`), which come before all of its own in the
+//! list. Those discs form a thin band at the start of the part (`[disc[t], band[t])`, a row
+//! of discs or so in a packing sorted in space).
+//!
+//! Each part evaluates its links on its own thread and adds every force to its own discs
+//! outside the band at once, in the list's order; the forces for its band and for the discs
+//! of higher parts are held. Then, on one thread, each band takes the held forces from lower
+//! parts and then its own, both in the list's order. Every disc thus sums the one-thread
+//! loop's terms in its order: the bits do not depend on the number of threads.
+
+use super::{PairForce, PairInput};
+use crate::sim::neighbours::Link;
+use glam::DVec2;
+use rayon::prelude::*;
+
+/// How the list is cut for the threads, and the forces held for the bands.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Split {
+    /// Part `t` owns the discs `disc[t]..disc[t + 1]`.
+    disc: Vec<usize>,
+    /// and the links `link[t]..link[t + 1]`.
+    link: Vec<usize>,
+    /// Discs `disc[t]..band[t]` get forces from lower parts: theirs are held.
+    band: Vec<usize>,
+    /// The list, disc count and part count the cut is for.
+    of: Option<(u64, usize, usize)>,
+    /// Per part, the forces held: the link (index in the list) and its force.
+    held: Vec<Vec<(usize, PairForce)>>,
+}
+
+impl Split {
+    /// Cuts the list `links` (of list build `builds`, over `n` discs) into `parts`, unless it
+    /// is already.
+    pub(super) fn prepare(&mut self, links: &[Link], n: usize, parts: usize, builds: u64) {
+        if self.of == Some((builds, n, parts)) {
+            return;
+        }
+        let total = links.len();
+        self.disc = vec![0; parts + 1];
+        self.link = vec![0; parts + 1];
+        for t in 1..parts {
+            // The first link of the disc at the t-th share of the links.
+            let at = (t * total / parts).max(self.link[t - 1]);
+            let d = links.get(at).map_or(n, |l| l.i as usize);
+            self.disc[t] = d.max(self.disc[t - 1]);
+            self.link[t] = links.partition_point(|l| (l.i as usize) < self.disc[t]);
+        }
+        self.disc[parts] = n;
+        self.link[parts] = total;
+        self.band = self.disc[..parts].to_vec();
+        for t in 0..parts {
+            for l in &links[self.link[t]..self.link[t + 1]] {
+                let j = l.j as usize;
+                if j >= self.disc[t + 1] {
+                    let p = self.disc.partition_point(|&d| d <= j) - 1;
+                    self.band[p] = self.band[p].max(j + 1);
+                }
+            }
+        }
+        self.held = vec![Vec::new(); parts];
+        self.of = Some((builds, n, parts));
+    }
+
+    /// Evaluates the pairs of `links` and adds their forces to `force` and `torque` (see the
+    /// module doc); returns whether some pair overlaps too deeply.
+    pub(super) fn run(
+        &mut self,
+        input: &PairInput,
+        links: &mut [Link],
+        force: &mut [DVec2],
+        torque: &mut [f64],
+    ) -> bool {
+        let parts = self.disc.len() - 1;
+        // Each part's links, discs and held forces, taken apart for its thread.
+        let mut work = Vec::with_capacity(parts);
+        let (mut links_rest, mut force_rest, mut torque_rest) =
+            (&mut *links, &mut *force, &mut *torque);
+        for (t, held) in self.held.iter_mut().enumerate() {
+            let (l, rest) = links_rest.split_at_mut(self.link[t + 1] - self.link[t]);
+            links_rest = rest;
+            let width = self.disc[t + 1] - self.disc[t];
+            let (f, rest) = force_rest.split_at_mut(width);
+            force_rest = rest;
+            let (q, rest) = torque_rest.split_at_mut(width);
+            torque_rest = rest;
+            held.clear();
+            work.push((t, l, f, q, held));
+        }
+        let (disc, link, band) = (&self.disc, &self.link, &self.band);
+        let deep = work
+            .into_par_iter()
+            .map(|(t, links, force, torque, held)| {
+                let (d0, d1, b1, k0) = (disc[t], disc[t + 1], band[t], link[t]);
+                input.run(links, |k, l, o| {
+                    let (iu, ju) = (l.i as usize, l.j as usize);
+                    let mut hold = iu < b1;
+                    if !hold {
+                        force[iu - d0] += o.f;
+                        torque[iu - d0] += o.ti;
+                    }
+                    if ju < b1 || ju >= d1 {
+                        hold = true;
+                    } else {
+                        force[ju - d0] -= o.f;
+                        torque[ju - d0] += o.tj;
+                    }
+                    if hold {
+                        held.push((k0 + k, *o));
+                    }
+                })
+            })
+            .reduce(|| false, |a, b| a || b);
+        self.settle(links, force, torque);
+        deep
+    }
+
+    /// The held forces into the bands: for each part, those of lower parts' links, then its
+    /// own, in the list's order.
+    fn settle(&self, links: &[Link], force: &mut [DVec2], torque: &mut [f64]) {
+        let parts = self.disc.len() - 1;
+        for t in 0..parts {
+            let (d0, d1, b1) = (self.disc[t], self.disc[t + 1], self.band[t]);
+            for held in &self.held[..t] {
+                for (k, o) in held {
+                    let ju = links[*k].j as usize;
+                    if (d0..d1).contains(&ju) {
+                        force[ju] -= o.f;
+                        torque[ju] += o.tj;
+                    }
+                }
+            }
+            for (k, o) in &self.held[t] {
+                let (iu, ju) = (links[*k].i as usize, links[*k].j as usize);
+                if iu < b1 {
+                    force[iu] += o.f;
+                    torque[iu] += o.ti;
+                }
+                if ju < b1 {
+                    force[ju] -= o.f;
+                    torque[ju] += o.tj;
+                }
+            }
+        }
+    }
+}
