@@ -69,8 +69,11 @@ pub(crate) fn drift(
                     vel: pv,
                     omega: pw,
                 };
-                drift2 = drift2.max(v[k].length_squared());
-                pred2 = pred2.max(pv.length_squared());
+                // Maxima by selects (a NaN is left out, as `f64::max` leaves it; the kick's
+                // checks catch it).
+                let (v2, p2) = (v[k].length_squared(), pv.length_squared());
+                drift2 = if v2 > drift2 { v2 } else { drift2 };
+                pred2 = if p2 > pred2 { p2 } else { pred2 };
             }
             (drift2, pred2)
         })
@@ -141,10 +144,9 @@ pub(crate) fn kick(
                 }
                 let v2 = v[k].length_squared();
                 let reach = per_radius * r[k];
-                bad |= !(v2 <= max_speed2
-                    && v2 <= reach * reach
-                    && w[k].is_finite()
-                    && x[k].is_finite());
+                // `a - a` is zero for a finite `a`, NaN otherwise; `&`, not `&&`: no branch.
+                let finite = (w[k] - w[k]) + (x[k].x - x[k].x) + (x[k].y - x[k].y) == 0.0;
+                bad |= !((v2 <= max_speed2) & (v2 <= reach * reach) & finite);
             }
             bad
         })

@@ -53,8 +53,9 @@ impl PairInput<'_> {
                 let within = self.within(&v, l);
                 found[count] = k as u16;
                 count += within as usize;
-                // Not `&&`: one branch, on a case that is rare (a contact that ended).
-                if !within & l.touching {
+                // One branch, on a case that is rare (a contact that ended): out of reach
+                // and touching at the last step.
+                if u8::from(l.touching) > u8::from(within) {
                     l.release();
                 }
             }
