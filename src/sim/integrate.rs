@@ -144,8 +144,9 @@ pub(crate) fn kick(
                 }
                 let v2 = v[k].length_squared();
                 let reach = per_radius * r[k];
-                // `a - a` is zero for a finite `a`, NaN otherwise; `&`, not `&&`: no branch.
-                let finite = (w[k] - w[k]) + (x[k].x - x[k].x) + (x[k].y - x[k].y) == 0.0;
+                // A NaN or an infinity carries into the sum (as would an overflow, far past any
+                // sound run); `&`, not `&&`: no branch.
+                let finite = (w[k] + x[k].x + x[k].y).is_finite();
                 bad |= !((v2 <= max_speed2) & (v2 <= reach * reach) & finite);
             }
             bad
