@@ -40,9 +40,10 @@ fn pile_run(pile: &Pile, n: usize, steps: u64, threads: usize) -> (f64, Vec<u64>
 pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut t = Table::new(
         "Threads: one against two",
-        "the settled pile; the same steps on a pool of one thread and of two; pair forces are \
-         computed in parallel chunks and summed in the list's order, so the final positions, \
-         velocities and spins must be identical to the bit",
+        "the settled pile; the same steps on a pool of one thread and of two; each thread adds \
+         the pair forces of its part of the list to its own discs, and the discs at the cut get \
+         theirs afterwards, each in the list's order, so the final positions, velocities and \
+         spins must be identical to the bit",
         &[
             "N",
             "steps",

@@ -1,11 +1,12 @@
 //! Forces at one instant: the neighbour list brought up to date, then every disc-disc pair,
 //! every disc-wall contact, body forces and damping.
 //!
-//! Disc-disc pairs are evaluated on their own. On one thread each pair's force is added to its
-//! discs as soon as it is known, in the list's order. On more, the pairs are evaluated in
-//! parallel chunks, each writing its [`PairForce`] beside it, and then each disc gathers its
-//! links' forces in increasing link order: the same additions in the same order, so the result
-//! to the bit does not depend on the number of threads.
+//! Disc-disc pairs are evaluated on their own, by the kernel the scene needs: four pairs at a
+//! time in the common case ([`lanes`]), the scalar law otherwise. On one thread each pair's
+//! force is added to its discs as soon as it is known, in the list's order. On more, the list
+//! is cut at disc boundaries and each thread adds its part's forces ([`split`]): the same
+//! additions in the same order for every disc, so the result to the bit does not depend on the
+//! number of threads.
 
 mod lanes;
 pub(crate) mod split;
