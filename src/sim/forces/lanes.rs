@@ -9,13 +9,24 @@
 //! scalar loop, bound by that chain's latency, cannot do. A pair that is not a lasting contact
 //! (onset, separation, coincident centres) takes the scalar law, in its place in the order of
 //! the links: the results, and the order in which they are added to the discs, are those of the
-//! scalar loop.
+//! scalar loop. The lanes are plain arithmetic ([`super::lane`]) that the compiler vectorises:
+//! with SSE2 on any x86-64, with AVX2 where the processor has it.
 
+use super::lane::F4;
 use super::{PairForce, PairInput, View};
 use crate::sim::material::NormalModel;
 use crate::sim::neighbours::Link;
 use glam::DVec2;
-use wide::f64x4;
+
+/// True when the processor has AVX2 and the environment does not set `SAND_NO_AVX2` (which
+/// measures and tests the SSE2 path on a processor that has both); read once.
+#[cfg(target_arch = "x86_64")]
+fn avx2() -> bool {
+    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *AVX2.get_or_init(|| {
+        std::env::var_os("SAND_NO_AVX2").is_none() && std::arch::is_x86_feature_detected!("avx2")
+    })
+}
 
 /// Links sifted at a time (the candidates' indices live on the stack).
 const BLOCK: usize = 256;
@@ -36,9 +47,37 @@ struct Lanes {
 
 impl PairInput<'_> {
     /// Evaluates `links`, calling `emit(k, force)` for each pair `k` in contact, in the order
-    /// of the links; returns whether some pair overlaps too deeply.
+    /// of the links; returns whether some pair overlaps too deeply. Compiled twice: for any
+    /// x86-64 (SSE2, two lanes per instruction) and for AVX2 (four), taken when the processor
+    /// has it and `SAND_NO_AVX2` is not set; the operations, and so the bits, are the same.
     #[inline(always)]
     pub(super) fn run_lanes(
+        &self,
+        links: &mut [Link],
+        emit: impl FnMut(usize, &Link, &PairForce),
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if avx2() {
+            // SAFETY: the processor has AVX2, checked by `avx2`.
+            return unsafe { self.run_lanes_avx2(links, emit) };
+        }
+        self.run_lanes_any(links, emit)
+    }
+
+    /// [`Self::run_lanes`] with AVX2 instructions.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_lanes_avx2(
+        &self,
+        links: &mut [Link],
+        emit: impl FnMut(usize, &Link, &PairForce),
+    ) -> bool {
+        self.run_lanes_any(links, emit)
+    }
+
+    /// [`Self::run_lanes`] for whatever instructions the caller is compiled for.
+    #[inline(always)]
+    fn run_lanes_any(
         &self,
         links: &mut [Link],
         mut emit: impl FnMut(usize, &Link, &PairForce),
@@ -103,7 +142,7 @@ impl PairInput<'_> {
         let l = idx.map(|k| &block[k]);
         let (i, j) = (l.map(|l| l.i as usize), l.map(|l| l.j as usize));
         let (bi, bj) = (i.map(|i| &v.bodies[i]), j.map(|j| &v.bodies[j]));
-        let lane = |f: &dyn Fn(usize) -> f64| f64x4::new(std::array::from_fn(f));
+        let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
         let ri = lane(&|s| v.radius[i[s]]);
         let rj = lane(&|s| v.radius[j[s]]);
         let dx = lane(&|s| bi[s].pos.x - bj[s].pos.x);
@@ -118,12 +157,12 @@ impl PairInput<'_> {
         let fn_old = lane(&|s| l[s].fn_);
 
         let p = &self.first;
-        let zero = f64x4::splat(0.0);
-        let (kn, dt) = (f64x4::splat(p.kn), f64x4::splat(self.dt));
-        let h = f64x4::splat(0.5 * self.dt);
+        let zero = F4::splat(0.0);
+        let (kn, dt) = (F4::splat(p.kn), F4::splat(self.dt));
+        let h = F4::splat(0.5 * self.dt);
 
         let dist = (dx * dx + dy * dy).sqrt();
-        let inv = f64x4::splat(1.0) / dist;
+        let inv = F4::splat(1.0) / dist;
         let (nx, ny) = (dx * inv, dy * inv);
         let overlap = ri + rj - dist;
         // vn = dv.n, vt = dv.t - (wi ri + wj rj), with t = n.perp() = (-ny, nx).
@@ -132,34 +171,34 @@ impl PairInput<'_> {
         // contact::base_rate and contact::lasting_normal_force.
         let base = -vn + h * im * fn_old;
         let hm = h * im;
-        let f = (kn * overlap + damp * base) / (f64x4::splat(1.0) + damp * hm);
+        let f = (kn * overlap + damp * base) / (F4::splat(1.0) + damp * hm);
         let front = base - dt * im * f;
-        let mut lasting = overlap.simd_gt(h * base)
-            & (overlap + h * front).simd_gt(zero)
-            & overlap.simd_gt(zero)
-            & dist.simd_gt(zero);
+        let mut lasting = overlap.gt(h * base)
+            & (overlap + h * front).gt(zero)
+            & overlap.gt(zero)
+            & dist.gt(zero);
         if self.model == NormalModel::Clamped {
-            lasting &= f.simd_gt(h * (kn * (base - hm * f) - damp * im * f).abs());
+            lasting &= f.gt(h * (kn * (base - hm * f) - damp * im * f).abs());
         }
         // contact::with_tangential with the whole step in contact.
         let ft = if p.mu > 0.0 {
-            let cap = f64x4::splat(p.mu) * f.simd_gt(zero).select(f, zero);
-            let x = ft_old - f64x4::splat(p.kt) * vt * dt;
-            x.simd_gt(cap).select(cap, x.simd_lt(-cap).select(-cap, x))
+            let cap = F4::splat(p.mu) * f.gt(zero).select(f, zero);
+            let x = ft_old - F4::splat(p.kt) * vt * dt;
+            x.gt(cap).select(cap, x.lt(-cap).select(-cap, x))
         } else {
             zero
         };
-        let smaller = ri.simd_lt(rj).select(ri, rj);
-        let deep = overlap.simd_gt(f64x4::splat(self.max_overlap) * smaller);
+        let smaller = ri.lt(rj).select(ri, rj);
+        let deep = overlap.gt(F4::splat(self.max_overlap) * smaller);
         Lanes {
-            fx: (nx * f + -ny * ft).to_array(),
-            fy: (ny * f + nx * ft).to_array(),
-            ti: (-ri * ft).to_array(),
-            tj: (-rj * ft).to_array(),
-            ft: ft.to_array(),
-            fn_: f.to_array(),
-            lasting: lasting.to_bitmask(),
-            deep: deep.to_bitmask(),
+            fx: (nx * f + -ny * ft).0,
+            fy: (ny * f + nx * ft).0,
+            ti: (-ri * ft).0,
+            tj: (-rj * ft).0,
+            ft: ft.0,
+            fn_: f.0,
+            lasting: lasting.bits(),
+            deep: deep.bits(),
         }
     }
 }

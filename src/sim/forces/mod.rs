@@ -8,6 +8,7 @@
 //! additions in the same order for every disc, so the result to the bit does not depend on the
 //! number of threads.
 
+mod lane;
 mod lanes;
 pub(crate) mod split;
 
