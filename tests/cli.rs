@@ -574,10 +574,10 @@ fn help_lists_the_gui_options_and_subcommands() {
     }
 }
 
-/// The four-lane pair kernel runs with AVX2 where the processor has it and with SSE2 where not
-/// (or with `SAND_NO_AVX2` set): both must give the same run to the bit. (On a processor
-/// without AVX2 both runs take SSE2.) The column collapse with one material, so that the
-/// lanes serve it: lasting contacts, onsets and separations, 3000 steps.
+/// The four-lane pair kernel runs with AVX2 or with SSE2 (`SAND_LANES`): both must give the
+/// same run to the bit. (On a processor without AVX2 both runs take SSE2.) The column
+/// collapse with one material, so that the lanes serve it: lasting contacts, onsets and
+/// separations, 3000 steps.
 #[test]
 fn avx2_and_sse2_lanes_give_the_same_run() {
     let scratch = Scratch::new("lanes_avx2");
@@ -590,13 +590,14 @@ fn avx2_and_sse2_lanes_give_the_same_run() {
     let scene = scratch.write("one_material.json", &v);
     let [avx2, sse2] = ["avx2.json", "sse2.json"].map(|f| scratch.path(f));
     let p = |x: &PathBuf| x.to_str().unwrap().to_string();
-    run_ok(&scene, &["--steps", "3000", "--final", &p(&avx2)]);
-    let out = Command::new(env!("CARGO_BIN_EXE_sand"))
-        .args(["run", scene.to_str().unwrap(), "--quiet", "--steps", "3000"])
-        .args(["--final", &p(&sse2)])
-        .env("SAND_NO_AVX2", "1")
-        .output()
-        .expect("running sand");
-    assert!(out.status.success(), "{}", text(&out.stderr));
+    for (lanes, file) in [("avx2", &avx2), ("sse2", &sse2)] {
+        let out = Command::new(env!("CARGO_BIN_EXE_sand"))
+            .args(["run", scene.to_str().unwrap(), "--quiet", "--steps", "3000"])
+            .args(["--final", &p(file)])
+            .env("SAND_LANES", lanes)
+            .output()
+            .expect("running sand");
+        assert!(out.status.success(), "{}", text(&out.stderr));
+    }
     assert_same_state(&load(&avx2), &load(&sse2), "AVX2 against SSE2");
 }

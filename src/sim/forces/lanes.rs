@@ -10,7 +10,7 @@
 //! (onset, separation, coincident centres) takes the scalar law, in its place in the order of
 //! the links: the results, and the order in which they are added to the discs, are those of the
 //! scalar loop. The lanes are plain arithmetic ([`super::lane`]) that the compiler vectorises:
-//! with SSE2 on any x86-64, with AVX2 where the processor has it.
+//! with SSE2 on any x86-64, with AVX2 where the processor has it ([`use_avx2`]).
 
 use super::lane::F4;
 use super::{PairForce, PairInput, View};
@@ -18,14 +18,29 @@ use crate::sim::material::NormalModel;
 use crate::sim::neighbours::Link;
 use glam::DVec2;
 
-/// True when the processor has AVX2 and the environment does not set `SAND_NO_AVX2` (which
-/// measures and tests the SSE2 path on a processor that has both); read once.
-#[cfg(target_arch = "x86_64")]
-fn avx2() -> bool {
-    static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *AVX2.get_or_init(|| {
-        std::env::var_os("SAND_NO_AVX2").is_none() && std::arch::is_x86_feature_detected!("avx2")
-    })
+/// Whether the lanes take AVX2 on a pool of `threads`: where the processor has it, on one
+/// thread. On this kind of machine (2 vCPUs of a Zen 2 EPYC) AVX2 is 10% faster than SSE2 on
+/// one thread and 6 to 12% slower on two, whose vCPUs likely share a core's FP units on the
+/// host. `SAND_LANES=avx2` or `sse2` overrides the choice (the bits are the same either way).
+pub(super) fn use_avx2(threads: usize) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static CHOICE: std::sync::OnceLock<(bool, Option<bool>)> = std::sync::OnceLock::new();
+        let (has, forced) = *CHOICE.get_or_init(|| {
+            let forced = match std::env::var("SAND_LANES").as_deref() {
+                Ok("avx2") => Some(true),
+                Ok("sse2") => Some(false),
+                _ => None,
+            };
+            (std::arch::is_x86_feature_detected!("avx2"), forced)
+        });
+        has && forced.unwrap_or(threads == 1)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = threads;
+        false
+    }
 }
 
 /// Links sifted at a time (the candidates' indices live on the stack).
@@ -48,8 +63,8 @@ struct Lanes {
 impl PairInput<'_> {
     /// Evaluates `links`, calling `emit(k, force)` for each pair `k` in contact, in the order
     /// of the links; returns whether some pair overlaps too deeply. Compiled twice: for any
-    /// x86-64 (SSE2, two lanes per instruction) and for AVX2 (four), taken when the processor
-    /// has it and `SAND_NO_AVX2` is not set; the operations, and so the bits, are the same.
+    /// x86-64 (SSE2, two lanes per instruction) and for AVX2 (four), taken as [`use_avx2`]
+    /// chose; the operations, and so the bits, are the same.
     #[inline(always)]
     pub(super) fn run_lanes(
         &self,
@@ -57,8 +72,8 @@ impl PairInput<'_> {
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
         #[cfg(target_arch = "x86_64")]
-        if avx2() {
-            // SAFETY: the processor has AVX2, checked by `avx2`.
+        if self.avx2 {
+            // SAFETY: `use_avx2` chose AVX2 only where the processor has it.
             return unsafe { self.run_lanes_avx2(links, emit) };
         }
         self.run_lanes_any(links, emit)

@@ -59,6 +59,8 @@ struct PairInput<'a> {
     margin: f64,
     beta: f64,
     max_overlap: f64,
+    /// The lanes take AVX2 ([`lanes::use_avx2`]).
+    avx2: bool,
 }
 
 /// The per-disc arrays of the pair loop, all of one length, so that one bounds check of a
@@ -87,6 +89,7 @@ impl<'a> PairInput<'a> {
             margin,
             beta: s.damping.contact_stiffness(),
             max_overlap: s.max_overlap,
+            avx2: lanes::use_avx2(rayon::current_num_threads()),
         }
     }
 
