@@ -103,14 +103,17 @@ impl PairInput<'_> {
         for (b, block) in links.chunks_mut(BLOCK).enumerate() {
             let base = b * BLOCK;
             let mut count = 0;
-            for (k, l) in block.iter_mut().enumerate() {
-                let within = self.within(&v, l);
-                found[count] = k as u16;
-                count += within as usize;
-                // One branch, on a case that is rare (a contact that ended): out of reach
-                // and touching at the last step.
-                if u8::from(l.touching) > u8::from(within) {
-                    l.release();
+            for (q, four) in block.chunks_mut(4).enumerate() {
+                let within = self.within(&v, four);
+                for (s, l) in four.iter_mut().enumerate() {
+                    let inside = (within >> s) & 1;
+                    found[count] = (4 * q + s) as u16;
+                    count += inside as usize;
+                    // One branch, on a case that is rare (a contact that ended): out of reach
+                    // and touching at the last step.
+                    if u32::from(l.touching) > inside {
+                        l.release();
+                    }
                 }
             }
             for group in found[..count].chunks(4) {
@@ -140,14 +143,20 @@ impl PairInput<'_> {
         deep
     }
 
-    /// The test of [`PairInput::pair`]: whether the pair `l` is within reach.
+    /// The test of [`PairInput::pair`] for up to four links: bit `s` set when the pair
+    /// `four[s]` is within reach (lanes past the end repeat the last link).
     #[inline(always)]
-    fn within(&self, v: &View, l: &Link) -> bool {
-        let (iu, ju) = (l.i as usize, l.j as usize);
-        let (ri, rj) = (v.radius[iu], v.radius[ju]);
-        let delta = v.bodies[iu].pos - v.bodies[ju].pos;
-        let reach = ri + rj + self.margin;
-        delta.length_squared() < reach * reach
+    fn within(&self, v: &View, four: &[Link]) -> u32 {
+        let idx: [usize; 4] = std::array::from_fn(|s| s.min(four.len() - 1));
+        let (i, j) = (
+            idx.map(|s| four[s].i as usize),
+            idx.map(|s| four[s].j as usize),
+        );
+        let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
+        let dx = lane(&|s| v.bodies[i[s]].pos.x - v.bodies[j[s]].pos.x);
+        let dy = lane(&|s| v.bodies[i[s]].pos.y - v.bodies[j[s]].pos.y);
+        let reach = lane(&|s| v.radius[i[s]] + v.radius[j[s]]) + F4::splat(self.margin);
+        (dx * dx + dy * dy).lt(reach * reach).bits()
     }
 
     /// The lasting-contact law for the four links `idx` of `block` (see the module doc; the
