@@ -1,5 +1,6 @@
-//! The neighbour list against per-step detection, the hierarchical grid against NBS, and one
-//! thread against two: each pair of runs must agree to the bit.
+//! The neighbour list against per-step detection, the hierarchical grid against NBS, the
+//! four-lane kernel against the scalar law, and one thread against two and three: each pair of
+//! runs must agree to the bit.
 
 use sand::bench::pile;
 use sand::scene::{Scene, build};
@@ -92,7 +93,8 @@ fn widen(v: &mut Value) {
     v["walls"][2]["until"] = json!(0.001);
 }
 
-/// Asserts that `scene` runs to the same bits on one thread and on two.
+/// Asserts that `scene` runs to the same bits on one thread, on two and on three (the list
+/// cut once and twice).
 fn threads_agree(scene: &Scene) {
     let pool = |n| {
         rayon::ThreadPoolBuilder::new()
@@ -101,15 +103,21 @@ fn threads_agree(scene: &Scene) {
             .unwrap()
     };
     let (one, _) = pool(1).install(|| run(scene, 400, 100));
-    let (two, _) = pool(2).install(|| run(scene, 400, 100));
     assert_eq!(one.len(), 4);
-    for (k, (a, b)) in one.iter().zip(&two).enumerate() {
-        assert!(a == b, "1 and 2 threads differ by step {}", (k + 1) * 100);
+    for threads in [2, 3] {
+        let (more, _) = pool(threads).install(|| run(scene, 400, 100));
+        for (k, (a, b)) in one.iter().zip(&more).enumerate() {
+            assert!(
+                a == b,
+                "1 and {threads} threads differ by step {}",
+                (k + 1) * 100
+            );
+        }
     }
 }
 
 #[test]
-fn one_thread_and_two_give_the_same_bits() {
+fn one_two_and_three_threads_give_the_same_bits() {
     threads_agree(&example("column_collapse", widen));
 }
 
@@ -144,7 +152,7 @@ fn the_four_lane_kernel_gives_the_bits_of_the_scalar_law() {
 }
 
 #[test]
-fn one_thread_and_two_give_the_same_bits_in_the_four_lane_kernel() {
+fn one_two_and_three_threads_give_the_same_bits_in_the_four_lane_kernel() {
     threads_agree(&one_material(false, widen));
 }
 
@@ -164,7 +172,7 @@ fn pile(twin: bool) -> Scene {
 }
 
 #[test]
-fn one_thread_and_two_give_the_same_bits_on_a_settled_pile() {
+fn one_two_and_three_threads_give_the_same_bits_on_a_settled_pile() {
     threads_agree(&pile(false));
     threads_agree(&pile(true));
 }

@@ -218,7 +218,7 @@ pub fn normal_force(
 const MAX_EVALUATIONS: usize = 8;
 
 /// The rate of the overlap over the half step before now: the predicted velocities less this
-/// contact's last half kick, `base = -v_rel.n + fn_old dt/2 / m*`.
+/// contact's last half kick, `base = -vn + fn_old dt/2 / m*`.
 #[inline(always)]
 fn base_rate(c: &LawInput) -> f64 {
     -c.vn + 0.5 * c.dt * c.inv_mass * c.fn_old

@@ -38,8 +38,8 @@ fn history(contacts: &[Contact], cursor: &mut usize, i: u32, j: u32) -> Option<C
     merged(contacts, cursor, (i, j), |c| (c.i, c.j)).copied()
 }
 
-/// Below twice this many pairs the loop stays on one thread.
-const CHUNK: usize = 512;
+/// Below this many pairs the loop stays on one thread.
+const PARALLEL_MIN: usize = 1024;
 
 /// Everything a disc-disc pair reads: the loop's invariants, copied out of the world so that
 /// the loop keeps them in registers.
@@ -49,9 +49,9 @@ struct PairInput<'a> {
     inv_mass: &'a [f64],
     material: &'a [u16],
     pairs: &'a PairTable,
-    /// The parameters of every pair, when the scene has one material.
-    uniform: Option<ContactParams>,
-    /// The parameters of the first material with itself (those of every pair with `PLAIN`).
+    /// True when the scene has one material: `first` then serves every pair.
+    one_material: bool,
+    /// The parameters of the first material with itself.
     first: ContactParams,
     model: NormalModel,
     onset: bool,
@@ -81,7 +81,7 @@ impl<'a> PairInput<'a> {
             inv_mass: &w.discs.inv_mass,
             material: &w.discs.material,
             pairs: &w.pairs,
-            uniform: (w.pairs.len() == 1).then(|| *w.pairs.get(0, 0)),
+            one_material: w.pairs.len() == 1,
             first: w.pairs.first(),
             model: s.model,
             onset: s.onset,
@@ -109,7 +109,7 @@ impl<'a> PairInput<'a> {
     /// True for the common case that the kernel with `PLAIN` serves: one material, the
     /// onset treatment on, no stiffness-proportional damping.
     fn plain(&self) -> bool {
-        self.uniform.is_some() && self.onset && self.beta == 0.0
+        self.one_material && self.onset && self.beta == 0.0
     }
 
     /// The contact of `l` now (updating its history), or `None` when the pair does not touch;
@@ -167,13 +167,12 @@ impl<'a> PairInput<'a> {
         let t = n.perp();
         // The spins move the contact points along `t` only.
         let dv = bi.vel - bj.vel;
-        let params = match &self.uniform {
-            // With PLAIN there is one material.
-            _ if PLAIN => &self.first,
-            Some(p) => p,
-            None => self
-                .pairs
-                .get(v.material[iu] as usize, v.material[ju] as usize),
+        // With PLAIN there is one material.
+        let params = if PLAIN || self.one_material {
+            &self.first
+        } else {
+            self.pairs
+                .get(v.material[iu] as usize, v.material[ju] as usize)
         };
         let out = law(&LawInput {
             params,
@@ -331,7 +330,7 @@ impl World {
         let mut split = std::mem::take(&mut self.split);
         let input = PairInput::new(self, margin);
         let threads = rayon::current_num_threads();
-        let deep = if threads == 1 || links.len() < 2 * CHUNK {
+        let deep = if threads == 1 || links.len() < PARALLEL_MIN {
             input.run(&mut links, |_, l, o| {
                 let (iu, ju) = (l.i as usize, l.j as usize);
                 force[iu] += o.f;
