@@ -334,10 +334,11 @@ fn capped(x: f64, cap: f64) -> f64 {
 fn with_tangential(c: &LawInput, fn_: f64, frac: f64) -> LawOutput {
     let p = c.params;
     let (mut ft, mut ft_total, mut mr) = (0.0, 0.0, 0.0);
+    // The pushing part of the normal force, which caps both (a select, as the lanes of the
+    // pair loop do).
+    let pushing = if fn_ > 0.0 { fn_ } else { 0.0 };
     if p.mu > 0.0 {
         let vt = c.vt;
-        // The pushing part of the normal force (a select, as the lanes of the pair loop do).
-        let pushing = if fn_ > 0.0 { fn_ } else { 0.0 };
         let cap = p.mu * pushing;
         ft = capped(c.ft - p.kt * vt * c.dt * frac, cap);
         ft_total = ft;
@@ -348,7 +349,7 @@ fn with_tangential(c: &LawInput, fn_: f64, frac: f64) -> LawOutput {
     if p.mu_roll > 0.0 {
         let r_eff = c.r_eff;
         let kr = p.kt * r_eff * r_eff;
-        let cap = p.mu_roll * r_eff * fn_.max(0.0);
+        let cap = p.mu_roll * r_eff * pushing;
         mr = capped(c.mr - kr * c.omega_rel * c.dt * frac, cap);
     }
     LawOutput {

@@ -22,7 +22,7 @@ use super::world::{Body, Scratch, World};
 use glam::DVec2;
 
 /// What one disc-disc contact applies to `i` (and, opposite, to `j`).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) struct PairForce {
     /// Force on `i` (N).
     f: DVec2,
@@ -268,9 +268,6 @@ impl World {
         let margin = self.margin();
         let clock = self.timing.is_some().then(std::time::Instant::now);
         if self.settings.skin == 0.0 || self.neighbours.stale(margin) {
-            // The parallel path's buffers follow the list: freed before the rebuild, so that
-            // they never add to its peak (the old and the new list side by side).
-            self.split = Default::default();
             self.rebuild_neighbours(margin);
         }
         let detected = clock.map(|c| c.elapsed());
