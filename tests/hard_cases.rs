@@ -6,7 +6,7 @@
 mod common;
 use common::rel;
 use sand::scene::{DEFAULT_DT_SAFETY, Scene, SceneError, build};
-use sand::sim::detect::{Candidates, DetectInput, Nbs, brute_force};
+use sand::sim::detect::{Candidates, Nbs, brute_force};
 use sand::sim::{DVec2, Damping, SimError, World};
 use serde_json::{Value, json};
 use std::path::PathBuf;
@@ -206,13 +206,7 @@ fn onset_treatment_near_the_critical_step() {
 // Wide size ratio
 
 fn detect(w: &World, margin: f64, nbs: bool) -> Candidates {
-    let input = DetectInput {
-        pos: &w.discs.pos,
-        radius: &w.discs.radius,
-        prims: &w.prims,
-        active: &w.active,
-        margin,
-    };
+    let input = w.detect_input(margin);
     let mut out = Candidates::default();
     if nbs {
         Nbs::new().detect(&input, &mut out);

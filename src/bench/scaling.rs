@@ -119,13 +119,7 @@ pub fn detection(pile: &Pile, sizes: &[usize]) -> Table {
     for &n in sizes {
         let (atoms, width) = pile.sized(n);
         let w = pile::world(&pile::scene(&atoms, width, |_| {}));
-        let input = DetectInput {
-            pos: &w.discs.pos,
-            radius: &w.discs.radius,
-            prims: &w.prims,
-            active: &w.active,
-            margin: 1e-6,
-        };
+        let input = w.detect_input(1e-6);
         let (a, mut ca) = detect_time(&input, false, 20);
         let (b, mut cb) = if n <= 10_000 {
             detect_time(&input, true, 1)

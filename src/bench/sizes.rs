@@ -91,13 +91,7 @@ pub fn size_ratio(n: usize, steps: u64) -> Table {
         let (atoms, width) = shelf_packing(n, ratio, ratio as u64);
         let mut w: World = pile::world_direct(&atoms, width, Broad::Hierarchical);
         let margin = w.margin() + w.settings.skin;
-        let input = DetectInput {
-            pos: &w.discs.pos,
-            radius: &w.discs.radius,
-            prims: &w.prims,
-            active: &w.active,
-            margin,
-        };
+        let input = w.detect_input(margin);
         let (t_nbs, t_h, same) = detections(&input, 5);
         let (per_nbs, per_h) = (t_nbs * 1e9 / n as f64, t_h * 1e9 / n as f64);
         let (b_nbs, b_h) = *base.get_or_insert((per_nbs, per_h));

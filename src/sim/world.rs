@@ -238,22 +238,33 @@ impl World {
             + 1e-9 * self.discs.max_radius()
     }
 
-    /// Rebuilds the neighbour list for this step's `margin`.
-    pub(crate) fn rebuild_neighbours(&mut self, margin: f64) {
-        let d = &self.discs;
-        let input = DetectInput {
-            pos: &d.pos,
-            radius: &d.radius,
+    /// What the detectors read of the world now: the discs, the primitives and which of them
+    /// are present, with the candidate gap `margin`.
+    pub fn detect_input(&self, margin: f64) -> DetectInput<'_> {
+        DetectInput {
+            pos: &self.discs.pos,
+            radius: &self.discs.radius,
             prims: &self.prims,
             active: &self.active,
             margin,
-        };
-        let pairs = &self.pairs;
-        self.neighbours
-            .rebuild(&input, self.settings.skin, self.settings.broad, |i, j| {
+        }
+    }
+
+    /// Rebuilds the neighbour list for this step's `margin`.
+    pub(crate) fn rebuild_neighbours(&mut self, margin: f64) {
+        // Taken out while the world is read.
+        let mut neighbours = std::mem::take(&mut self.neighbours);
+        let (d, pairs) = (&self.discs, &self.pairs);
+        neighbours.rebuild(
+            &self.detect_input(margin),
+            self.settings.skin,
+            self.settings.broad,
+            |i, j| {
                 let (i, j) = (i as usize, j as usize);
                 (d.inv_mass[i] > 0.0 || d.inv_mass[j] > 0.0).then(|| pair_damp(d, pairs, i, j))
-            });
+            },
+        );
+        self.neighbours = neighbours;
     }
 
     /// Marks the neighbour list out of date: call after moving discs or changing walls by hand.
