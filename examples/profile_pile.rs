@@ -26,9 +26,10 @@ fn profile(n: usize, steps: u64) {
     }
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "{n} discs, {steps} steps: {:.3e} particle-steps/s, {} contacts, {} list builds",
+        "{n} discs, {steps} steps: {:.3e} particle-steps/s, {} contacts of {} listed pairs, {} list builds",
         n as f64 * steps as f64 / secs,
         w.contact_count(),
+        w.neighbours.links.len(),
         w.neighbours.builds
     );
     let t = w.timing.unwrap_or_default();

@@ -33,10 +33,11 @@ pub(crate) fn drift(
         d.mass.par_chunks(CHUNK),
         d.inv_mass.par_chunks(CHUNK),
         d.inv_inertia.par_chunks(CHUNK),
+        d.radius.par_chunks(CHUNK),
         bodies.par_chunks_mut(CHUNK),
     )
         .into_par_iter()
-        .map(|(x, v, angle, w, f, t, m, im, ii, b)| {
+        .map(|(x, v, angle, w, f, t, m, im, ii, r, b)| {
             let n = x.len();
             let (v, angle, w, f, t) = (
                 &mut v[..n],
@@ -45,7 +46,7 @@ pub(crate) fn drift(
                 &mut f[..n],
                 &mut t[..n],
             );
-            let (m, im, ii, b) = (&m[..n], &im[..n], &ii[..n], &mut b[..n]);
+            let (m, im, ii, r, b) = (&m[..n], &im[..n], &ii[..n], &r[..n], &mut b[..n]);
             let h = 0.5 * dt;
             let (mut drift2, mut pred2) = (0.0f64, 0.0f64);
             for k in 0..n {
@@ -68,6 +69,8 @@ pub(crate) fn drift(
                     pos: x[k],
                     vel: pv,
                     omega: pw,
+                    radius: r[k],
+                    inv_mass: im[k],
                 };
                 // Maxima by selects (a NaN is left out, as `f64::max` leaves it; the kick's
                 // checks catch it).

@@ -22,8 +22,10 @@
 use super::contact::Contact;
 use super::detect::{Candidates, DetectInput, HGrid, Nbs};
 
-/// One disc-disc pair of the list and its contact state.
+/// One disc-disc pair of the list and its contact state. `damp, ft, fn_, mr` follow one
+/// another, for the pair loop's lanes to read them in one 256-bit load.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
 pub struct Link {
     /// The discs, `i < j`.
     pub i: u32,
@@ -35,10 +37,10 @@ pub struct Link {
     pub damp: f64,
     /// Tangential spring force (N).
     pub ft: f64,
-    /// Rolling moment on `i` (N m).
-    pub mr: f64,
     /// Normal force of the last evaluation (N).
     pub fn_: f64,
+    /// Rolling moment on `i` (N m).
+    pub mr: f64,
 }
 
 impl Link {

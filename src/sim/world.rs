@@ -85,11 +85,12 @@ pub struct PhaseTimes {
     pub integration: std::time::Duration,
 }
 
-/// What the contact loop reads of a disc that changes every step: the position and the
-/// velocities predicted to the instant of the evaluation (the constants, radius, inverse mass
-/// and material, it reads from [`Discs`]).
+/// What the contact loop reads of a disc: the position and the velocities predicted to the
+/// instant of the evaluation, with the radius and the inverse mass beside them (the material
+/// it reads from [`Discs`]). One cache line, its halves `pos, vel` and `omega, radius,
+/// inv_mass` each one 256-bit load for the pair loop's lanes.
 #[derive(Clone, Copy, Debug, Default)]
-#[repr(C)]
+#[repr(C, align(64))]
 pub struct Body {
     /// Centre (m).
     pub pos: DVec2,
@@ -97,6 +98,10 @@ pub struct Body {
     pub vel: DVec2,
     /// Predicted angular velocity (rad/s).
     pub omega: f64,
+    /// Radius (m).
+    pub radius: f64,
+    /// Inverse mass (1/kg), zero for a fixed disc.
+    pub inv_mass: f64,
 }
 
 /// Scratch buffers of the step, kept to avoid allocating in the loop.
@@ -226,6 +231,8 @@ impl World {
                 pos: d.pos[i],
                 vel: d.vel[i],
                 omega: d.omega[i],
+                radius: d.radius[i],
+                inv_mass: d.inv_mass[i],
             })
             .collect();
     }

@@ -12,7 +12,7 @@
 //! scalar loop. The lanes are plain arithmetic ([`super::lane`]) that the compiler vectorises:
 //! with SSE2 on any x86-64, with AVX2 where the processor has it ([`use_avx2`]).
 
-use super::lane::F4;
+use super::lane::{F4, Mask, Wide};
 use super::{PairForce, PairInput, View};
 use crate::sim::material::NormalModel;
 use crate::sim::neighbours::Link;
@@ -47,6 +47,7 @@ pub(super) fn use_avx2(threads: usize) -> bool {
 const BLOCK: usize = 256;
 
 /// Four pairs' results, and which of them are lasting contacts.
+#[derive(Clone, Copy, Default)]
 struct Lanes {
     fx: [f64; 4],
     fy: [f64; 4],
@@ -58,6 +59,9 @@ struct Lanes {
     lasting: u32,
     /// Bit `s`: lane `s` overlaps more than the run allows.
     deep: u32,
+    /// Bit `s`: lane `s` is apart now and does not touch during the step (the first case
+    /// of `contact::onset_or_separation`).
+    apart: u32,
 }
 
 impl PairInput<'_> {
@@ -76,7 +80,7 @@ impl PairInput<'_> {
             // SAFETY: `use_avx2` chose AVX2 only where the processor has it.
             return unsafe { self.run_lanes_avx2(links, emit) };
         }
-        self.run_lanes_any(links, emit)
+        self.run_lanes_any::<false>(links, emit)
     }
 
     /// [`Self::run_lanes`] with AVX2 instructions.
@@ -87,12 +91,13 @@ impl PairInput<'_> {
         links: &mut [Link],
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
-        self.run_lanes_any(links, emit)
+        self.run_lanes_any::<true>(links, emit)
     }
 
-    /// [`Self::run_lanes`] for whatever instructions the caller is compiled for.
+    /// [`Self::run_lanes`] for whatever instructions the caller is compiled for; `AVX2` (in
+    /// [`Self::run_lanes_avx2`] only) reads the lanes' inputs with AVX2 loads.
     #[inline(always)]
-    fn run_lanes_any(
+    fn run_lanes_any<const AVX2: bool>(
         &self,
         links: &mut [Link],
         mut emit: impl FnMut(usize, &Link, &PairForce),
@@ -100,6 +105,7 @@ impl PairInput<'_> {
         let v = self.view();
         let mut deep = false;
         let mut found = [0u16; BLOCK];
+        let mut results = [Lanes::default(); BLOCK / 4];
         for (b, block) in links.chunks_mut(BLOCK).enumerate() {
             let base = b * BLOCK;
             let mut count = 0;
@@ -116,11 +122,23 @@ impl PairInput<'_> {
                     }
                 }
             }
-            for group in found[..count].chunks(4) {
-                let idx: [usize; 4] =
-                    std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
-                let r = self.lanes(&v, block, idx);
-                for (s, &k) in idx.iter().enumerate().take(group.len()) {
+            // The law of every group of four found, then the results in the links' order.
+            let found = &found[..count];
+            #[cfg(target_arch = "x86_64")]
+            if AVX2 {
+                // SAFETY: `AVX2` is set only in `run_lanes_avx2`, taken where the processor
+                // has AVX2.
+                unsafe { self.groups_avx2(&v, block, found, &mut results) };
+            } else {
+                self.groups(&v, block, found, &mut results);
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            self.groups(&v, block, found, &mut results);
+            let groups = count.div_ceil(4);
+            for (g, r) in results[..groups].iter().enumerate() {
+                let group = &found[4 * g..count.min(4 * g + 4)];
+                for (s, &k) in group.iter().enumerate() {
+                    let k = k as usize;
                     let l = &mut block[k];
                     if r.lasting & (1 << s) != 0 {
                         l.touching = true;
@@ -133,6 +151,8 @@ impl PairInput<'_> {
                         };
                         emit(base + k, l, &f);
                         deep |= r.deep & (1 << s) != 0;
+                    } else if r.apart & (1 << s) != 0 {
+                        l.release();
                     } else if let Some((f, too_deep)) = self.pair::<false, true>(&v, l) {
                         emit(base + k, l, &f);
                         deep |= too_deep;
@@ -143,50 +163,166 @@ impl PairInput<'_> {
         deep
     }
 
+    /// The groups of four links `found` (indices in `block`; a last group of fewer repeats
+    /// its last link) evaluated into `out`.
+    #[inline(always)]
+    fn groups(&self, v: &View, block: &[Link], found: &[u16], out: &mut [Lanes]) {
+        for (group, out) in found.chunks(4).zip(out) {
+            let idx = std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
+            *out = self.lanes(v, block, idx);
+        }
+    }
+
+    /// [`Self::groups`] with [`Self::lanes_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn groups_avx2(&self, v: &View, block: &[Link], found: &[u16], out: &mut [Lanes]) {
+        for (group, out) in found.chunks(4).zip(out) {
+            let idx = std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
+            // SAFETY: this function is compiled for AVX2, and called where the processor has it.
+            *out = unsafe { self.lanes_avx2(v, block, idx) };
+        }
+    }
+
     /// The test of [`PairInput::pair`] for up to four links: bit `s` set when the pair
     /// `four[s]` is within reach (lanes past the end repeat the last link).
     #[inline(always)]
     fn within(&self, v: &View, four: &[Link]) -> u32 {
         let idx: [usize; 4] = std::array::from_fn(|s| s.min(four.len() - 1));
-        let (i, j) = (
-            idx.map(|s| four[s].i as usize),
-            idx.map(|s| four[s].j as usize),
+        let (bi, bj) = (
+            idx.map(|s| &v.bodies[four[s].i as usize]),
+            idx.map(|s| &v.bodies[four[s].j as usize]),
         );
         let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
-        let dx = lane(&|s| v.bodies[i[s]].pos.x - v.bodies[j[s]].pos.x);
-        let dy = lane(&|s| v.bodies[i[s]].pos.y - v.bodies[j[s]].pos.y);
-        let reach = lane(&|s| v.radius[i[s]] + v.radius[j[s]]) + F4::splat(self.margin);
+        let dx = lane(&|s| bi[s].pos.x - bj[s].pos.x);
+        let dy = lane(&|s| bi[s].pos.y - bj[s].pos.y);
+        let reach = lane(&|s| bi[s].radius + bj[s].radius) + F4::splat(self.margin);
         (dx * dx + dy * dy).lt(reach * reach).bits()
     }
 
-    /// The lasting-contact law for the four links `idx` of `block` (see the module doc; the
-    /// operations are those of `PairInput::touch` and `contact::law`, lane by lane).
+    /// The lasting-contact law for the four links `idx` of `block`, their inputs gathered
+    /// lane by lane.
     #[inline(always)]
     fn lanes(&self, v: &View, block: &[Link], idx: [usize; 4]) -> Lanes {
         let l = idx.map(|k| &block[k]);
-        let (i, j) = (l.map(|l| l.i as usize), l.map(|l| l.j as usize));
-        let (bi, bj) = (i.map(|i| &v.bodies[i]), j.map(|j| &v.bodies[j]));
+        let (bi, bj) = (
+            l.map(|l| &v.bodies[l.i as usize]),
+            l.map(|l| &v.bodies[l.j as usize]),
+        );
         let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
-        let ri = lane(&|s| v.radius[i[s]]);
-        let rj = lane(&|s| v.radius[j[s]]);
-        let dx = lane(&|s| bi[s].pos.x - bj[s].pos.x);
-        let dy = lane(&|s| bi[s].pos.y - bj[s].pos.y);
-        let dvx = lane(&|s| bi[s].vel.x - bj[s].vel.x);
-        let dvy = lane(&|s| bi[s].vel.y - bj[s].vel.y);
-        let wi = lane(&|s| bi[s].omega);
-        let wj = lane(&|s| bj[s].omega);
-        let im = lane(&|s| v.inv_mass[i[s]] + v.inv_mass[j[s]]);
-        let damp = lane(&|s| l[s].damp);
-        let ft_old = lane(&|s| l[s].ft);
-        let fn_old = lane(&|s| l[s].fn_);
+        self.law4(Inputs {
+            ri: lane(&|s| bi[s].radius),
+            rj: lane(&|s| bj[s].radius),
+            dx: lane(&|s| bi[s].pos.x - bj[s].pos.x),
+            dy: lane(&|s| bi[s].pos.y - bj[s].pos.y),
+            dvx: lane(&|s| bi[s].vel.x - bj[s].vel.x),
+            dvy: lane(&|s| bi[s].vel.y - bj[s].vel.y),
+            wi: lane(&|s| bi[s].omega),
+            wj: lane(&|s| bj[s].omega),
+            im: lane(&|s| bi[s].inv_mass + bj[s].inv_mass),
+            damp: lane(&|s| l[s].damp),
+            ft_old: lane(&|s| l[s].ft),
+            fn_old: lane(&|s| l[s].fn_),
+        })
+    }
 
+    /// [`Self::lanes`] with the inputs read by 256-bit loads (a disc's `pos, vel`, its
+    /// `omega, radius, inv_mass`, a link's `damp, ft, fn_`) and turned into lanes by
+    /// transposes, the law in AVX registers: the same operations on the same values.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 (the function is inlined into [`Self::run_lanes_avx2`],
+    /// compiled for it).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn lanes_avx2(&self, v: &View, block: &[Link], idx: [usize; 4]) -> Lanes {
+        use super::lane::{V4, transpose};
+        // No closures here: they would not be compiled for AVX2.
+        let l = [
+            &block[idx[0]],
+            &block[idx[1]],
+            &block[idx[2]],
+            &block[idx[3]],
+        ];
+        let body = |k: u32| std::ptr::from_ref(&v.bodies[k as usize]).cast::<f64>();
+        let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
+        let bj = [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)];
+        // SAFETY: the processor has AVX2 (the caller's contract). `Body` is `repr(C)`, 64
+        // bytes: `pos, vel` are its first four f64, `omega, radius, inv_mass` and padding the
+        // next four. `Link` is `repr(C)` with `damp, ft, fn_, mr` in a row.
+        let (motion, own_i, own_j, link) = unsafe {
+            (
+                [
+                    V4::load(bi[0]) - V4::load(bj[0]),
+                    V4::load(bi[1]) - V4::load(bj[1]),
+                    V4::load(bi[2]) - V4::load(bj[2]),
+                    V4::load(bi[3]) - V4::load(bj[3]),
+                ],
+                [
+                    V4::load(bi[0].add(4)),
+                    V4::load(bi[1].add(4)),
+                    V4::load(bi[2].add(4)),
+                    V4::load(bi[3].add(4)),
+                ],
+                [
+                    V4::load(bj[0].add(4)),
+                    V4::load(bj[1].add(4)),
+                    V4::load(bj[2].add(4)),
+                    V4::load(bj[3].add(4)),
+                ],
+                [
+                    V4::load(&raw const l[0].damp),
+                    V4::load(&raw const l[1].damp),
+                    V4::load(&raw const l[2].damp),
+                    V4::load(&raw const l[3].damp),
+                ],
+            )
+        };
+        let [dx, dy, dvx, dvy] = transpose(motion);
+        let [wi, ri, imi, _] = transpose(own_i);
+        let [wj, rj, imj, _] = transpose(own_j);
+        let [damp, ft_old, fn_old, _] = transpose(link);
+        self.law4(Inputs {
+            ri,
+            rj,
+            dx,
+            dy,
+            dvx,
+            dvy,
+            wi,
+            wj,
+            im: imi + imj,
+            damp,
+            ft_old,
+            fn_old,
+        })
+    }
+
+    /// The lasting-contact law of four pairs (see the module doc; the operations are those of
+    /// `PairInput::touch` and `contact::law`, lane by lane).
+    #[inline(always)]
+    fn law4<W: Wide>(&self, x: Inputs<W>) -> Lanes {
+        let Inputs {
+            ri,
+            rj,
+            dx,
+            dy,
+            dvx,
+            dvy,
+            wi,
+            wj,
+            im,
+            damp,
+            ft_old,
+            fn_old,
+        } = x;
         let p = &self.first;
-        let zero = F4::splat(0.0);
-        let (kn, dt) = (F4::splat(p.kn), F4::splat(self.dt));
-        let h = F4::splat(0.5 * self.dt);
+        let zero = W::splat(0.0);
+        let (kn, dt) = (W::splat(p.kn), W::splat(self.dt));
+        let h = W::splat(0.5 * self.dt);
 
         let dist = (dx * dx + dy * dy).sqrt();
-        let inv = F4::splat(1.0) / dist;
+        let inv = W::splat(1.0) / dist;
         let (nx, ny) = (dx * inv, dy * inv);
         let overlap = ri + rj - dist;
         // vn = dv.n, vt = dv.t - (wi ri + wj rj), with t = n.perp() = (-ny, nx).
@@ -195,7 +331,7 @@ impl PairInput<'_> {
         // contact::base_rate and contact::lasting_normal_force.
         let base = -vn + h * im * fn_old;
         let hm = h * im;
-        let f = (kn * overlap + damp * base) / (F4::splat(1.0) + damp * hm);
+        let f = (kn * overlap + damp * base) / (W::splat(1.0) + damp * hm);
         let front = base - dt * im * f;
         let mut lasting = overlap.gt(h * base)
             & (overlap + h * front).gt(zero)
@@ -206,23 +342,51 @@ impl PairInput<'_> {
         }
         // contact::with_tangential with the whole step in contact.
         let ft = if p.mu > 0.0 {
-            let cap = F4::splat(p.mu) * f.gt(zero).select(f, zero);
-            let x = ft_old - F4::splat(p.kt) * vt * dt;
+            let cap = W::splat(p.mu) * f.gt(zero).select(f, zero);
+            let x = ft_old - W::splat(p.kt) * vt * dt;
             x.gt(cap).select(cap, x.lt(-cap).select(-cap, x))
         } else {
             zero
         };
+        // contact::onset_or_separation's first case: apart now, and all step long.
+        let one = W::splat(1.0);
+        let apart = overlap.le(zero)
+            & base
+                .gt(zero)
+                .select(
+                    overlap + h * base,
+                    fn_old.eq(zero).select(overlap - h * base, one),
+                )
+                .le(zero);
         let smaller = ri.lt(rj).select(ri, rj);
-        let deep = overlap.gt(F4::splat(self.max_overlap) * smaller);
+        let deep = overlap.gt(W::splat(self.max_overlap) * smaller);
         Lanes {
-            fx: (nx * f + -ny * ft).0,
-            fy: (ny * f + nx * ft).0,
-            ti: (-ri * ft).0,
-            tj: (-rj * ft).0,
-            ft: ft.0,
-            fn_: f.0,
+            fx: (nx * f + -ny * ft).lanes(),
+            fy: (ny * f + nx * ft).lanes(),
+            ti: (-ri * ft).lanes(),
+            tj: (-rj * ft).lanes(),
+            ft: ft.lanes(),
+            fn_: f.lanes(),
             lasting: lasting.bits(),
             deep: deep.bits(),
+            apart: apart.bits(),
         }
     }
+}
+
+/// The inputs of four pairs' law, lane `s` for pair `s`: the radii, the relative position
+/// and velocity `i - j`, the spins, the sum of the inverse masses and the link's state.
+struct Inputs<W> {
+    ri: W,
+    rj: W,
+    dx: W,
+    dy: W,
+    dvx: W,
+    dvy: W,
+    wi: W,
+    wj: W,
+    im: W,
+    damp: W,
+    ft_old: W,
+    fn_old: W,
 }

@@ -45,8 +45,6 @@ const PARALLEL_MIN: usize = 1024;
 /// the loop keeps them in registers.
 struct PairInput<'a> {
     bodies: &'a [Body],
-    radius: &'a [f64],
-    inv_mass: &'a [f64],
     material: &'a [u16],
     pairs: &'a PairTable,
     /// True when the scene has one material: `first` then serves every pair.
@@ -67,8 +65,6 @@ struct PairInput<'a> {
 /// link's discs covers them all.
 struct View<'a> {
     bodies: &'a [Body],
-    radius: &'a [f64],
-    inv_mass: &'a [f64],
     material: &'a [u16],
 }
 
@@ -77,8 +73,6 @@ impl<'a> PairInput<'a> {
         let s = &w.settings;
         Self {
             bodies: &w.scratch.bodies,
-            radius: &w.discs.radius,
-            inv_mass: &w.discs.inv_mass,
             material: &w.discs.material,
             pairs: &w.pairs,
             one_material: w.pairs.len() == 1,
@@ -100,8 +94,6 @@ impl<'a> PairInput<'a> {
         let n = self.bodies.len();
         View {
             bodies: self.bodies,
-            radius: &self.radius[..n],
-            inv_mass: &self.inv_mass[..n],
             material: &self.material[..n],
         }
     }
@@ -123,7 +115,7 @@ impl<'a> PairInput<'a> {
     ) -> Option<(PairForce, bool)> {
         let (iu, ju) = (l.i as usize, l.j as usize);
         let (bi, bj) = (&v.bodies[iu], &v.bodies[ju]);
-        let (ri, rj) = (v.radius[iu], v.radius[ju]);
+        let (ri, rj) = (bi.radius, bj.radius);
         let delta = bi.pos - bj.pos;
         // The same test as the detectors' `near_discs`.
         let reach = ri + rj + self.margin;
@@ -162,7 +154,7 @@ impl<'a> PairInput<'a> {
     ) -> Option<(PairForce, bool)> {
         let (iu, ju) = (l.i as usize, l.j as usize);
         let (bi, bj) = (&v.bodies[iu], &v.bodies[ju]);
-        let (ri, rj) = (v.radius[iu], v.radius[ju]);
+        let (ri, rj) = (bi.radius, bj.radius);
         let overlap = ri + rj - dist;
         let t = n.perp();
         // The spins move the contact points along `t` only.
@@ -187,7 +179,7 @@ impl<'a> PairInput<'a> {
             ft: l.ft,
             mr: l.mr,
             onset: PLAIN || self.onset,
-            inv_mass: v.inv_mass[iu] + v.inv_mass[ju],
+            inv_mass: bi.inv_mass + bj.inv_mass,
             fn_old: l.fn_,
             beta: if PLAIN { 0.0 } else { self.beta },
         });
