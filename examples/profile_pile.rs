@@ -26,11 +26,13 @@ fn profile(n: usize, steps: u64) {
     }
     let secs = start.elapsed().as_secs_f64();
     println!(
-        "{n} discs, {steps} steps: {:.3e} particle-steps/s, {} contacts of {} listed pairs, {} list builds",
+        "{n} discs, {steps} steps: {:.3e} particle-steps/s, {} contacts of {} listed pairs, {} list builds, {} near pairs, {} sifts",
         n as f64 * steps as f64 / secs,
         w.contact_count(),
         w.neighbours.links.len(),
-        w.neighbours.builds
+        w.neighbours.builds,
+        w.neighbours.near.lists.iter().map(Vec::len).sum::<usize>(),
+        w.neighbours.near.sifts
     );
     let t = w.timing.unwrap_or_default();
     let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * steps as f64);

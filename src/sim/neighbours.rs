@@ -72,6 +72,61 @@ pub(crate) fn merged<'a, T>(
     items.get(*cursor).filter(|x| key_of(x) == key)
 }
 
+/// The part of the list that the four-lane kernel evaluates: the links within a narrower
+/// cutoff than the list's ([`Near::next_cutoff`]), with the same bound on travel as
+/// the list. A link left out was at least that far apart, so it stays out of the step's reach
+/// while `2 travel + margin` stays below `cutoff`; the links are sifted again when it does not
+/// (or after the list is rebuilt, or cut into other parts). A settled pile is then not sifted
+/// at all after its first step, and every step evaluates only the pairs near contact; a flow
+/// is sifted every few steps.
+#[derive(Clone, Debug, Default)]
+pub struct Near {
+    /// For each part of the pair loop (one on one thread), the indices of its links within
+    /// `cutoff` at the last sift, ascending, counted from the part's first link.
+    pub lists: Vec<Vec<u32>>,
+    /// The gap below which a link was taken at the last sift (m).
+    pub cutoff: f64,
+    /// Bound on any disc's displacement since the last sift (m).
+    pub travel: f64,
+    /// Bound on any disc's displacement in the last step (m).
+    pub last_travel: f64,
+    /// The list build and the part count of the last sift.
+    pub(crate) key: Option<(u64, usize)>,
+    /// Sifts so far.
+    pub sifts: u64,
+}
+
+/// The near cutoff's width beyond the step's margin: what the discs would travel in
+/// `NEAR_STEPS` steps at the speed of the last, so that a sift serves that many steps, at most
+/// `NEAR_SKIN_MAX` of the list's skin.
+pub const NEAR_STEPS: f64 = 16.0;
+/// See [`NEAR_STEPS`].
+pub const NEAR_SKIN_MAX: f64 = 0.125;
+
+impl Near {
+    /// True when the lists no longer cover every link within `margin`, or are not those of
+    /// list build `builds` cut into `parts`.
+    pub fn stale(&self, margin: f64, builds: u64, parts: usize) -> bool {
+        self.key != Some((builds, parts)) || 2.0 * self.travel + margin > self.cutoff
+    }
+
+    /// The cutoff of a sift now, for the step's `margin` and the list's `skin`.
+    pub fn next_cutoff(&self, margin: f64, skin: f64) -> f64 {
+        margin + (2.0 * NEAR_STEPS * self.last_travel).min(NEAR_SKIN_MAX * skin)
+    }
+
+    /// Starts a sift with gap `cutoff` of list build `builds` in `parts`; returns the lists,
+    /// one per part.
+    pub(crate) fn sift(&mut self, cutoff: f64, builds: u64, parts: usize) -> &mut [Vec<u32>] {
+        self.cutoff = cutoff;
+        self.travel = 0.0;
+        self.key = Some((builds, parts));
+        self.sifts += 1;
+        self.lists.resize_with(parts, Vec::new);
+        &mut self.lists[..parts]
+    }
+}
+
 /// Which broad phase builds the list.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Broad {
@@ -99,6 +154,8 @@ pub struct Neighbours {
     pub valid: bool,
     /// Rebuilds so far.
     pub builds: u64,
+    /// The links near contact, for the four-lane kernel.
+    pub near: Near,
     cand: Candidates,
     nbs: Nbs,
     hgrid: HGrid,

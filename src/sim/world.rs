@@ -381,7 +381,10 @@ impl World {
         let (drift2, pred2) =
             integrate::drift(d, &mut s.bodies, self.settings.gravity, dt, self.spin);
         s.vmax_pred = pred2.sqrt();
-        self.neighbours.travel += drift2.sqrt() * dt;
+        let travel = drift2.sqrt() * dt;
+        self.neighbours.travel += travel;
+        self.neighbours.near.travel += travel;
+        self.neighbours.near.last_travel = travel;
         self.time += dt;
         self.steps += 1;
         let drifted = clock.map(|c| c.elapsed());

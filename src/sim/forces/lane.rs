@@ -4,7 +4,7 @@
 //! and, on x86-64, [`V4`], one AVX register, for the kernel compiled with AVX2. The bits are the
 //! same in every case: each lane is the one correctly rounded IEEE operation.
 
-use std::ops::{Add, BitAnd, BitAndAssign, Div, Mul, Neg, Sub};
+use std::ops::{Add, BitAnd, BitAndAssign, BitOr, Div, Mul, Neg, Sub};
 
 /// Four f64 lanes and the operations of the pair law on them.
 pub(super) trait Wide:
@@ -27,6 +27,8 @@ pub(super) trait Wide:
     fn lt(self, o: Self) -> Self::Mask;
     /// Lanes where `self <= o`.
     fn le(self, o: Self) -> Self::Mask;
+    /// Lanes where `self >= o`.
+    fn ge(self, o: Self) -> Self::Mask;
     /// Lanes where `self == o`.
     fn eq(self, o: Self) -> Self::Mask;
     /// The four values.
@@ -35,7 +37,9 @@ pub(super) trait Wide:
 
 /// Four lanes of a comparison: all ones where true, zero where false (the form of SIMD
 /// comparisons, so that the compiler keeps them in vector registers).
-pub(super) trait Mask<W>: Copy + BitAnd<Output = Self> + BitAndAssign {
+pub(super) trait Mask<W>:
+    Copy + BitAnd<Output = Self> + BitAndAssign + BitOr<Output = Self>
+{
     /// `a` where true, `b` where false.
     fn select(self, a: W, b: W) -> W;
     /// Bit `s` set where lane `s` is true.
@@ -103,6 +107,11 @@ impl Wide for F4 {
     }
 
     #[inline(always)]
+    fn ge(self, o: Self) -> M4 {
+        self.cmp(o, |a, b| a >= b)
+    }
+
+    #[inline(always)]
     fn eq(self, o: Self) -> M4 {
         self.cmp(o, |a, b| a == b)
     }
@@ -133,6 +142,14 @@ impl BitAnd for M4 {
     #[inline(always)]
     fn bitand(self, o: Self) -> Self {
         Self(std::array::from_fn(|s| self.0[s] & o.0[s]))
+    }
+}
+
+impl BitOr for M4 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        Self(std::array::from_fn(|s| self.0[s] | o.0[s]))
     }
 }
 
@@ -178,7 +195,7 @@ pub(super) struct V4(std::arch::x86_64::__m256d);
 mod avx {
     use super::{Mask, V4, Wide};
     use std::arch::x86_64::*;
-    use std::ops::{Add, BitAnd, BitAndAssign, Div, Mul, Neg, Sub};
+    use std::ops::{Add, BitAnd, BitAndAssign, BitOr, Div, Mul, Neg, Sub};
 
     /// The comparisons of [`V4`].
     #[derive(Clone, Copy, Debug)]
@@ -254,6 +271,11 @@ mod avx {
         }
 
         #[inline(always)]
+        fn ge(self, o: Self) -> V4Mask {
+            V4Mask(unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, o.0) })
+        }
+
+        #[inline(always)]
         fn eq(self, o: Self) -> V4Mask {
             V4Mask(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, o.0) })
         }
@@ -283,6 +305,14 @@ mod avx {
         #[inline(always)]
         fn bitand(self, o: Self) -> Self {
             Self(unsafe { _mm256_and_pd(self.0, o.0) })
+        }
+    }
+
+    impl BitOr for V4Mask {
+        type Output = Self;
+        #[inline(always)]
+        fn bitor(self, o: Self) -> Self {
+            Self(unsafe { _mm256_or_pd(self.0, o.0) })
         }
     }
 

@@ -2,15 +2,19 @@
 //! no stiffness-proportional damping, no rolling resistance (`PairInput::plain`).
 //!
 //! A block of links is first sifted for the pairs within reach (no branch on the outcome, which
-//! no predictor guesses); the pairs found are then evaluated in lanes of four. The law of a
+//! no predictor guesses); the pairs found are then evaluated in groups of four, all the block's
+//! groups at once, and their results added to the discs in the links' order. The law of a
 //! lasting contact is straight-line arithmetic, the same operations in the same order as
 //! [`crate::sim::contact::law`]'s lasting path, so a lane gives the bits that the scalar law
 //! gives. Four independent chains of a square root and two divisions run at once, which the
-//! scalar loop, bound by that chain's latency, cannot do. A pair that is not a lasting contact
-//! (onset, separation, coincident centres) takes the scalar law, in its place in the order of
-//! the links: the results, and the order in which they are added to the discs, are those of the
-//! scalar loop. The lanes are plain arithmetic ([`super::lane`]) that the compiler vectorises:
-//! with SSE2 on any x86-64, with AVX2 where the processor has it ([`use_avx2`]).
+//! scalar loop, bound by that chain's latency, cannot do. A pair apart all step is released in
+//! the lanes too; any other that is not a lasting contact (onset, separation, coincident
+//! centres) takes the scalar law, in its place in the order of the links: the results, and the
+//! order in which they are added to the discs, are those of the scalar loop.
+//!
+//! The law is written once over [`Wide`]: in plain per-lane arithmetic ([`F4`]) that the
+//! compiler vectorises for any x86-64 (SSE2), and in AVX registers ([`super::lane::V4`]), its
+//! inputs read by 256-bit loads, where the processor has AVX2 ([`use_avx2`]).
 
 use super::lane::{F4, Mask, Wide};
 use super::{PairForce, PairInput, View};
@@ -18,29 +22,20 @@ use crate::sim::material::NormalModel;
 use crate::sim::neighbours::Link;
 use glam::DVec2;
 
-/// Whether the lanes take AVX2 on a pool of `threads`: where the processor has it, on one
-/// thread. On this kind of machine (2 vCPUs of a Zen 2 EPYC) AVX2 is 10% faster than SSE2 on
-/// one thread and 6 to 12% slower on two, whose vCPUs likely share a core's FP units on the
-/// host. `SAND_LANES=avx2` or `sse2` overrides the choice (the bits are the same either way).
-pub(super) fn use_avx2(threads: usize) -> bool {
+/// Whether the lanes take AVX2: where the processor has it. `SAND_LANES=sse2` asks for the
+/// kernel of any x86-64 instead (and `avx2` for AVX2, where the processor has it); the bits are
+/// the same either way.
+pub(super) fn use_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        static CHOICE: std::sync::OnceLock<(bool, Option<bool>)> = std::sync::OnceLock::new();
-        let (has, forced) = *CHOICE.get_or_init(|| {
-            let forced = match std::env::var("SAND_LANES").as_deref() {
-                Ok("avx2") => Some(true),
-                Ok("sse2") => Some(false),
-                _ => None,
-            };
-            (std::arch::is_x86_feature_detected!("avx2"), forced)
-        });
-        has && forced.unwrap_or(threads == 1)
+        static CHOICE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *CHOICE.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::env::var("SAND_LANES").as_deref() != Ok("sse2")
+        })
     }
     #[cfg(not(target_arch = "x86_64"))]
-    {
-        let _ = threads;
-        false
-    }
+    false
 }
 
 /// Links sifted at a time (the candidates' indices live on the stack).
@@ -59,28 +54,32 @@ struct Lanes {
     lasting: u32,
     /// Bit `s`: lane `s` overlaps more than the run allows.
     deep: u32,
-    /// Bit `s`: lane `s` is apart now and does not touch during the step (the first case
-    /// of `contact::onset_or_separation`).
+    /// Bit `s`: lane `s` is out of reach, or apart now and all step long (the first case of
+    /// `contact::onset_or_separation`).
     apart: u32,
 }
 
 impl PairInput<'_> {
-    /// Evaluates `links`, calling `emit(k, force)` for each pair `k` in contact, in the order
-    /// of the links; returns whether some pair overlaps too deeply. Compiled twice: for any
-    /// x86-64 (SSE2, two lanes per instruction) and for AVX2 (four), taken as [`use_avx2`]
-    /// chose; the operations, and so the bits, are the same.
+    /// Evaluates the links of `links` listed in `near`, calling `emit(k, link, force)` for
+    /// each pair `k` in contact, in the order of the links; returns whether some pair overlaps
+    /// too deeply. With `sift`, `near` is first made anew: the links within that cutoff (see
+    /// [`crate::sim::neighbours::Near`]), the others released. Compiled twice: for any x86-64
+    /// (SSE2) and for AVX2, taken as [`use_avx2`] chose; the operations, and so the bits, are
+    /// the same.
     #[inline(always)]
     pub(super) fn run_lanes(
         &self,
         links: &mut [Link],
+        near: &mut Vec<u32>,
+        sift: Option<f64>,
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `use_avx2` chose AVX2 only where the processor has it.
-            return unsafe { self.run_lanes_avx2(links, emit) };
+            return unsafe { self.run_lanes_avx2(links, near, sift, emit) };
         }
-        self.run_lanes_any::<false>(links, emit)
+        self.run_lanes_any::<false>(links, near, sift, emit)
     }
 
     /// [`Self::run_lanes`] with AVX2 instructions.
@@ -89,57 +88,45 @@ impl PairInput<'_> {
     fn run_lanes_avx2(
         &self,
         links: &mut [Link],
+        near: &mut Vec<u32>,
+        sift: Option<f64>,
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
-        self.run_lanes_any::<true>(links, emit)
+        self.run_lanes_any::<true>(links, near, sift, emit)
     }
 
     /// [`Self::run_lanes`] for whatever instructions the caller is compiled for; `AVX2` (in
-    /// [`Self::run_lanes_avx2`] only) reads the lanes' inputs with AVX2 loads.
+    /// [`Self::run_lanes_avx2`] only) evaluates the groups in AVX registers.
     #[inline(always)]
     fn run_lanes_any<const AVX2: bool>(
         &self,
         links: &mut [Link],
+        near: &mut Vec<u32>,
+        sift: Option<f64>,
         mut emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
         let v = self.view();
+        if let Some(cutoff) = sift {
+            self.sift(&v, links, near, cutoff);
+        }
         let mut deep = false;
-        let mut found = [0u16; BLOCK];
         let mut results = [Lanes::default(); BLOCK / 4];
-        for (b, block) in links.chunks_mut(BLOCK).enumerate() {
-            let base = b * BLOCK;
-            let mut count = 0;
-            for (q, four) in block.chunks_mut(4).enumerate() {
-                let within = self.within(&v, four);
-                for (s, l) in four.iter_mut().enumerate() {
-                    let inside = (within >> s) & 1;
-                    found[count] = (4 * q + s) as u16;
-                    count += inside as usize;
-                    // One branch, on a case that is rare (a contact that ended): out of reach
-                    // and touching at the last step.
-                    if u32::from(l.touching) > inside {
-                        l.release();
-                    }
-                }
-            }
-            // The law of every group of four found, then the results in the links' order.
-            let found = &found[..count];
+        // The law of every group of four of a block, then the results in the links' order.
+        for block in near.chunks(BLOCK) {
             #[cfg(target_arch = "x86_64")]
             if AVX2 {
                 // SAFETY: `AVX2` is set only in `run_lanes_avx2`, taken where the processor
                 // has AVX2.
-                unsafe { self.groups_avx2(&v, block, found, &mut results) };
+                unsafe { self.groups_avx2(&v, links, block, &mut results) };
             } else {
-                self.groups(&v, block, found, &mut results);
+                self.groups(&v, links, block, &mut results);
             }
             #[cfg(not(target_arch = "x86_64"))]
-            self.groups(&v, block, found, &mut results);
-            let groups = count.div_ceil(4);
-            for (g, r) in results[..groups].iter().enumerate() {
-                let group = &found[4 * g..count.min(4 * g + 4)];
+            self.groups(&v, links, block, &mut results);
+            for (group, r) in block.chunks(4).zip(&results) {
                 for (s, &k) in group.iter().enumerate() {
                     let k = k as usize;
-                    let l = &mut block[k];
+                    let l = &mut links[k];
                     if r.lasting & (1 << s) != 0 {
                         l.touching = true;
                         l.ft = r.ft[s];
@@ -149,12 +136,12 @@ impl PairInput<'_> {
                             ti: r.ti[s],
                             tj: r.tj[s],
                         };
-                        emit(base + k, l, &f);
+                        emit(k, l, &f);
                         deep |= r.deep & (1 << s) != 0;
                     } else if r.apart & (1 << s) != 0 {
                         l.release();
                     } else if let Some((f, too_deep)) = self.pair::<false, true>(&v, l) {
-                        emit(base + k, l, &f);
+                        emit(k, l, &f);
                         deep |= too_deep;
                     }
                 }
@@ -163,31 +150,55 @@ impl PairInput<'_> {
         deep
     }
 
-    /// The groups of four links `found` (indices in `block`; a last group of fewer repeats
+    /// Makes `near` the links within `cutoff` (the detectors' test with `cutoff` for the
+    /// margin), in order, and releases the others: they are out of reach until the next sift.
+    /// Four links at a time, with no branch on the outcome, which no predictor guesses.
+    #[inline(always)]
+    fn sift(&self, v: &View, links: &mut [Link], near: &mut Vec<u32>, cutoff: f64) {
+        near.clear();
+        near.resize(links.len() + 4, 0);
+        let mut count = 0;
+        for (q, four) in links.chunks_mut(4).enumerate() {
+            let within = self.within(v, four, cutoff);
+            for (s, l) in four.iter_mut().enumerate() {
+                let inside = (within >> s) & 1;
+                near[count] = (4 * q + s) as u32;
+                count += inside as usize;
+                // One branch, on a case that is rare (a contact that ended): out of reach and
+                // touching at the last step.
+                if u32::from(l.touching) > inside {
+                    l.release();
+                }
+            }
+        }
+        near.truncate(count);
+    }
+
+    /// The groups of four links `found` (indices in `links`; a last group of fewer repeats
     /// its last link) evaluated into `out`.
     #[inline(always)]
-    fn groups(&self, v: &View, block: &[Link], found: &[u16], out: &mut [Lanes]) {
+    fn groups(&self, v: &View, links: &[Link], found: &[u32], out: &mut [Lanes]) {
         for (group, out) in found.chunks(4).zip(out) {
             let idx = std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
-            *out = self.lanes(v, block, idx);
+            *out = self.lanes(v, links, idx);
         }
     }
 
     /// [`Self::groups`] with [`Self::lanes_avx2`].
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn groups_avx2(&self, v: &View, block: &[Link], found: &[u16], out: &mut [Lanes]) {
+    fn groups_avx2(&self, v: &View, links: &[Link], found: &[u32], out: &mut [Lanes]) {
         for (group, out) in found.chunks(4).zip(out) {
             let idx = std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
             // SAFETY: this function is compiled for AVX2, and called where the processor has it.
-            *out = unsafe { self.lanes_avx2(v, block, idx) };
+            *out = unsafe { self.lanes_avx2(v, links, idx) };
         }
     }
 
-    /// The test of [`PairInput::pair`] for up to four links: bit `s` set when the pair
-    /// `four[s]` is within reach (lanes past the end repeat the last link).
+    /// The test of [`PairInput::pair`] for up to four links with the margin `cutoff`: bit `s`
+    /// set when the pair `four[s]` is within reach (lanes past the end repeat the last link).
     #[inline(always)]
-    fn within(&self, v: &View, four: &[Link]) -> u32 {
+    fn within(&self, v: &View, four: &[Link], cutoff: f64) -> u32 {
         let idx: [usize; 4] = std::array::from_fn(|s| s.min(four.len() - 1));
         let (bi, bj) = (
             idx.map(|s| &v.bodies[four[s].i as usize]),
@@ -196,15 +207,15 @@ impl PairInput<'_> {
         let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
         let dx = lane(&|s| bi[s].pos.x - bj[s].pos.x);
         let dy = lane(&|s| bi[s].pos.y - bj[s].pos.y);
-        let reach = lane(&|s| bi[s].radius + bj[s].radius) + F4::splat(self.margin);
+        let reach = lane(&|s| bi[s].radius + bj[s].radius) + F4::splat(cutoff);
         (dx * dx + dy * dy).lt(reach * reach).bits()
     }
 
-    /// The lasting-contact law for the four links `idx` of `block`, their inputs gathered
+    /// The lasting-contact law for the four links `idx` of `links`, their inputs gathered
     /// lane by lane.
     #[inline(always)]
-    fn lanes(&self, v: &View, block: &[Link], idx: [usize; 4]) -> Lanes {
-        let l = idx.map(|k| &block[k]);
+    fn lanes(&self, v: &View, links: &[Link], idx: [usize; 4]) -> Lanes {
+        let l = idx.map(|k| &links[k]);
         let (bi, bj) = (
             l.map(|l| &v.bodies[l.i as usize]),
             l.map(|l| &v.bodies[l.j as usize]),
@@ -235,14 +246,14 @@ impl PairInput<'_> {
     /// compiled for it).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn lanes_avx2(&self, v: &View, block: &[Link], idx: [usize; 4]) -> Lanes {
+    unsafe fn lanes_avx2(&self, v: &View, links: &[Link], idx: [usize; 4]) -> Lanes {
         use super::lane::{V4, transpose};
         // No closures here: they would not be compiled for AVX2.
         let l = [
-            &block[idx[0]],
-            &block[idx[1]],
-            &block[idx[2]],
-            &block[idx[3]],
+            &links[idx[0]],
+            &links[idx[1]],
+            &links[idx[2]],
+            &links[idx[3]],
         ];
         let body = |k: u32| std::ptr::from_ref(&v.bodies[k as usize]).cast::<f64>();
         let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
@@ -321,7 +332,8 @@ impl PairInput<'_> {
         let (kn, dt) = (W::splat(p.kn), W::splat(self.dt));
         let h = W::splat(0.5 * self.dt);
 
-        let dist = (dx * dx + dy * dy).sqrt();
+        let dist2 = dx * dx + dy * dy;
+        let dist = dist2.sqrt();
         let inv = W::splat(1.0) / dist;
         let (nx, ny) = (dx * inv, dy * inv);
         let overlap = ri + rj - dist;
@@ -333,7 +345,11 @@ impl PairInput<'_> {
         let hm = h * im;
         let f = (kn * overlap + damp * base) / (W::splat(1.0) + damp * hm);
         let front = base - dt * im * f;
-        let mut lasting = overlap.gt(h * base)
+        // The reach test of `PairInput::pair`: the near list may hold pairs out of reach.
+        let reach = ri + rj + W::splat(self.margin);
+        let (inside, outside) = (dist2.lt(reach * reach), dist2.ge(reach * reach));
+        let mut lasting = inside
+            & overlap.gt(h * base)
             & (overlap + h * front).gt(zero)
             & overlap.gt(zero)
             & dist.gt(zero);
@@ -350,14 +366,15 @@ impl PairInput<'_> {
         };
         // contact::onset_or_separation's first case: apart now, and all step long.
         let one = W::splat(1.0);
-        let apart = overlap.le(zero)
-            & base
-                .gt(zero)
-                .select(
-                    overlap + h * base,
-                    fn_old.eq(zero).select(overlap - h * base, one),
-                )
-                .le(zero);
+        let apart = outside
+            | overlap.le(zero)
+                & base
+                    .gt(zero)
+                    .select(
+                        overlap + h * base,
+                        fn_old.eq(zero).select(overlap - h * base, one),
+                    )
+                    .le(zero);
         let smaller = ri.lt(rj).select(ri, rj);
         let deep = overlap.gt(W::splat(self.max_overlap) * smaller);
         Lanes {

@@ -83,7 +83,7 @@ impl<'a> PairInput<'a> {
             margin,
             beta: s.damping.contact_stiffness(),
             max_overlap: s.max_overlap,
-            avx2: lanes::use_avx2(rayon::current_num_threads()),
+            avx2: lanes::use_avx2(),
         }
     }
 
@@ -229,10 +229,24 @@ impl<'a> PairInput<'a> {
         deep
     }
 
-    /// Evaluates `links` with the kernel for this scene (see [`Self::run_scalar`]).
-    fn run(&self, links: &mut [Link], emit: impl FnMut(usize, &Link, &PairForce)) -> bool {
+    /// True when the scene takes the four-lane kernel ([`lanes`]), which evaluates the links
+    /// of the near list only ([`crate::sim::neighbours::Near`]).
+    fn lanes_kernel(&self) -> bool {
+        !self.pairs.rolling() && self.plain()
+    }
+
+    /// Evaluates `links` with the kernel for this scene (see [`Self::run_scalar`]). The
+    /// four-lane kernel evaluates the links listed in `near`, after sifting them into it anew
+    /// when `sift` gives a cutoff; the scalar kernels evaluate every link.
+    fn run(
+        &self,
+        links: &mut [Link],
+        near: &mut Vec<u32>,
+        sift: Option<f64>,
+        emit: impl FnMut(usize, &Link, &PairForce),
+    ) -> bool {
         match (self.pairs.rolling(), self.plain()) {
-            (false, true) => self.run_lanes(links, emit),
+            (false, true) => self.run_lanes(links, near, sift, emit),
             (false, false) => self.run_scalar::<false, false>(links, emit),
             (true, true) => self.run_scalar::<true, true>(links, emit),
             (true, false) => self.run_scalar::<true, false>(links, emit),
@@ -317,10 +331,23 @@ impl World {
         let mut force = std::mem::take(&mut self.discs.force);
         let mut torque = std::mem::take(&mut self.discs.torque);
         let mut split = std::mem::take(&mut self.split);
+        let mut near = std::mem::take(&mut self.neighbours.near);
         let input = PairInput::new(self, margin);
         let threads = rayon::current_num_threads();
-        let deep = if threads == 1 || links.len() < PARALLEL_MIN {
-            input.run(&mut links, |_, l, o| {
+        let parts = if threads == 1 || links.len() < PARALLEL_MIN {
+            1
+        } else {
+            threads
+        };
+        let builds = self.neighbours.builds;
+        let sift = (input.lanes_kernel() && near.stale(margin, builds, parts))
+            .then(|| near.next_cutoff(margin, self.settings.skin));
+        if let Some(cutoff) = sift {
+            near.sift(cutoff, builds, parts);
+        }
+        near.lists.resize_with(parts, Vec::new);
+        let deep = if parts == 1 {
+            input.run(&mut links, &mut near.lists[0], sift, |_, l, o| {
                 let (iu, ju) = (l.i as usize, l.j as usize);
                 force[iu] += o.f;
                 force[ju] -= o.f;
@@ -328,10 +355,18 @@ impl World {
                 torque[ju] += o.tj;
             })
         } else {
-            split.prepare(&links, force.len(), threads, self.neighbours.builds);
-            split.run(&input, &mut links, &mut force, &mut torque)
+            split.prepare(&links, force.len(), parts, builds);
+            split.run(
+                &input,
+                &mut links,
+                &mut near.lists,
+                sift,
+                &mut force,
+                &mut torque,
+            )
         };
         self.split = split;
+        self.neighbours.near = near;
         self.discs.force = force;
         self.discs.torque = torque;
         // The first pair of the list that overlaps too deeply.

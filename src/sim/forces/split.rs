@@ -69,11 +69,14 @@ impl Split {
     }
 
     /// Evaluates the pairs of `links` and adds their forces to `force` and `torque` (see the
-    /// module doc); returns whether some pair overlaps too deeply.
+    /// module doc); returns whether some pair overlaps too deeply. `near` and `sift` are
+    /// [`PairInput::run`]'s, one near list per part.
     pub(super) fn run(
         &mut self,
         input: &PairInput,
         links: &mut [Link],
+        near: &mut [Vec<u32>],
+        sift: Option<f64>,
         force: &mut [DVec2],
         torque: &mut [f64],
     ) -> bool {
@@ -82,7 +85,7 @@ impl Split {
         let mut work = Vec::with_capacity(parts);
         let (mut links_rest, mut force_rest, mut torque_rest) =
             (&mut *links, &mut *force, &mut *torque);
-        for (t, held) in self.held.iter_mut().enumerate() {
+        for ((t, held), near) in self.held.iter_mut().enumerate().zip(near) {
             let (l, rest) = links_rest.split_at_mut(self.link[t + 1] - self.link[t]);
             links_rest = rest;
             let width = self.disc[t + 1] - self.disc[t];
@@ -91,14 +94,14 @@ impl Split {
             let (q, rest) = torque_rest.split_at_mut(width);
             torque_rest = rest;
             held.clear();
-            work.push((t, l, f, q, held));
+            work.push((t, l, near, f, q, held));
         }
         let (disc, link, band) = (&self.disc, &self.link, &self.band);
         let deep = work
             .into_par_iter()
-            .map(|(t, links, force, torque, held)| {
+            .map(|(t, links, near, force, torque, held)| {
                 let (d0, d1, b1, k0) = (disc[t], disc[t + 1], band[t], link[t]);
-                input.run(links, |k, l, o| {
+                input.run(links, near, sift, |k, l, o| {
                     let (iu, ju) = (l.i as usize, l.j as usize);
                     let mut hold = iu < b1;
                     if !hold {
