@@ -124,6 +124,7 @@ impl PairInput<'_> {
             #[cfg(not(target_arch = "x86_64"))]
             self.groups(&v, links, block, &mut results);
             for (group, r) in block.chunks(4).zip(&results) {
+                deep |= r.deep & r.lasting != 0;
                 for (s, &k) in group.iter().enumerate() {
                     let k = k as usize;
                     let l = &mut links[k];
@@ -137,7 +138,6 @@ impl PairInput<'_> {
                             tj: r.tj[s],
                         };
                         emit(k, l, &f);
-                        deep |= r.deep & (1 << s) != 0;
                     } else if r.apart & (1 << s) != 0 {
                         l.release();
                     } else if let Some((f, too_deep)) = self.pair::<false, true>(&v, l) {

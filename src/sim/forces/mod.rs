@@ -347,6 +347,9 @@ impl World {
         }
         near.lists.resize_with(parts, Vec::new);
         let deep = if parts == 1 {
+            // One length for both, so that one bounds check of a disc covers both.
+            let n = force.len();
+            let (force, torque) = (&mut force[..], &mut torque[..n]);
             input.run(&mut links, &mut near.lists[0], sift, |_, l, o| {
                 let (iu, ju) = (l.i as usize, l.j as usize);
                 force[iu] += o.f;
