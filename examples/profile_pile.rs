@@ -31,7 +31,12 @@ fn profile(n: usize, steps: u64) {
         w.contact_count(),
         w.neighbours.links.len(),
         w.neighbours.builds,
-        w.neighbours.near.lists.iter().map(Vec::len).sum::<usize>(),
+        w.neighbours
+            .near
+            .lists
+            .iter()
+            .map(|p| p.links.len())
+            .sum::<usize>(),
         w.neighbours.near.sifts
     );
     let t = w.timing.unwrap_or_default();

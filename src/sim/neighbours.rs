@@ -73,17 +73,24 @@ pub(crate) fn merged<'a, T>(
 }
 
 /// The part of the list that the four-lane kernel evaluates: the links within a narrower
-/// cutoff than the list's ([`Near::next_cutoff`]), with the same bound on travel as
-/// the list. A link left out was at least that far apart, so it stays out of the step's reach
-/// while `2 travel + margin` stays below `cutoff`; the links are sifted again when it does not
-/// (or after the list is rebuilt, or cut into other parts). A settled pile is then not sifted
-/// at all after its first step, and every step evaluates only the pairs near contact; a flow
-/// is sifted every few steps.
+/// cutoff than the list's ([`Near::next_cutoff`]), with the same bound on travel as the list.
+/// A link left out was at least that far apart, so it stays out of the step's reach while
+/// `2 travel + margin` stays below `cutoff`; the links are sifted again when it does not (or
+/// after the list is rebuilt, or cut into other parts). A settled pile is then sifted only now
+/// and then, and every step evaluates only the pairs near contact; a flow is sifted every few
+/// steps.
+///
+/// The near links are copies, in the list's order, that carry their pairs' state while the
+/// lists are live: the kernel then streams through them alone. The list's own copies are out
+/// of date until [`Near::settle`] writes them back (before the list is rebuilt, restored or
+/// sifted again); every link of the list left out of the near lists is out of contact.
 #[derive(Clone, Debug, Default)]
 pub struct Near {
-    /// For each part of the pair loop (one on one thread), the indices of its links within
-    /// `cutoff` at the last sift, ascending, counted from the part's first link.
-    pub lists: Vec<Vec<u32>>,
+    /// For each part of the pair loop (one on one thread), its links within `cutoff` at the
+    /// last sift.
+    pub lists: Vec<NearPart>,
+    /// True while the near links hold their pairs' state.
+    pub(crate) live: bool,
     /// The gap below which a link was taken at the last sift (m).
     pub cutoff: f64,
     /// Bound on any disc's displacement since the last sift (m).
@@ -96,10 +103,24 @@ pub struct Near {
     pub sifts: u64,
 }
 
+/// One part's near links.
+#[derive(Clone, Debug, Default)]
+pub struct NearPart {
+    /// The links, in the list's order.
+    pub links: Vec<Link>,
+    /// For each, its index in the part's share of the list.
+    pub from: Vec<u32>,
+    /// The index of the part's first link in the list.
+    pub base: usize,
+}
+
 /// The near cutoff's width beyond the step's margin: what the discs would travel in
-/// `NEAR_STEPS` steps at the speed of the last, so that a sift serves that many steps, at most
-/// `NEAR_SKIN_MAX` of the list's skin.
+/// `NEAR_STEPS` steps at the speed of the last, so that a sift serves that many steps, between
+/// `NEAR_SKIN_MIN` and `NEAR_SKIN_MAX` of the list's skin (a pile starting from rest would
+/// otherwise be sifted at every step while it gathers speed).
 pub const NEAR_STEPS: f64 = 16.0;
+/// See [`NEAR_STEPS`].
+pub const NEAR_SKIN_MIN: f64 = 0.01;
 /// See [`NEAR_STEPS`].
 pub const NEAR_SKIN_MAX: f64 = 0.125;
 
@@ -112,18 +133,64 @@ impl Near {
 
     /// The cutoff of a sift now, for the step's `margin` and the list's `skin`.
     pub fn next_cutoff(&self, margin: f64, skin: f64) -> f64 {
-        margin + (2.0 * NEAR_STEPS * self.last_travel).min(NEAR_SKIN_MAX * skin)
+        margin
+            + (2.0 * NEAR_STEPS * self.last_travel)
+                .clamp(NEAR_SKIN_MIN * skin, NEAR_SKIN_MAX * skin)
     }
 
-    /// Starts a sift with gap `cutoff` of list build `builds` in `parts`; returns the lists,
-    /// one per part.
-    pub(crate) fn sift(&mut self, cutoff: f64, builds: u64, parts: usize) -> &mut [Vec<u32>] {
+    /// Starts a sift with gap `cutoff` of list build `builds` in `parts`, whose first links are
+    /// `bases` in the list: writes the near links back into `links` (the list) first.
+    pub(crate) fn sift(
+        &mut self,
+        links: &mut [Link],
+        cutoff: f64,
+        builds: u64,
+        bases: impl Iterator<Item = usize>,
+    ) {
+        self.settle(links);
+        let parts = bases
+            .enumerate()
+            .map(|(t, base)| {
+                if t >= self.lists.len() {
+                    self.lists.push(NearPart::default());
+                }
+                self.lists[t].base = base;
+            })
+            .count();
+        self.lists.truncate(parts);
         self.cutoff = cutoff;
         self.travel = 0.0;
         self.key = Some((builds, parts));
+        self.live = true;
         self.sifts += 1;
-        self.lists.resize_with(parts, Vec::new);
-        &mut self.lists[..parts]
+    }
+
+    /// Writes the near links' state back into `links` (the list), which is then whole again;
+    /// the next step sifts anew.
+    pub(crate) fn settle(&mut self, links: &mut [Link]) {
+        if self.live {
+            for part in &self.lists {
+                for (l, &k) in part.links.iter().zip(&part.from) {
+                    links[part.base + k as usize] = *l;
+                }
+            }
+        }
+        self.live = false;
+        self.key = None;
+    }
+
+    /// The links in contact at the last evaluation, in the list's order, of `links` (the list)
+    /// and these near lists.
+    pub fn touching<'a>(&'a self, links: &'a [Link]) -> impl Iterator<Item = &'a Link> {
+        let (near, all): (&[NearPart], &[Link]) = if self.live {
+            (&self.lists, &[])
+        } else {
+            (&[], links)
+        };
+        near.iter()
+            .flat_map(|p| &p.links)
+            .chain(all)
+            .filter(|l| l.touching)
     }
 }
 
@@ -162,6 +229,11 @@ pub struct Neighbours {
 }
 
 impl Neighbours {
+    /// The disc-disc pairs in contact at the last evaluation, in the list's order.
+    pub fn touching(&self) -> impl Iterator<Item = &Link> {
+        self.near.touching(&self.links)
+    }
+
     /// True when the list no longer covers every pair within `margin`.
     pub fn stale(&self, margin: f64) -> bool {
         !self.valid
@@ -179,6 +251,7 @@ impl Neighbours {
         broad: Broad,
         damp: impl Fn(u32, u32) -> Option<f64>,
     ) {
+        self.near.settle(&mut self.links);
         let cutoff = skin + input.margin;
         let wide = DetectInput {
             margin: cutoff,
@@ -213,6 +286,7 @@ impl Neighbours {
 
     /// Takes over the history of saved contacts (sorted by pair), for the pairs listed.
     pub fn restore(&mut self, contacts: &[Contact]) {
+        self.near.settle(&mut self.links);
         let mut k = 0;
         for l in &mut self.links {
             if let Some(c) = merged(contacts, &mut k, (l.i, l.j), |c| (c.i, c.j)) {

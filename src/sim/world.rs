@@ -284,9 +284,7 @@ impl World {
         self.contact_cache.get_or_init(|| {
             let d = &self.discs;
             self.neighbours
-                .links
-                .iter()
-                .filter(|l| l.touching)
+                .touching()
                 .map(|l| {
                     let (i, j) = (l.i as usize, l.j as usize);
                     let delta = d.pos[i] - d.pos[j];
@@ -332,7 +330,7 @@ impl World {
 
     /// Number of contacts now (disc-disc and disc-wall).
     pub fn contact_count(&self) -> usize {
-        self.neighbours.links.iter().filter(|l| l.touching).count() + self.wall_contacts.len()
+        self.neighbours.touching().count() + self.wall_contacts.len()
     }
 
     /// Energy stored in the contact springs (J): `kn delta^2 / 2` normal, `ft^2 / (2 kt)`

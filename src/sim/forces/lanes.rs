@@ -19,7 +19,7 @@
 use super::lane::{F4, Mask, Wide};
 use super::{PairForce, PairInput, View};
 use crate::sim::material::NormalModel;
-use crate::sim::neighbours::Link;
+use crate::sim::neighbours::{Link, NearPart};
 use glam::DVec2;
 
 /// Whether the lanes take AVX2: where the processor has it. `SAND_LANES=sse2` asks for the
@@ -70,7 +70,7 @@ impl PairInput<'_> {
     pub(super) fn run_lanes(
         &self,
         links: &mut [Link],
-        near: &mut Vec<u32>,
+        near: &mut NearPart,
         sift: Option<f64>,
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
@@ -88,7 +88,7 @@ impl PairInput<'_> {
     fn run_lanes_avx2(
         &self,
         links: &mut [Link],
-        near: &mut Vec<u32>,
+        near: &mut NearPart,
         sift: Option<f64>,
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
@@ -101,7 +101,7 @@ impl PairInput<'_> {
     fn run_lanes_any<const AVX2: bool>(
         &self,
         links: &mut [Link],
-        near: &mut Vec<u32>,
+        near: &mut NearPart,
         sift: Option<f64>,
         mut emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
@@ -111,23 +111,25 @@ impl PairInput<'_> {
         }
         let mut deep = false;
         let mut results = [Lanes::default(); BLOCK / 4];
+        let NearPart {
+            links: near, from, ..
+        } = near;
         // The law of every group of four of a block, then the results in the links' order.
-        for block in near.chunks(BLOCK) {
+        for (block, from) in near.chunks_mut(BLOCK).zip(from.chunks(BLOCK)) {
             #[cfg(target_arch = "x86_64")]
             if AVX2 {
                 // SAFETY: `AVX2` is set only in `run_lanes_avx2`, taken where the processor
                 // has AVX2.
-                unsafe { self.groups_avx2(&v, links, block, &mut results) };
+                unsafe { self.groups_avx2(&v, block, &mut results) };
             } else {
-                self.groups(&v, links, block, &mut results);
+                self.groups(&v, block, &mut results);
             }
             #[cfg(not(target_arch = "x86_64"))]
-            self.groups(&v, links, block, &mut results);
-            for (group, r) in block.chunks(4).zip(&results) {
+            self.groups(&v, block, &mut results);
+            for ((group, from), r) in block.chunks_mut(4).zip(from.chunks(4)).zip(&results) {
                 deep |= r.deep & r.lasting != 0;
-                for (s, &k) in group.iter().enumerate() {
+                for (s, (l, &k)) in group.iter_mut().zip(from).enumerate() {
                     let k = k as usize;
-                    let l = &mut links[k];
                     if r.lasting & (1 << s) != 0 {
                         l.touching = true;
                         l.ft = r.ft[s];
@@ -150,19 +152,23 @@ impl PairInput<'_> {
         deep
     }
 
-    /// Makes `near` the links within `cutoff` (the detectors' test with `cutoff` for the
-    /// margin), in order, and releases the others: they are out of reach until the next sift.
-    /// Four links at a time, with no branch on the outcome, which no predictor guesses.
+    /// Makes `near` copies of the links within `cutoff` (the detectors' test with `cutoff` for
+    /// the margin), in order, and releases the others: they are out of reach until the next
+    /// sift. Four links at a time, with no branch on the outcome, which no predictor guesses.
     #[inline(always)]
-    fn sift(&self, v: &View, links: &mut [Link], near: &mut Vec<u32>, cutoff: f64) {
-        near.clear();
-        near.resize(links.len() + 4, 0);
+    fn sift(&self, v: &View, links: &mut [Link], near: &mut NearPart, cutoff: f64) {
+        let n = links.len();
+        near.links.clear();
+        near.links.resize(n, Link::default());
+        near.from.clear();
+        near.from.resize(n, 0);
         let mut count = 0;
         for (q, four) in links.chunks_mut(4).enumerate() {
             let within = self.within(v, four, cutoff);
             for (s, l) in four.iter_mut().enumerate() {
                 let inside = (within >> s) & 1;
-                near[count] = (4 * q + s) as u32;
+                near.links[count] = *l;
+                near.from[count] = (4 * q + s) as u32;
                 count += inside as usize;
                 // One branch, on a case that is rare (a contact that ended): out of reach and
                 // touching at the last step.
@@ -171,27 +177,26 @@ impl PairInput<'_> {
                 }
             }
         }
-        near.truncate(count);
+        near.links.truncate(count);
+        near.from.truncate(count);
     }
 
-    /// The groups of four links `found` (indices in `links`; a last group of fewer repeats
-    /// its last link) evaluated into `out`.
+    /// The groups of four of `links` (a last group of fewer repeats its last link) evaluated
+    /// into `out`.
     #[inline(always)]
-    fn groups(&self, v: &View, links: &[Link], found: &[u32], out: &mut [Lanes]) {
-        for (group, out) in found.chunks(4).zip(out) {
-            let idx = std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
-            *out = self.lanes(v, links, idx);
+    fn groups(&self, v: &View, links: &[Link], out: &mut [Lanes]) {
+        for (g, out) in (0..links.len().div_ceil(4)).zip(out) {
+            *out = self.lanes(v, links, four(links.len(), g));
         }
     }
 
     /// [`Self::groups`] with [`Self::lanes_avx2`].
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn groups_avx2(&self, v: &View, links: &[Link], found: &[u32], out: &mut [Lanes]) {
-        for (group, out) in found.chunks(4).zip(out) {
-            let idx = std::array::from_fn(|s| group[s.min(group.len() - 1)] as usize);
+    fn groups_avx2(&self, v: &View, links: &[Link], out: &mut [Lanes]) {
+        for (g, out) in (0..links.len().div_ceil(4)).zip(out) {
             // SAFETY: this function is compiled for AVX2, and called where the processor has it.
-            *out = unsafe { self.lanes_avx2(v, links, idx) };
+            *out = unsafe { self.lanes_avx2(v, links, four(links.len(), g)) };
         }
     }
 
@@ -389,6 +394,13 @@ impl PairInput<'_> {
             apart: apart.bits(),
         }
     }
+}
+
+/// The indices of group `g` of four among `n` links (the last repeated where the group is
+/// short).
+#[inline(always)]
+fn four(n: usize, g: usize) -> [usize; 4] {
+    std::array::from_fn(|s| (4 * g + s).min(n - 1))
 }
 
 /// The inputs of four pairs' law, lane `s` for pair `s`: the radii, the relative position

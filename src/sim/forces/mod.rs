@@ -16,7 +16,7 @@ use super::contact::{Contact, LawInput, law};
 use super::damping;
 use super::error::SimError;
 use super::material::{ContactParams, NormalModel, PairTable};
-use super::neighbours::{Link, merged};
+use super::neighbours::{Link, NearPart, merged};
 use super::polyline::{WallHit, keeps};
 use super::world::{Body, Scratch, World};
 use glam::DVec2;
@@ -236,12 +236,12 @@ impl<'a> PairInput<'a> {
     }
 
     /// Evaluates `links` with the kernel for this scene (see [`Self::run_scalar`]). The
-    /// four-lane kernel evaluates the links listed in `near`, after sifting them into it anew
-    /// when `sift` gives a cutoff; the scalar kernels evaluate every link.
+    /// four-lane kernel evaluates the near links of `near`, after sifting them from `links`
+    /// anew when `sift` gives a cutoff; the scalar kernels evaluate every link.
     fn run(
         &self,
         links: &mut [Link],
-        near: &mut Vec<u32>,
+        near: &mut NearPart,
         sift: Option<f64>,
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
@@ -340,12 +340,15 @@ impl World {
             threads
         };
         let builds = self.neighbours.builds;
+        if parts > 1 {
+            split.prepare(&links, force.len(), parts, builds);
+        }
         let sift = (input.lanes_kernel() && near.stale(margin, builds, parts))
             .then(|| near.next_cutoff(margin, self.settings.skin));
         if let Some(cutoff) = sift {
-            near.sift(cutoff, builds, parts);
+            near.sift(&mut links, cutoff, builds, split.bases(parts));
         }
-        near.lists.resize_with(parts, Vec::new);
+        near.lists.resize_with(parts, NearPart::default);
         let deep = if parts == 1 {
             // One length for both, so that one bounds check of a disc covers both.
             let n = force.len();
@@ -358,7 +361,6 @@ impl World {
                 torque[ju] += o.tj;
             })
         } else {
-            split.prepare(&links, force.len(), parts, builds);
             split.run(
                 &input,
                 &mut links,
@@ -369,14 +371,13 @@ impl World {
             )
         };
         self.split = split;
-        self.neighbours.near = near;
         self.discs.force = force;
         self.discs.torque = torque;
         // The first pair of the list that overlaps too deeply.
         let error = deep
             .then(|| {
                 let d = &self.discs;
-                links.iter().filter(|l| l.touching).find_map(|l| {
+                near.touching(&links).find_map(|l| {
                     let (iu, ju) = (l.i as usize, l.j as usize);
                     let overlap = d.radius[iu] + d.radius[ju] - d.pos[iu].distance(d.pos[ju]);
                     self.too_deep(iu, overlap, d.radius[iu].min(d.radius[ju]))
@@ -384,6 +385,7 @@ impl World {
             })
             .flatten();
         self.neighbours.links = links;
+        self.neighbours.near = near;
         error.map_or(Ok(()), Err)
     }
 

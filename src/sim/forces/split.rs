@@ -16,7 +16,7 @@
 //! loop's terms in its order: the bits do not depend on the number of threads.
 
 use super::{PairForce, PairInput};
-use crate::sim::neighbours::Link;
+use crate::sim::neighbours::{Link, NearPart};
 use glam::DVec2;
 use rayon::prelude::*;
 
@@ -68,6 +68,17 @@ impl Split {
         self.of = Some((builds, n, parts));
     }
 
+    /// The index in the list of each part's first link, for `parts` parts (one: the list
+    /// whole; more: as [`Self::prepare`] cut it).
+    pub(super) fn bases(&self, parts: usize) -> impl Iterator<Item = usize> + '_ {
+        let cut = if parts > 1 {
+            &self.link[..parts]
+        } else {
+            &[0][..]
+        };
+        cut.iter().copied()
+    }
+
     /// Evaluates the pairs of `links` and adds their forces to `force` and `torque` (see the
     /// module doc); returns whether some pair overlaps too deeply. `near` and `sift` are
     /// [`PairInput::run`]'s, one near list per part.
@@ -75,7 +86,7 @@ impl Split {
         &mut self,
         input: &PairInput,
         links: &mut [Link],
-        near: &mut [Vec<u32>],
+        near: &mut [NearPart],
         sift: Option<f64>,
         force: &mut [DVec2],
         torque: &mut [f64],
