@@ -21,8 +21,12 @@ fn profile(n: usize, steps: u64) {
     let mut w = pile::world(&pile::scene(&atoms, width, |_| {}));
     w.timing = Some(Default::default());
     let start = std::time::Instant::now();
-    for _ in 0..steps {
-        w.step().expect("the pile runs");
+    if std::env::var("STEPWISE").is_ok() {
+        for _ in 0..steps {
+            w.step().expect("the pile runs");
+        }
+    } else {
+        w.advance(steps).expect("the pile runs");
     }
     let secs = start.elapsed().as_secs_f64();
     println!(

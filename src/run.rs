@@ -73,8 +73,14 @@ pub fn run<E: From<SimError>>(
     mut on_progress: impl FnMut(u64),
 ) -> Result<Summary, E> {
     let start = Instant::now();
-    for k in 1..=steps {
-        world.step()?;
+    let mut k = 0;
+    while k < steps {
+        // To the next frame or progress call, in one stretch ([`World::advance`]).
+        let next = |every: u64| (k / every + 1) * every;
+        let frame = if every > 0 { next(every) } else { u64::MAX };
+        let to = next(PROGRESS_EVERY).min(frame).min(steps);
+        world.advance(to - k)?;
+        k = to;
         if every > 0 && k % every == 0 {
             on_frame(world, k)?;
         }

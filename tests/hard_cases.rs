@@ -853,3 +853,26 @@ fn divergence_keeps_the_frames_already_written() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn advance_stops_on_the_divergence_that_single_steps_give() {
+    // `World::advance` does each kick and the next drift in one pass; on a divergence it must
+    // report the step, the disc and the reason that one step at a time reports.
+    let v = load("divergence");
+    let mut one = world(&v);
+    let single = diverged((0..1000).try_for_each(|_| one.step()));
+    let mut many = world(&v);
+    let stretch = diverged(many.advance(1000));
+    assert_eq!(
+        (stretch.step, stretch.disc, &stretch.reason),
+        (single.step, single.disc, &single.reason)
+    );
+    assert_eq!(stretch.time.to_bits(), single.time.to_bits());
+    // The disc at fault is left as its kick left it.
+    let (a, b) = (&one.discs, &many.discs);
+    let i = single.disc;
+    assert_eq!(
+        [a.pos[i].x, a.pos[i].y, a.vel[i].x, a.vel[i].y].map(f64::to_bits),
+        [b.pos[i].x, b.pos[i].y, b.vel[i].x, b.vel[i].y].map(f64::to_bits)
+    );
+}

@@ -176,3 +176,24 @@ fn one_two_and_three_threads_give_the_same_bits_on_a_settled_pile() {
     threads_agree(&pile(false));
     threads_agree(&pile(true));
 }
+
+#[test]
+fn advance_gives_the_bits_of_single_steps() {
+    // `World::advance` does each kick and the next drift in one pass: the same operations on
+    // each disc, so the same bits as one step at a time, for both kernels.
+    for twin in [false, true] {
+        let scene = one_material(twin, |_| {});
+        let mut stepped = build(&scene).expect("the scene builds");
+        let mut stretched = build(&scene).expect("the scene builds");
+        for stretch in [1, 7, 300, 1000] {
+            for _ in 0..stretch {
+                stepped.step().expect("the run stays sound");
+            }
+            stretched.advance(stretch).expect("the run stays sound");
+            assert!(
+                fingerprint(&stepped) == fingerprint(&stretched),
+                "advance differs after a stretch of {stretch} (twin: {twin})"
+            );
+        }
+    }
+}

@@ -226,22 +226,34 @@ impl Loop {
             .expect("probe recorder")
             .probes
             .is_empty();
-        for _ in 0..n {
-            if let Err(e) = w.step() {
+        if !probing && self.slow.is_zero() {
+            // Nothing to do between the steps: one stretch ([`World::advance`]).
+            let before = w.steps;
+            let result = w.advance(n);
+            // The step that failed, if one did, is not done.
+            done = w.steps - before - u64::from(result.is_err());
+            if let Err(e) = result {
                 self.error = Some(e.to_string());
                 self.playing = false;
-                break;
             }
-            done += 1;
-            if probing {
-                let mut rec = self.probes.lock().expect("probe recorder");
-                rec.after_step(w);
-                if w.steps % self.probe_every == 0 {
-                    rec.sample(w);
+        } else {
+            for _ in 0..n {
+                if let Err(e) = w.step() {
+                    self.error = Some(e.to_string());
+                    self.playing = false;
+                    break;
                 }
-            }
-            if !self.slow.is_zero() {
-                std::thread::sleep(self.slow);
+                done += 1;
+                if probing {
+                    let mut rec = self.probes.lock().expect("probe recorder");
+                    rec.after_step(w);
+                    if w.steps % self.probe_every == 0 {
+                        rec.sample(w);
+                    }
+                }
+                if !self.slow.is_zero() {
+                    std::thread::sleep(self.slow);
+                }
             }
         }
         self.rate = done as f64 / start.elapsed().as_secs_f64().max(1e-9);

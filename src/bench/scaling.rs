@@ -15,16 +15,12 @@ const BLOCKS: u64 = 5;
 /// Runs `steps` steps (after 2 of warm-up) in five timed blocks and returns the median
 /// block's particle-steps per second.
 pub(super) fn throughput(w: &mut World, steps: u64) -> f64 {
-    for _ in 0..2 {
-        w.step().expect("the pile runs");
-    }
+    w.advance(2).expect("the pile runs");
     let per_block = steps.div_ceil(BLOCKS).max(1);
     let mut rates: Vec<f64> = (0..BLOCKS)
         .map(|_| {
             let start = Instant::now();
-            for _ in 0..per_block {
-                w.step().expect("the pile runs");
-            }
+            w.advance(per_block).expect("the pile runs");
             w.discs.len() as f64 * per_block as f64 / start.elapsed().as_secs_f64()
         })
         .collect();

@@ -372,34 +372,63 @@ impl World {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), SimError> {
-        let clock = self.timing.is_some().then(std::time::Instant::now);
-        let dt = self.settings.dt;
-        let d = &mut self.discs;
-        let s = &mut self.scratch;
-        let (drift2, pred2) =
-            integrate::drift(d, &mut s.bodies, self.settings.gravity, dt, self.spin);
-        s.vmax_pred = pred2.sqrt();
-        let travel = drift2.sqrt() * dt;
-        self.neighbours.travel += travel;
-        self.neighbours.near.travel += travel;
-        self.neighbours.near.last_travel = travel;
-        self.time += dt;
-        self.steps += 1;
-        let drifted = clock.map(|c| c.elapsed());
-        self.evaluate()?;
-        let kick = self.timing.is_some().then(std::time::Instant::now);
-        let s = &self.settings;
-        let bad = integrate::kick(
-            &mut self.discs,
-            dt,
-            s.max_speed,
-            s.max_step_motion,
-            self.spin,
-        );
-        if let (Some(t), Some(a), Some(b)) = (&mut self.timing, drifted, kick) {
-            t.integration += a + b.elapsed();
+        self.advance(1)
+    }
+
+    /// Advances `steps` time steps: the same run, to the bit, as as many calls of
+    /// [`Self::step`], with the kick of each step and the drift of the next in one pass over
+    /// the discs. A divergence gives the error that `step` gives; the discs not at fault may
+    /// then have been drifted into the next step.
+    pub fn advance(&mut self, steps: u64) -> Result<(), SimError> {
+        if steps == 0 {
+            return Ok(());
         }
-        if bad { self.check_motion() } else { Ok(()) }
+        let s = &self.settings;
+        let bounds = integrate::Bounds::new(s.max_speed, s.max_step_motion, s.dt);
+        let mut kick = None;
+        for _ in 0..steps {
+            let clock = self.timing.is_some().then(std::time::Instant::now);
+            let s = &self.settings;
+            let d = &mut self.discs;
+            let drifted = integrate::drift(
+                d,
+                &mut self.scratch.bodies,
+                s.gravity,
+                s.dt,
+                self.spin,
+                kick,
+            );
+            if let Some(i) = drifted.fault {
+                return Err(self.motion_error(i));
+            }
+            self.scratch.vmax_pred = drifted.pred2.sqrt();
+            let travel = drifted.drift2.sqrt() * s.dt;
+            self.neighbours.travel += travel;
+            self.neighbours.near.travel += travel;
+            self.neighbours.near.last_travel = travel;
+            self.time += s.dt;
+            self.steps += 1;
+            self.time_integration(clock);
+            self.evaluate()?;
+            kick = Some(&bounds);
+        }
+        let clock = self.timing.is_some().then(std::time::Instant::now);
+        let bad = integrate::kick(&mut self.discs, self.settings.dt, &bounds, self.spin);
+        self.time_integration(clock);
+        if bad {
+            let first = (0..self.discs.len())
+                .find(|&i| integrate::fault(&self.discs, i, &bounds).is_some())
+                .expect("a disc at fault");
+            return Err(self.motion_error(first));
+        }
+        Ok(())
+    }
+
+    /// Adds the time since `clock` to the integration's.
+    fn time_integration(&mut self, clock: Option<std::time::Instant>) {
+        if let (Some(t), Some(c)) = (&mut self.timing, clock) {
+            t.integration += c.elapsed();
+        }
     }
 
     pub(crate) fn divergence(&self, disc: usize, reason: String) -> SimError {
@@ -411,37 +440,28 @@ impl World {
         })
     }
 
-    fn check_motion(&self) -> Result<(), SimError> {
-        let d = &self.discs;
-        let s = &self.settings;
-        for i in 0..d.len() {
-            let speed = d.vel[i].length();
-            if !(d.pos[i].is_finite() && speed.is_finite() && d.omega[i].is_finite()) {
-                return Err(self.divergence(i, "position or velocity is not a number".into()));
+    /// The divergence of disc `i`, at fault after a kick.
+    fn motion_error(&self, i: usize) -> SimError {
+        let (d, s) = (&self.discs, &self.settings);
+        let bounds = integrate::Bounds::new(s.max_speed, s.max_step_motion, s.dt);
+        let speed = d.vel[i].length();
+        let reason = match integrate::fault(d, i, &bounds) {
+            Some(integrate::Fault::NotANumber) | None => {
+                "position or velocity is not a number".into()
             }
-            if speed > s.max_speed {
-                return Err(self.divergence(
-                    i,
-                    format!(
-                        "speed {speed:.4e} m/s above the bound {:.4e} m/s",
-                        s.max_speed
-                    ),
-                ));
-            }
-            if speed * s.dt > s.max_step_motion * d.radius[i] {
-                return Err(self.divergence(
-                    i,
-                    format!(
-                        "moves {:.3} of its radius in one step (bound {}): \
-                         speed {speed:.4e} m/s, step {:.4e} s",
-                        speed * s.dt / d.radius[i],
-                        s.max_step_motion,
-                        s.dt
-                    ),
-                ));
-            }
-        }
-        Ok(())
+            Some(integrate::Fault::TooFast) => format!(
+                "speed {speed:.4e} m/s above the bound {:.4e} m/s",
+                s.max_speed
+            ),
+            Some(integrate::Fault::TooFar) => format!(
+                "moves {:.3} of its radius in one step (bound {}): \
+                 speed {speed:.4e} m/s, step {:.4e} s",
+                speed * s.dt / d.radius[i],
+                s.max_step_motion,
+                s.dt
+            ),
+        };
+        self.divergence(i, reason)
     }
 
     /// Places the walls at the current time and returns the fastest wall point speed bound.
