@@ -252,6 +252,9 @@ impl Neighbours {
         damp: impl Fn(u32, u32) -> Option<f64>,
     ) {
         self.near.settle(&mut self.links);
+        // The near copies go while the old list and the new are both held (the peak of
+        // memory); the next sift makes them anew.
+        self.near.lists = Vec::new();
         let cutoff = skin + input.margin;
         let wide = DetectInput {
             margin: cutoff,
