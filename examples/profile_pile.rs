@@ -1,5 +1,6 @@
 //! Runs the settled pile of the bench for profiling (`valgrind --tool=callgrind`, `perf`):
-//! `cargo run --release --example profile_pile -- [N] [STEPS]`.
+//! `cargo run --release --example profile_pile -- [N] [STEPS]`. The steps are one
+//! `World::advance`; `STEPWISE=1` takes them one `World::step` at a time.
 
 use sand::bench::pile;
 
