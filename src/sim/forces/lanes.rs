@@ -179,6 +179,9 @@ impl PairInput<'_> {
         }
         near.links.truncate(count);
         near.from.truncate(count);
+        // The room for every link was for the sift only.
+        near.links.shrink_to_fit();
+        near.from.shrink_to_fit();
     }
 
     /// The groups of four of `links` (a last group of fewer repeats its last link) evaluated
