@@ -195,6 +195,7 @@ fn drift_pass<const KICK: bool>(
                     omega: pw,
                     radius: r[k],
                     inv_mass: im[k],
+                    _pad: 0.0,
                 };
                 // Maxima by selects (a NaN is left out, as `f64::max` leaves it; the kick's
                 // checks catch it).

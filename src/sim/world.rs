@@ -102,6 +102,8 @@ pub struct Body {
     pub radius: f64,
     /// Inverse mass (1/kg), zero for a fixed disc.
     pub inv_mass: f64,
+    /// Zero: the eighth f64 of the line, read with the three before it.
+    pub(crate) _pad: f64,
 }
 
 /// Scratch buffers of the step, kept to avoid allocating in the loop.
@@ -233,6 +235,7 @@ impl World {
                 omega: d.omega[i],
                 radius: d.radius[i],
                 inv_mass: d.inv_mass[i],
+                _pad: 0.0,
             })
             .collect();
     }

@@ -1,16 +1,18 @@
 //! The pair loop's common case, four pairs at a time: one material, the onset treatment on,
 //! no stiffness-proportional damping, no rolling resistance (`PairInput::plain`).
 //!
-//! A block of links is first sifted for the pairs within reach (no branch on the outcome, which
-//! no predictor guesses); the pairs found are then evaluated in groups of four, all the block's
-//! groups at once, and their results added to the discs in the links' order. The law of a
-//! lasting contact is straight-line arithmetic, the same operations in the same order as
-//! [`crate::sim::contact::law`]'s lasting path, so a lane gives the bits that the scalar law
-//! gives. Four independent chains of a square root and two divisions run at once, which the
-//! scalar loop, bound by that chain's latency, cannot do. A pair apart all step is released in
-//! the lanes too; any other that is not a lasting contact (onset, separation, coincident
-//! centres) takes the scalar law, in its place in the order of the links: the results, and the
-//! order in which they are added to the discs, are those of the scalar loop.
+//! It evaluates the links of the near list ([`crate::sim::neighbours::Near`]): copies of the
+//! list's links near contact, sifted from the list four at a time (no branch on the outcome,
+//! which no predictor guesses) when a disc may have closed the near cutoff. The near links are
+//! evaluated in groups of four, a block's groups at once, and their results added to the discs
+//! in the links' order. The law of a lasting contact is straight-line arithmetic, the same
+//! operations in the same order as [`crate::sim::contact::law`]'s lasting path, so a lane gives
+//! the bits that the scalar law gives. Four independent chains of a square root and two
+//! divisions run at once, which the scalar loop, bound by that chain's latency, cannot do. A
+//! pair out of reach, or apart all step, is released in the lanes too; any other that is not a
+//! lasting contact (onset, separation, coincident centres) takes the scalar law, in its place
+//! in the order of the links: the results, and the order in which they are added to the discs,
+//! are those of the scalar loop over the whole list.
 //!
 //! The law is written once over [`Wide`]: in plain per-lane arithmetic ([`F4`]) that the
 //! compiler vectorises for any x86-64 (SSE2), and in AVX registers ([`super::lane::V4`]), its
@@ -256,7 +258,7 @@ impl PairInput<'_> {
     #[inline(always)]
     unsafe fn lanes_avx2(&self, v: &View, links: &[Link], idx: [usize; 4]) -> Lanes {
         use super::lane::{V4, transpose};
-        // No closures here: they would not be compiled for AVX2.
+        // No lanes in closures here: closures are not compiled for AVX2.
         let l = [
             &links[idx[0]],
             &links[idx[1]],
@@ -266,9 +268,9 @@ impl PairInput<'_> {
         let body = |k: u32| std::ptr::from_ref(&v.bodies[k as usize]).cast::<f64>();
         let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
         let bj = [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)];
-        // SAFETY: the processor has AVX2 (the caller's contract). `Body` is `repr(C)`, 64
-        // bytes: `pos, vel` are its first four f64, `omega, radius, inv_mass` and padding the
-        // next four. `Link` is `repr(C)` with `damp, ft, fn_, mr` in a row.
+        // SAFETY: the processor has AVX2 (the caller's contract). `Body` is `repr(C)`, eight
+        // f64: `pos, vel` the first four, `omega, radius, inv_mass, _pad` the next four.
+        // `Link` is `repr(C)` with `damp, ft, fn_, mr` in a row.
         let (motion, own_i, own_j, link) = unsafe {
             (
                 [
