@@ -40,6 +40,14 @@ pub(super) fn use_avx2() -> bool {
     false
 }
 
+/// How many links ahead the second disc's body is asked for (16 to 32 is best here at 1e5 and
+/// 1e6 discs; 128 is a fifth slower).
+const AHEAD: usize = 16;
+
+/// Discs from which the bodies are asked for ahead: 2 MB of bodies. Below, they are in the
+/// caches and the asking costs about 3% of the pair loop.
+const PREFETCH_FROM: usize = 1 << 15;
+
 /// Links sifted at a time (the candidates' indices live on the stack).
 const BLOCK: usize = 256;
 
@@ -195,12 +203,45 @@ impl PairInput<'_> {
         }
     }
 
-    /// [`Self::groups`] with [`Self::lanes_avx2`].
+    /// [`Self::groups`] with [`Self::lanes_avx2`]. Where the bodies outgrow the caches, the
+    /// second disc's body of the links [`AHEAD`] on is asked for ahead (the first discs' come
+    /// in order, which the processor foresees; the second discs' are spread over two rows).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn groups_avx2(&self, v: &View, links: &[Link], out: &mut [Lanes]) {
+        if v.bodies.len() >= PREFETCH_FROM {
+            // SAFETY: compiled for AVX2, and called where the processor has it.
+            unsafe { self.groups_avx2_with::<true>(v, links, out) }
+        } else {
+            // SAFETY: as above.
+            unsafe { self.groups_avx2_with::<false>(v, links, out) }
+        }
+    }
+
+    /// [`Self::groups_avx2`], asking for bodies ahead with `PREFETCH`.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 (the function is inlined into [`Self::groups_avx2`],
+    /// compiled for it).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn groups_avx2_with<const PREFETCH: bool>(
+        &self,
+        v: &View,
+        links: &[Link],
+        out: &mut [Lanes],
+    ) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         for (g, out) in (0..links.len().div_ceil(4)).zip(out) {
-            // SAFETY: this function is compiled for AVX2, and called where the processor has it.
+            if PREFETCH {
+                for l in links.get(4 * g + AHEAD..4 * g + AHEAD + 4).unwrap_or(&[]) {
+                    if let Some(b) = v.bodies.get(l.j as usize) {
+                        // SAFETY: SSE, which every x86-64 has; a prefetch reads nothing.
+                        unsafe { _mm_prefetch::<_MM_HINT_T0>(std::ptr::from_ref(b).cast()) };
+                    }
+                }
+            }
+            // SAFETY: the processor has AVX2 (the caller's contract).
             *out = unsafe { self.lanes_avx2(v, links, four(links.len(), g)) };
         }
     }
