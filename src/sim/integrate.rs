@@ -113,22 +113,22 @@ pub(crate) fn drift(
     kick: Option<&Bounds>,
 ) -> Drifted {
     match kick {
-        None => drift_pass::<false>(d, bodies, gravity, dt, spin, None),
-        Some(b) => drift_pass::<true>(d, bodies, gravity, dt, spin, Some(b)),
+        // The bounds are not read without the kick.
+        None => drift_pass::<false>(d, bodies, gravity, dt, spin, &Bounds::new(0.0, 0.0, 1.0)),
+        Some(b) => drift_pass::<true>(d, bodies, gravity, dt, spin, b),
     }
 }
 
-/// [`drift`], compiled with the kick (`KICK`) or without.
+/// [`drift`], compiled with the kick (`KICK`, checked against `bounds`) or without.
 fn drift_pass<const KICK: bool>(
     d: &mut Discs,
     bodies: &mut Vec<Body>,
     gravity: DVec2,
     dt: f64,
     spin: bool,
-    bounds: Option<&Bounds>,
+    bounds: &Bounds,
 ) -> Drifted {
     bodies.resize(d.len(), Body::default());
-    let bounds = bounds.copied().unwrap_or(Bounds::new(0.0, 0.0, 1.0));
     (
         d.pos.par_chunks_mut(CHUNK),
         d.vel.par_chunks_mut(CHUNK),
@@ -160,13 +160,7 @@ fn drift_pass<const KICK: bool>(
             let mut first = usize::MAX;
             for k in 0..n {
                 if KICK {
-                    // The kick, as in `kick`.
-                    if im[k] > 0.0 {
-                        v[k] += f[k] * (im[k] * h);
-                        if spin {
-                            w[k] += t[k] * (ii[k] * h);
-                        }
-                    }
+                    half_kick(&mut v[k], &mut w[k], f[k], t[k], im[k], ii[k], h, spin);
                     // A disc at fault after the kick is left as the kick left it.
                     let sound = bounds.sound(x[k], v[k], w[k], r[k]);
                     first = first.min(if sound { usize::MAX } else { k });
@@ -207,6 +201,19 @@ fn drift_pass<const KICK: bool>(
             out
         })
         .reduce(|| Drifted::NONE, Drifted::join)
+}
+
+/// The second half kick of one disc, `v += f (im h)` (spin likewise, with `spin`); a fixed disc
+/// (`im` zero) is left alone.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn half_kick(v: &mut DVec2, w: &mut f64, f: DVec2, t: f64, im: f64, ii: f64, h: f64, spin: bool) {
+    if im > 0.0 {
+        *v += f * (im * h);
+        if spin {
+            *w += t * (ii * h);
+        }
+    }
 }
 
 /// The weight of a disc of mass `m`, none for a fixed disc (`inv_mass` zero).
@@ -255,12 +262,7 @@ pub(crate) fn kick(d: &mut Discs, dt: f64, bounds: &Bounds, spin: bool) -> bool 
             let h = 0.5 * dt;
             let mut sound = true;
             for k in 0..n {
-                if im[k] > 0.0 {
-                    v[k] += f[k] * (im[k] * h);
-                    if spin {
-                        w[k] += t[k] * (ii[k] * h);
-                    }
-                }
+                half_kick(&mut v[k], &mut w[k], f[k], t[k], im[k], ii[k], h, spin);
                 sound &= bounds.sound(x[k], v[k], w[k], r[k]);
             }
             !sound

@@ -128,7 +128,7 @@ impl Near {
     /// True when the lists no longer cover every link within `margin`, or are not those of
     /// list build `builds` cut into `parts`.
     pub fn stale(&self, margin: f64, builds: u64, parts: usize) -> bool {
-        self.key != Some((builds, parts)) || 2.0 * self.travel + margin > self.cutoff
+        self.key != Some((builds, parts)) || may_close(2.0 * self.travel, margin, self.cutoff)
     }
 
     /// The cutoff of a sift now, for the step's `margin` and the list's `skin`.
@@ -138,29 +138,18 @@ impl Near {
                 .clamp(NEAR_SKIN_MIN * skin, NEAR_SKIN_MAX * skin)
     }
 
-    /// Starts a sift with gap `cutoff` of list build `builds` in `parts`, whose first links are
-    /// `bases` in the list: writes the near links back into `links` (the list) first.
-    pub(crate) fn sift(
-        &mut self,
-        links: &mut [Link],
-        cutoff: f64,
-        builds: u64,
-        bases: impl Iterator<Item = usize>,
-    ) {
+    /// Starts a sift with gap `cutoff` of list build `builds`, into one near list per part of
+    /// the list, the parts' first links at `bases`: writes the near links back into `links`
+    /// (the list) first.
+    pub(crate) fn sift(&mut self, links: &mut [Link], cutoff: f64, builds: u64, bases: &[usize]) {
         self.settle(links);
-        let parts = bases
-            .enumerate()
-            .map(|(t, base)| {
-                if t >= self.lists.len() {
-                    self.lists.push(NearPart::default());
-                }
-                self.lists[t].base = base;
-            })
-            .count();
-        self.lists.truncate(parts);
+        self.lists.resize_with(bases.len(), NearPart::default);
+        for (part, &base) in self.lists.iter_mut().zip(bases) {
+            part.base = base;
+        }
         self.cutoff = cutoff;
         self.travel = 0.0;
-        self.key = Some((builds, parts));
+        self.key = Some((builds, bases.len()));
         self.live = true;
         self.sifts += 1;
     }
@@ -192,6 +181,12 @@ impl Near {
             .chain(all)
             .filter(|l| l.touching)
     }
+}
+
+/// True when a gap of `cutoff`, closed by at most `closing` since it was measured, may now be
+/// below `margin`: the list (or the near list) no longer holds every pair within reach.
+fn may_close(closing: f64, margin: f64, cutoff: f64) -> bool {
+    closing + margin > cutoff
 }
 
 /// Which broad phase builds the list.
@@ -237,8 +232,15 @@ impl Neighbours {
     /// True when the list no longer covers every pair within `margin`.
     pub fn stale(&self, margin: f64) -> bool {
         !self.valid
-            || 2.0 * self.travel + margin > self.cutoff
-            || self.travel + self.wall_travel + margin > self.cutoff
+            || may_close(2.0 * self.travel, margin, self.cutoff)
+            || may_close(self.travel + self.wall_travel, margin, self.cutoff)
+    }
+
+    /// Counts a step in which no disc moved more than `travel`.
+    pub(crate) fn moved(&mut self, travel: f64) {
+        self.travel += travel;
+        self.near.travel += travel;
+        self.near.last_travel = travel;
     }
 
     /// Rebuilds the list with every pair within `skin + input.margin`, keeping the history of

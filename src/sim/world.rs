@@ -405,10 +405,7 @@ impl World {
                 return Err(self.motion_error(i));
             }
             self.scratch.vmax_pred = drifted.pred2.sqrt();
-            let travel = drifted.drift2.sqrt() * s.dt;
-            self.neighbours.travel += travel;
-            self.neighbours.near.travel += travel;
-            self.neighbours.near.last_travel = travel;
+            self.neighbours.moved(drifted.drift2.sqrt() * s.dt);
             self.time += s.dt;
             self.steps += 1;
             self.time_integration(clock);

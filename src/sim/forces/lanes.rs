@@ -48,7 +48,7 @@ const AHEAD: usize = 16;
 /// caches and the asking costs about 3% of the pair loop.
 const PREFETCH_FROM: usize = 1 << 15;
 
-/// Links sifted at a time (the candidates' indices live on the stack).
+/// Near links evaluated at a time (their groups' results live on the stack).
 const BLOCK: usize = 256;
 
 /// Four pairs' results, and which of them are lasting contacts.

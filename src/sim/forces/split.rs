@@ -70,13 +70,8 @@ impl Split {
 
     /// The index in the list of each part's first link, for `parts` parts (one: the list
     /// whole; more: as [`Self::prepare`] cut it).
-    pub(super) fn bases(&self, parts: usize) -> impl Iterator<Item = usize> + '_ {
-        let cut = if parts > 1 {
-            &self.link[..parts]
-        } else {
-            &[0][..]
-        };
-        cut.iter().copied()
+    pub(super) fn bases(&self, parts: usize) -> &[usize] {
+        if parts > 1 { &self.link[..parts] } else { &[0] }
     }
 
     /// Evaluates the pairs of `links` and adds their forces to `force` and `torque` (see the
