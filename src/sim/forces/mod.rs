@@ -245,9 +245,11 @@ impl<'a> PairInput<'a> {
         sift: Option<f64>,
         emit: impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
+        if self.lanes_kernel() {
+            return self.run_lanes(links, near, sift, emit);
+        }
         match (self.pairs.rolling(), self.plain()) {
-            (false, true) => self.run_lanes(links, near, sift, emit),
-            (false, false) => self.run_scalar::<false, false>(links, emit),
+            (false, _) => self.run_scalar::<false, false>(links, emit),
             (true, true) => self.run_scalar::<true, true>(links, emit),
             (true, false) => self.run_scalar::<true, false>(links, emit),
         }
