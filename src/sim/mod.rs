@@ -4,6 +4,7 @@
 //! `scene::build` (or by hand in tests) and advanced by [`World::step`].
 
 pub mod contact;
+mod cpu;
 pub mod damping;
 pub mod detect;
 pub mod discs;

@@ -186,7 +186,7 @@ lanewise!(Add add +, Sub sub -, Mul mul *, Div div /);
 ///
 /// Its operations are AVX instructions: a `V4` is only made ([`V4::load`], [`transpose`],
 /// [`Wide::splat`]) inside the pair kernel compiled with AVX2, which runs only where the
-/// processor has it (`lanes::use_avx2`).
+/// processor has it (`crate::sim::cpu::use_avx2`).
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy, Debug)]
 pub(super) struct V4(std::arch::x86_64::__m256d);

@@ -16,29 +16,13 @@
 //!
 //! The law is written once over [`Wide`]: in plain per-lane arithmetic ([`F4`]) that the
 //! compiler vectorises for any x86-64 (SSE2), and in AVX registers ([`super::lane::V4`]), its
-//! inputs read by 256-bit loads, where the processor has AVX2 ([`use_avx2`]).
+//! inputs read by 256-bit loads, where the processor has AVX2 ([`crate::sim::cpu::use_avx2`]).
 
 use super::lane::{F4, Mask, Wide};
 use super::{PairForce, PairInput, View};
 use crate::sim::material::NormalModel;
 use crate::sim::neighbours::{Link, NearPart};
 use glam::DVec2;
-
-/// Whether the lanes take AVX2: where the processor has it. `SAND_LANES=sse2` asks for the
-/// kernel of any x86-64 instead (and `avx2` for AVX2, where the processor has it); the bits are
-/// the same either way.
-pub(super) fn use_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        static CHOICE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-        *CHOICE.get_or_init(|| {
-            std::arch::is_x86_feature_detected!("avx2")
-                && std::env::var("SAND_LANES").as_deref() != Ok("sse2")
-        })
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    false
-}
 
 /// How many links ahead the second disc's body is asked for (16 to 32 is best here at 1e5 and
 /// 1e6 discs; 128 is a fifth slower).
@@ -74,8 +58,8 @@ impl PairInput<'_> {
     /// each pair `k` in contact, in the order of the links; returns whether some pair overlaps
     /// too deeply. With `sift`, `near` is first made anew: the links within that cutoff (see
     /// [`crate::sim::neighbours::Near`]), the others released. Compiled twice: for any x86-64
-    /// (SSE2) and for AVX2, taken as [`use_avx2`] chose; the operations, and so the bits, are
-    /// the same.
+    /// (SSE2) and for AVX2, taken as [`crate::sim::cpu::use_avx2`] chose; the operations, and
+    /// so the bits, are the same.
     #[inline(always)]
     pub(super) fn run_lanes(
         &self,

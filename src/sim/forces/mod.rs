@@ -57,7 +57,7 @@ struct PairInput<'a> {
     margin: f64,
     beta: f64,
     max_overlap: f64,
-    /// The lanes take AVX2 ([`lanes::use_avx2`]).
+    /// The lanes take AVX2 ([`crate::sim::cpu::use_avx2`]).
     avx2: bool,
 }
 
@@ -83,7 +83,7 @@ impl<'a> PairInput<'a> {
             margin,
             beta: s.damping.contact_stiffness(),
             max_overlap: s.max_overlap,
-            avx2: lanes::use_avx2(),
+            avx2: crate::sim::cpu::use_avx2(),
         }
     }
 
