@@ -182,8 +182,12 @@ impl PairInput<'_> {
     /// into `out`.
     #[inline(always)]
     fn groups(&self, v: &View, links: &[Link], out: &mut [Lanes]) {
-        for (g, out) in (0..links.len().div_ceil(4)).zip(out) {
-            *out = self.lanes(v, links, four(links.len(), g));
+        let (whole, rest) = links.as_chunks::<4>();
+        for (l, out) in whole.iter().zip(&mut *out) {
+            *out = self.lanes(v, l.each_ref());
+        }
+        if let Some(l) = padded(rest) {
+            out[whole.len()] = self.lanes(v, l);
         }
     }
 
@@ -216,7 +220,8 @@ impl PairInput<'_> {
         out: &mut [Lanes],
     ) {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        for (g, out) in (0..links.len().div_ceil(4)).zip(out) {
+        let (whole, rest) = links.as_chunks::<4>();
+        for (g, (l, out)) in whole.iter().zip(&mut *out).enumerate() {
             if PREFETCH {
                 for l in links.get(4 * g + AHEAD..4 * g + AHEAD + 4).unwrap_or(&[]) {
                     if let Some(b) = v.bodies.get(l.j as usize) {
@@ -226,7 +231,11 @@ impl PairInput<'_> {
                 }
             }
             // SAFETY: the processor has AVX2 (the caller's contract).
-            *out = unsafe { self.lanes_avx2(v, links, four(links.len(), g)) };
+            *out = unsafe { self.lanes_avx2(v, l.each_ref()) };
+        }
+        if let Some(l) = padded(rest) {
+            // SAFETY: as above.
+            out[whole.len()] = unsafe { self.lanes_avx2(v, l) };
         }
     }
 
@@ -246,11 +255,9 @@ impl PairInput<'_> {
         (dx * dx + dy * dy).lt(reach * reach).bits()
     }
 
-    /// The lasting-contact law for the four links `idx` of `links`, their inputs gathered
-    /// lane by lane.
+    /// The lasting-contact law for the four links `l`, their inputs gathered lane by lane.
     #[inline(always)]
-    fn lanes(&self, v: &View, links: &[Link], idx: [usize; 4]) -> Lanes {
-        let l = idx.map(|k| &links[k]);
+    fn lanes(&self, v: &View, l: [&Link; 4]) -> Lanes {
         let (bi, bj) = (
             l.map(|l| &v.bodies[l.i as usize]),
             l.map(|l| &v.bodies[l.j as usize]),
@@ -281,15 +288,9 @@ impl PairInput<'_> {
     /// compiled for it).
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn lanes_avx2(&self, v: &View, links: &[Link], idx: [usize; 4]) -> Lanes {
+    unsafe fn lanes_avx2(&self, v: &View, l: [&Link; 4]) -> Lanes {
         use super::lane::{V4, transpose};
         // No lanes in closures here: closures are not compiled for AVX2.
-        let l = [
-            &links[idx[0]],
-            &links[idx[1]],
-            &links[idx[2]],
-            &links[idx[3]],
-        ];
         let body = |k: u32| std::ptr::from_ref(&v.bodies[k as usize]).cast::<f64>();
         let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
         let bj = [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)];
@@ -426,11 +427,12 @@ impl PairInput<'_> {
     }
 }
 
-/// The indices of group `g` of four among `n` links (the last repeated where the group is
-/// short).
+/// The last group of a block, short of four: its links, the last repeated; `None` where there
+/// is none.
 #[inline(always)]
-fn four(n: usize, g: usize) -> [usize; 4] {
-    std::array::from_fn(|s| (4 * g + s).min(n - 1))
+fn padded(rest: &[Link]) -> Option<[&Link; 4]> {
+    let last = rest.len().checked_sub(1)?;
+    Some(std::array::from_fn(|s| &rest[s.min(last)]))
 }
 
 /// The inputs of four pairs' law, lane `s` for pair `s`: the radii, the relative position
