@@ -156,34 +156,6 @@ struct Chunk<'a> {
     b: &'a mut [Body],
 }
 
-impl Chunk<'_> {
-    /// [`one`] for disc `k`.
-    #[inline(always)]
-    fn one<const KICK: bool>(&mut self, k: usize, p: &Pass, out: &mut Drifted) -> bool {
-        let Self {
-            x,
-            v,
-            angle,
-            w,
-            f,
-            t,
-            m,
-            im,
-            ii,
-            r,
-            b,
-        } = self;
-        one::<KICK>(
-            p,
-            [&mut x[k], &mut v[k], &mut f[k]],
-            [&mut angle[k], &mut w[k], &mut t[k]],
-            [m[k], im[k], ii[k], r[k]],
-            &mut b[k],
-            out,
-        )
-    }
-}
-
 /// One disc's kick (with `KICK`) and drift, its squared speeds taken into `out`'s maxima;
 /// false, and the disc left as the kick left it, where it is at fault after the kick. The disc
 /// is `[pos, vel, force]`, `[angle, omega, torque]`, `[mass, inv_mass, inv_inertia, radius]`
@@ -273,7 +245,7 @@ fn drift_pass<const KICK: bool>(
             let mut first = usize::MAX;
             #[cfg(target_arch = "x86_64")]
             if avx2 {
-                let mut chunk = Chunk {
+                let chunk = Chunk {
                     x,
                     v,
                     angle,
@@ -287,7 +259,13 @@ fn drift_pass<const KICK: bool>(
                     b,
                 };
                 // SAFETY: `avx2` is true only where the processor has AVX2.
-                unsafe { avx::drift4::<KICK>(&mut chunk, p, &mut out, &mut first) };
+                unsafe {
+                    if p.spin {
+                        avx::drift4::<KICK, true>(chunk, p, &mut out, &mut first);
+                    } else {
+                        avx::drift4::<KICK, false>(chunk, p, &mut out, &mut first);
+                    }
+                };
                 out.fault = (first < n).then(|| c * CHUNK + first);
                 return out;
             }
@@ -383,84 +361,157 @@ pub(crate) fn kick(d: &mut Discs, dt: f64, bounds: &Bounds, spin: bool) -> bool 
 /// The drift four discs at a time, in AVX registers.
 #[cfg(target_arch = "x86_64")]
 mod avx {
-    use super::{Chunk, Drifted, Pass};
+    use super::{Chunk, Drifted, Pass, one};
+    use crate::sim::world::Body;
+    use glam::DVec2;
     use std::arch::x86_64::*;
 
-    /// The discs of `c` four at a time: [`super::one`] for each, with its operations in
-    /// its order, so with its bits. A four with a fixed disc, or one at fault after the kick,
-    /// and the last discs short of a four take [`Chunk::one`] disc by disc.
+    /// A chunk's slices as pointers to their first f64, all read and written through these
+    /// (so that no reborrow of a slice invalidates them), and their one length.
+    struct Raw {
+        x: *mut f64,
+        v: *mut f64,
+        f: *mut f64,
+        angle: *mut f64,
+        w: *mut f64,
+        t: *mut f64,
+        m: *const f64,
+        im: *const f64,
+        ii: *const f64,
+        r: *const f64,
+        b: *mut f64,
+        n: usize,
+    }
+
+    impl Raw {
+        fn new(c: Chunk) -> Self {
+            let n = c.x.len();
+            assert!(
+                [
+                    c.v.len(),
+                    c.f.len(),
+                    c.b.len(),
+                    c.angle.len(),
+                    c.w.len(),
+                    c.t.len()
+                ]
+                .into_iter()
+                .chain([c.m.len(), c.im.len(), c.ii.len(), c.r.len()])
+                .all(|l| l == n),
+                "a chunk's slices are of one length"
+            );
+            Self {
+                x: c.x.as_mut_ptr().cast(),
+                v: c.v.as_mut_ptr().cast(),
+                f: c.f.as_mut_ptr().cast(),
+                angle: c.angle.as_mut_ptr(),
+                w: c.w.as_mut_ptr(),
+                t: c.t.as_mut_ptr(),
+                m: c.m.as_ptr(),
+                im: c.im.as_ptr(),
+                ii: c.ii.as_ptr(),
+                r: c.r.as_ptr(),
+                b: c.b.as_mut_ptr().cast(),
+                n,
+            }
+        }
+
+        /// [`one`] for disc `k`.
+        ///
+        /// # Safety
+        /// `k < self.n`.
+        #[inline(always)]
+        unsafe fn one<const KICK: bool>(&self, k: usize, p: &Pass, out: &mut Drifted) -> bool {
+            // SAFETY: disc `k` of slices of length `n > k`, each element borrowed once; a
+            // `DVec2` is two f64 and a `Body` eight (`repr(C)`).
+            unsafe {
+                let vec = |a: *mut f64| &mut *a.add(2 * k).cast::<DVec2>();
+                one::<KICK>(
+                    p,
+                    [vec(self.x), vec(self.v), vec(self.f)],
+                    [
+                        &mut *self.angle.add(k),
+                        &mut *self.w.add(k),
+                        &mut *self.t.add(k),
+                    ],
+                    [
+                        *self.m.add(k),
+                        *self.im.add(k),
+                        *self.ii.add(k),
+                        *self.r.add(k),
+                    ],
+                    &mut *self.b.add(8 * k).cast::<Body>(),
+                    out,
+                )
+            }
+        }
+    }
+
+    /// The discs of `c` four at a time: [`one`] for each, with its operations in its order, so
+    /// with its bits (`SPIN` for the pass's spin). A four with a fixed disc, or one at fault
+    /// after the kick, and the last discs short of a four take [`one`] disc by disc.
     ///
     /// # Safety
     /// The processor must have AVX2.
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn drift4<const KICK: bool>(
-        c: &mut Chunk,
+    pub(super) unsafe fn drift4<const KICK: bool, const SPIN: bool>(
+        c: Chunk,
         p: &Pass,
         out: &mut Drifted,
         first: &mut usize,
     ) {
-        let n = c.x.len();
-        assert!(
-            [c.v.len(), c.f.len(), c.b.len()].iter().all(|&l| l == n)
-                && [c.angle.len(), c.w.len(), c.t.len()]
-                    .iter()
-                    .all(|&l| l == n)
-                && [c.m.len(), c.im.len(), c.ii.len(), c.r.len()]
-                    .iter()
-                    .all(|&l| l == n),
-            "a chunk's slices are of one length"
+        let c = Raw::new(c);
+        let (n, whole) = (c.n, c.n - c.n % 4);
+        let zero = _mm256_setzero_pd();
+        let (h, dt) = (_mm256_set1_pd(p.h), _mm256_set1_pd(p.dt));
+        let g = _mm256_setr_pd(p.gravity.x, p.gravity.y, p.gravity.x, p.gravity.y);
+        let (max_speed2, per_radius) = (
+            _mm256_set1_pd(p.bounds.max_speed2),
+            _mm256_set1_pd(p.bounds.per_radius),
         );
-        let whole = n - n % 4;
-        // SAFETY: every read and write below is of discs `k..k + 4` with `k + 4 <= n`, of
-        // slices of length `n` (asserted above): a `DVec2` is two f64 and a `Body` eight
-        // (`repr(C)`), so disc `k`'s are at `2 k` and `8 k`. The instructions are AVX2, which
-        // the caller promises.
-        unsafe {
-            let (xp, vp, fp) = (
-                c.x.as_mut_ptr().cast::<f64>(),
-                c.v.as_mut_ptr().cast::<f64>(),
-                c.f.as_mut_ptr().cast::<f64>(),
-            );
-            let (ap, wp, tp) = (c.angle.as_mut_ptr(), c.w.as_mut_ptr(), c.t.as_mut_ptr());
-            let (mp, imp, iip, rp) = (c.m.as_ptr(), c.im.as_ptr(), c.ii.as_ptr(), c.r.as_ptr());
-            let bp = c.b.as_mut_ptr().cast::<f64>();
-            let zero = _mm256_setzero_pd();
-            let (h, dt) = (_mm256_set1_pd(p.h), _mm256_set1_pd(p.dt));
-            let g = _mm256_setr_pd(p.gravity.x, p.gravity.y, p.gravity.x, p.gravity.y);
-            let (max_speed2, per_radius) = (
-                _mm256_set1_pd(p.bounds.max_speed2),
-                _mm256_set1_pd(p.bounds.per_radius),
-            );
-            let (abs, inf) = (
-                _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX)),
-                _mm256_set1_pd(f64::INFINITY),
-            );
-            let (mut drift2, mut pred2) = (zero, zero);
-            let mut k = 0;
-            while k < whole {
+        let (abs, inf) = (
+            _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX)),
+            _mm256_set1_pd(f64::INFINITY),
+        );
+        let (mut drift2, mut pred2) = (zero, zero);
+        for k in (0..whole).step_by(4) {
+            // SAFETY: every read and write is of discs `k..k + 4`, with `k + 4 <= n`, of
+            // slices of length `n` (`Raw::new`): disc `k`'s `DVec2` at `2 k`, its `Body` at
+            // `8 k`. The instructions are AVX2, which the caller promises.
+            unsafe {
                 // Vectors of two discs each (x0 y0 x1 y1), and scalars of four.
                 let (mut x0, mut x1) = (
-                    _mm256_loadu_pd(xp.add(2 * k)),
-                    _mm256_loadu_pd(xp.add(2 * k + 4)),
+                    _mm256_loadu_pd(c.x.add(2 * k)),
+                    _mm256_loadu_pd(c.x.add(2 * k + 4)),
                 );
                 let (mut v0, mut v1) = (
-                    _mm256_loadu_pd(vp.add(2 * k)),
-                    _mm256_loadu_pd(vp.add(2 * k + 4)),
+                    _mm256_loadu_pd(c.v.add(2 * k)),
+                    _mm256_loadu_pd(c.v.add(2 * k + 4)),
                 );
                 let (f0, f1) = (
-                    _mm256_loadu_pd(fp.add(2 * k)),
-                    _mm256_loadu_pd(fp.add(2 * k + 4)),
+                    _mm256_loadu_pd(c.f.add(2 * k)),
+                    _mm256_loadu_pd(c.f.add(2 * k + 4)),
                 );
-                let (mut w, t) = (_mm256_loadu_pd(wp.add(k)), _mm256_loadu_pd(tp.add(k)));
-                let (m, im) = (_mm256_loadu_pd(mp.add(k)), _mm256_loadu_pd(imp.add(k)));
-                let (ii, r) = (_mm256_loadu_pd(iip.add(k)), _mm256_loadu_pd(rp.add(k)));
+                let (m, im) = (_mm256_loadu_pd(c.m.add(k)), _mm256_loadu_pd(c.im.add(k)));
+                let r = _mm256_loadu_pd(c.r.add(k));
+                let (mut w, t, ii) = if SPIN {
+                    (
+                        _mm256_loadu_pd(c.w.add(k)),
+                        _mm256_loadu_pd(c.t.add(k)),
+                        _mm256_loadu_pd(c.ii.add(k)),
+                    )
+                } else {
+                    (zero, zero, zero)
+                };
                 let mut sound = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(im, zero)) == 0xF;
                 if KICK && sound {
                     let ih = _mm256_mul_pd(im, h);
                     v0 = _mm256_add_pd(v0, _mm256_mul_pd(f0, pairs::<0x50>(ih)));
                     v1 = _mm256_add_pd(v1, _mm256_mul_pd(f1, pairs::<0xFA>(ih)));
-                    if p.spin {
+                    if SPIN {
                         w = _mm256_add_pd(w, _mm256_mul_pd(t, _mm256_mul_pd(ii, h)));
+                    } else {
+                        w = _mm256_loadu_pd(c.w.add(k));
                     }
                     // `Bounds::faults`, lane by lane.
                     let v2 = in_order(_mm256_hadd_pd(_mm256_mul_pd(v0, v0), _mm256_mul_pd(v1, v1)));
@@ -483,7 +534,6 @@ mod avx {
                             *first = (*first).min(j);
                         }
                     }
-                    k += 4;
                     continue;
                 }
                 let (a0, a1) = (
@@ -497,25 +547,26 @@ mod avx {
                 let pv0 = _mm256_add_pd(v0, _mm256_mul_pd(a0, h));
                 let pv1 = _mm256_add_pd(v1, _mm256_mul_pd(a1, h));
                 let mut pw = zero;
-                if p.spin {
+                if SPIN {
                     let alpha = _mm256_mul_pd(t, ii);
                     w = _mm256_add_pd(w, _mm256_mul_pd(alpha, h));
-                    let angle = _mm256_add_pd(_mm256_loadu_pd(ap.add(k)), _mm256_mul_pd(w, dt));
-                    _mm256_storeu_pd(ap.add(k), angle);
-                    _mm256_storeu_pd(wp.add(k), w);
+                    let angle =
+                        _mm256_add_pd(_mm256_loadu_pd(c.angle.add(k)), _mm256_mul_pd(w, dt));
+                    _mm256_storeu_pd(c.angle.add(k), angle);
+                    _mm256_storeu_pd(c.w.add(k), w);
                     pw = _mm256_add_pd(w, _mm256_mul_pd(alpha, h));
                 }
-                _mm256_storeu_pd(xp.add(2 * k), x0);
-                _mm256_storeu_pd(xp.add(2 * k + 4), x1);
-                _mm256_storeu_pd(vp.add(2 * k), v0);
-                _mm256_storeu_pd(vp.add(2 * k + 4), v1);
+                _mm256_storeu_pd(c.x.add(2 * k), x0);
+                _mm256_storeu_pd(c.x.add(2 * k + 4), x1);
+                _mm256_storeu_pd(c.v.add(2 * k), v0);
+                _mm256_storeu_pd(c.v.add(2 * k + 4), v1);
                 // The body force (every disc here moves) and no torque.
-                _mm256_storeu_pd(fp.add(2 * k), _mm256_mul_pd(g, pairs::<0x50>(m)));
-                _mm256_storeu_pd(fp.add(2 * k + 4), _mm256_mul_pd(g, pairs::<0xFA>(m)));
-                _mm256_storeu_pd(tp.add(k), zero);
+                _mm256_storeu_pd(c.f.add(2 * k), _mm256_mul_pd(g, pairs::<0x50>(m)));
+                _mm256_storeu_pd(c.f.add(2 * k + 4), _mm256_mul_pd(g, pairs::<0xFA>(m)));
+                _mm256_storeu_pd(c.t.add(k), zero);
                 // The bodies: `pos, vel` from the two-disc vectors, `omega, radius, inv_mass,
                 // 0` by a transpose of the four-disc ones.
-                let b = bp.add(8 * k);
+                let b = c.b.add(8 * k);
                 _mm256_storeu_pd(b, _mm256_permute2f128_pd::<0x20>(x0, pv0));
                 _mm256_storeu_pd(b.add(8), _mm256_permute2f128_pd::<0x31>(x0, pv0));
                 _mm256_storeu_pd(b.add(16), _mm256_permute2f128_pd::<0x20>(x1, pv1));
@@ -532,18 +583,21 @@ mod avx {
                 let dp = _mm256_hadd_pd(_mm256_mul_pd(pv0, pv0), _mm256_mul_pd(pv1, pv1));
                 drift2 = _mm256_max_pd(dv, drift2);
                 pred2 = _mm256_max_pd(dp, pred2);
-                k += 4;
-            }
-            let (mut d, mut q) = ([0.0; 4], [0.0; 4]);
-            _mm256_storeu_pd(d.as_mut_ptr(), drift2);
-            _mm256_storeu_pd(q.as_mut_ptr(), pred2);
-            for s in 0..4 {
-                out.drift2 = if d[s] > out.drift2 { d[s] } else { out.drift2 };
-                out.pred2 = if q[s] > out.pred2 { q[s] } else { out.pred2 };
             }
         }
+        let (mut d, mut q) = ([0.0; 4], [0.0; 4]);
+        // SAFETY: four f64 each; AVX, as above.
+        unsafe {
+            _mm256_storeu_pd(d.as_mut_ptr(), drift2);
+            _mm256_storeu_pd(q.as_mut_ptr(), pred2);
+        }
+        for s in 0..4 {
+            out.drift2 = if d[s] > out.drift2 { d[s] } else { out.drift2 };
+            out.pred2 = if q[s] > out.pred2 { q[s] } else { out.pred2 };
+        }
         for k in whole..n {
-            if !c.one::<KICK>(k, p, out) {
+            // SAFETY: `k < n`.
+            if !unsafe { c.one::<KICK>(k, p, out) } {
                 *first = (*first).min(k);
             }
         }
