@@ -136,7 +136,7 @@ impl PairInput<'_> {
                         emit(k, l, &f);
                     } else if r.apart & (1 << s) != 0 {
                         l.release();
-                    } else if let Some((f, too_deep)) = self.pair::<false, true>(&v, l) {
+                    } else if let Some((f, too_deep)) = self.other(&v, l) {
                         emit(k, l, &f);
                         deep |= too_deep;
                     }
@@ -144,6 +144,13 @@ impl PairInput<'_> {
             }
         }
         deep
+    }
+
+    /// A near link that is neither a lasting contact nor apart: the scalar law, out of the
+    /// loop (it is rare, and inlined it would take the registers of the common case).
+    #[inline(never)]
+    fn other(&self, v: &View, l: &mut Link) -> Option<(PairForce, bool)> {
+        self.pair::<false, true>(v, l)
     }
 
     /// Makes `near` copies of the links within `cutoff` (the detectors' test with `cutoff` for
