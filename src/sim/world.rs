@@ -115,6 +115,9 @@ pub(crate) struct Scratch {
     pub(crate) vmax_pred: f64,
     /// Fastest wall point at the last evaluation (m/s).
     pub(crate) wall_speed: f64,
+    /// The largest radius (m), taken anew whenever the list is out of date (which any change
+    /// to the discs makes it).
+    pub(crate) max_radius: f64,
     pub(crate) wall_contacts: Vec<Contact>,
     pub(crate) hits: Vec<WallHit>,
     pub(crate) auto: AutoState,
@@ -213,6 +216,7 @@ impl World {
             .fold(0.0, f64::max)
             .sqrt();
         w.scratch.wall_speed = w.place_walls();
+        w.scratch.max_radius = w.discs.max_radius();
         let margin = w.margin();
         w.rebuild_neighbours(margin);
         w.neighbours.restore(&disc_contacts);
@@ -245,7 +249,7 @@ impl World {
     pub(crate) fn margin(&self) -> f64 {
         let h = 0.5 * self.settings.dt;
         1.1 * (2.0 * self.scratch.vmax_pred + self.scratch.wall_speed) * h
-            + 1e-9 * self.discs.max_radius()
+            + 1e-9 * self.scratch.max_radius
     }
 
     /// What the detectors read of the world now: the discs, the primitives and which of them

@@ -273,6 +273,9 @@ impl World {
         let dt = self.settings.dt;
         self.neighbours.wall_travel += 1.1 * speed.max(self.scratch.wall_speed) * dt;
         self.scratch.wall_speed = speed;
+        if !self.neighbours.valid {
+            self.scratch.max_radius = self.discs.max_radius();
+        }
         let margin = self.margin();
         let clock = self.timing.is_some().then(std::time::Instant::now);
         if self.settings.skin == 0.0 || self.neighbours.stale(margin) {
