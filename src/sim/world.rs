@@ -206,6 +206,18 @@ impl World {
             split: Split::default(),
             contact_cache: OnceLock::new(),
         };
+        // The evaluation takes a lasting wall contact's dashpot from its history: that of its
+        // disc and wall now, whatever the saved state holds.
+        for c in &mut w.wall_contacts {
+            let (i, p) = (c.i as usize, c.j as usize);
+            if let (Some(prim), Some(&m)) = (w.prims.get(p), w.discs.mass.get(i)) {
+                let wall = &w.walls[prim.wall as usize];
+                c.damp = w
+                    .pairs
+                    .get(w.discs.material[i] as usize, wall.material as usize)
+                    .dashpot(m);
+            }
+        }
         w.spin = !w.pairs.torque_free() || w.discs.omega.iter().any(|&o| o != 0.0);
         w.fill_bodies();
         w.scratch.vmax_pred = w

@@ -441,8 +441,10 @@ impl World {
                 continue;
             }
             for h in 0..s.hits.len() {
-                let hit = s.hits[h];
-                if !keeps(&self.prims, &s.hits, &hit) {
+                // Read in place, field by field, as the hit was written just above (a copy
+                // of the whole reads it across those writes, which stalls).
+                let hit = &s.hits[h];
+                if !keeps(&self.prims, &s.hits, hit) {
                     continue;
                 }
                 let p = hit.prim;
@@ -461,7 +463,9 @@ impl World {
                     self.discs.material[iu] as usize,
                     self.walls[w].material as usize,
                 );
-                let damp = params.dashpot(self.discs.mass[iu]);
+                // A constant of the pair, carried by its history (`World::new` sets it in a
+                // saved state's).
+                let damp = prev.map_or_else(|| params.dashpot(self.discs.mass[iu]), |c| c.damp);
                 let out = law(&LawInput {
                     params,
                     model: self.settings.model,
