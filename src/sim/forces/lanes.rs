@@ -120,30 +120,56 @@ impl PairInput<'_> {
             }
             #[cfg(not(target_arch = "x86_64"))]
             self.groups(&v, block, &mut results);
-            for ((group, from), r) in block.chunks_mut(4).zip(from.chunks(4)).zip(&results) {
+            // Whole groups lane by lane with the lane a constant (the loop unrolled, each
+            // lane's tests on constant bits); then the last, short group.
+            let (whole, rest) = block.as_chunks_mut::<4>();
+            let (whole_from, rest_from) = from.as_chunks::<4>();
+            for ((group, from), r) in whole.iter_mut().zip(whole_from).zip(&results) {
                 deep |= r.deep & r.lasting != 0;
-                for (s, (l, &k)) in group.iter_mut().zip(from).enumerate() {
-                    let k = k as usize;
-                    if r.lasting & (1 << s) != 0 {
-                        l.touching = true;
-                        l.ft = r.ft[s];
-                        l.fn_ = r.fn_[s];
-                        let f = PairForce {
-                            f: DVec2::new(r.fx[s], r.fy[s]),
-                            ti: r.ti[s],
-                            tj: r.tj[s],
-                        };
-                        emit(k, l, &f);
-                    } else if r.apart & (1 << s) != 0 {
-                        l.release();
-                    } else if let Some((f, too_deep)) = self.other(&v, l) {
-                        emit(k, l, &f);
-                        deep |= too_deep;
-                    }
+                for s in 0..4 {
+                    deep |= self.lane(&v, r, s, &mut group[s], from[s], &mut emit);
+                }
+            }
+            if let Some(r) = results.get(whole.len()).filter(|_| !rest.is_empty()) {
+                deep |= r.deep & r.lasting != 0;
+                for (s, (l, &k)) in rest.iter_mut().zip(rest_from).enumerate() {
+                    deep |= self.lane(&v, r, s, l, k, &mut emit);
                 }
             }
         }
         deep
+    }
+
+    /// The result of lane `s` of `r` for its link `l` (`k` in the part's share of the list):
+    /// its state kept and its force emitted for a lasting contact, released if apart, else the
+    /// scalar law's; returns whether the scalar law found it too deep.
+    #[inline(always)]
+    fn lane(
+        &self,
+        v: &View,
+        r: &Lanes,
+        s: usize,
+        l: &mut Link,
+        k: u32,
+        emit: &mut impl FnMut(usize, &Link, &PairForce),
+    ) -> bool {
+        if r.lasting & (1 << s) != 0 {
+            l.touching = true;
+            l.ft = r.ft[s];
+            l.fn_ = r.fn_[s];
+            let f = PairForce {
+                f: DVec2::new(r.fx[s], r.fy[s]),
+                ti: r.ti[s],
+                tj: r.tj[s],
+            };
+            emit(k as usize, l, &f);
+        } else if r.apart & (1 << s) != 0 {
+            l.release();
+        } else if let Some((f, too_deep)) = self.other(v, l) {
+            emit(k as usize, l, &f);
+            return too_deep;
+        }
+        false
     }
 
     /// A near link that is neither a lasting contact nor apart: the scalar law, out of the
