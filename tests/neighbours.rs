@@ -177,6 +177,30 @@ fn one_two_and_three_threads_give_the_same_bits_on_a_settled_pile() {
     threads_agree(&pile(true));
 }
 
+/// The settled pile and its mirror image side by side (20,000 discs), the mirror's discs
+/// listed after all of the pile's: the discs that pressed on the right wall now press on
+/// their images. The cut for two threads falls at the seam, where the first half's contacts
+/// reach discs spread over all the rows of the second (shared discs that are not a band at
+/// the start of its part).
+#[test]
+fn one_two_and_three_threads_give_the_same_bits_across_a_seam() {
+    let (pile_atoms, width) = pile::reference().sized(10_000);
+    let mirror = pile_atoms.iter().map(|a| pile::Atom {
+        x: 2.0 * width - a.x,
+        ..*a
+    });
+    let atoms: Vec<pile::Atom> = pile_atoms.iter().copied().chain(mirror).collect();
+    let scene = pile::scene(&atoms, 2.0 * width, |_| {});
+    let w = build(&scene).expect("the scene builds");
+    let far = w
+        .disc_contacts()
+        .iter()
+        .filter(|c| c.i < 10_000 && c.j >= 10_200)
+        .count();
+    assert!(far > 20, "{far} contacts across the seam");
+    threads_agree(&scene);
+}
+
 #[test]
 fn advance_gives_the_bits_of_single_steps() {
     // `World::advance` does each kick and the next drift in one pass: the same operations on

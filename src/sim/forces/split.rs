@@ -6,29 +6,30 @@
 //! boundaries, with about as many links each; part `t` owns the discs `[disc[t], disc[t+1])`
 //! and the links whose first disc it owns. A disc of part `t` gets forces from other parts only
 //! through links of lower parts (`i` below `disc[t]`), which come before all of its own in the
-//! list. Those discs form a thin band at the start of the part (`[disc[t], band[t])`, a row
-//! of discs or so in a packing sorted in space).
+//! list: the part's shared discs (a row of discs or so in a packing sorted in space; the
+//! discs along a seam where blocks of discs were laid side by side).
 //!
 //! Each part evaluates its links on its own thread and adds every force to its own discs
-//! outside the band at once, in the list's order; the forces for its band and for the discs
-//! of higher parts are held. Then, on one thread, each band takes the held forces from lower
-//! parts and then its own, both in the list's order. Every disc thus sums the one-thread
-//! loop's terms in its order: the bits do not depend on the number of threads.
+//! that are not shared at once, in the list's order; the forces for its shared discs and for
+//! the discs of higher parts are held. Then, on one thread, each part's shared discs take the
+//! held forces from lower parts and then its own, both in the list's order. Every disc thus
+//! sums the one-thread loop's terms in its order: the bits do not depend on the number of
+//! threads.
 
 use super::{PairForce, PairInput};
 use crate::sim::neighbours::{Link, NearPart};
 use glam::DVec2;
 use rayon::prelude::*;
 
-/// How the list is cut for the threads, and the forces held for the bands.
+/// How the list is cut for the threads, and the forces held for the shared discs.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Split {
     /// Part `t` owns the discs `disc[t]..disc[t + 1]`.
     disc: Vec<usize>,
     /// and the links `link[t]..link[t + 1]`.
     link: Vec<usize>,
-    /// Discs `disc[t]..band[t]` get forces from lower parts: theirs are held.
-    band: Vec<usize>,
+    /// Per disc: true where a lower part's link reaches it (its forces are held).
+    shared: Vec<bool>,
     /// The list, disc count and part count the cut is for.
     of: Option<(u64, usize, usize)>,
     /// Per part, the forces held: the link (index in the list) and its force.
@@ -54,13 +55,12 @@ impl Split {
         }
         self.disc[parts] = n;
         self.link[parts] = total;
-        self.band = self.disc[..parts].to_vec();
+        self.shared = vec![false; n];
         for t in 0..parts {
             for l in &links[self.link[t]..self.link[t + 1]] {
                 let j = l.j as usize;
                 if j >= self.disc[t + 1] {
-                    let p = self.disc.partition_point(|&d| d <= j) - 1;
-                    self.band[p] = self.band[p].max(j + 1);
+                    self.shared[j] = true;
                 }
             }
         }
@@ -102,19 +102,19 @@ impl Split {
             held.clear();
             work.push((t, l, near, f, q, held));
         }
-        let (disc, link, band) = (&self.disc, &self.link, &self.band);
+        let (disc, link, shared) = (&self.disc, &self.link, &self.shared);
         let deep = work
             .into_par_iter()
             .map(|(t, links, near, force, torque, held)| {
-                let (d0, d1, b1, k0) = (disc[t], disc[t + 1], band[t], link[t]);
+                let (d0, d1, k0) = (disc[t], disc[t + 1], link[t]);
                 input.run(links, near, sift, |k, l, o| {
                     let (iu, ju) = (l.i as usize, l.j as usize);
-                    let mut hold = iu < b1;
+                    let mut hold = shared[iu];
                     if !hold {
                         force[iu - d0] += o.f;
                         torque[iu - d0] += o.ti;
                     }
-                    if ju < b1 || ju >= d1 {
+                    if ju >= d1 || shared[ju] {
                         hold = true;
                     } else {
                         force[ju - d0] -= o.f;
@@ -130,12 +130,14 @@ impl Split {
         deep
     }
 
-    /// The held forces into the bands: for each part, those of lower parts' links, then its
-    /// own, in the list's order.
+    /// The held forces into the shared discs: for each part, those of lower parts' links,
+    /// then its own, in the list's order.
     fn settle(&self, links: &[Link], force: &mut [DVec2], torque: &mut [f64]) {
         let parts = self.disc.len() - 1;
         for t in 0..parts {
-            let (d0, d1, b1) = (self.disc[t], self.disc[t + 1], self.band[t]);
+            let (d0, d1) = (self.disc[t], self.disc[t + 1]);
+            // Own discs that lower parts reach.
+            let mine = |d: usize| d < d1 && self.shared[d];
             for held in &self.held[..t] {
                 for (k, o) in held {
                     let ju = links[*k].j as usize;
@@ -147,11 +149,11 @@ impl Split {
             }
             for (k, o) in &self.held[t] {
                 let (iu, ju) = (links[*k].i as usize, links[*k].j as usize);
-                if iu < b1 {
+                if mine(iu) {
                     force[iu] += o.f;
                     torque[iu] += o.ti;
                 }
-                if ju < b1 {
+                if mine(ju) {
                     force[ju] -= o.f;
                     torque[ju] += o.tj;
                 }
