@@ -107,23 +107,31 @@ impl Split {
             .into_par_iter()
             .map(|(t, links, near, force, torque, held)| {
                 let (d0, d1, k0) = (disc[t], disc[t + 1], link[t]);
-                input.run(links, near, sift, |k, l, o| {
-                    let (iu, ju) = (l.i as usize, l.j as usize);
-                    let mut hold = shared[iu];
-                    if !hold {
-                        force[iu - d0] += o.f;
-                        torque[iu - d0] += o.ti;
-                    }
-                    if ju >= d1 || shared[ju] {
-                        hold = true;
-                    } else {
-                        force[ju - d0] -= o.f;
-                        torque[ju - d0] += o.tj;
-                    }
-                    if hold {
-                        held.push((k0 + k, *o));
-                    }
-                })
+                // The closure inlined into the pair loop (compiled for AVX2 where it is),
+                // which would not take one this size of its own accord.
+                input.run(
+                    links,
+                    near,
+                    sift,
+                    #[inline(always)]
+                    |k, l, o| {
+                        let (iu, ju) = (l.i as usize, l.j as usize);
+                        let mut hold = shared[iu];
+                        if !hold {
+                            force[iu - d0] += o.f;
+                            torque[iu - d0] += o.ti;
+                        }
+                        if ju >= d1 || shared[ju] {
+                            hold = true;
+                        } else {
+                            force[ju - d0] -= o.f;
+                            torque[ju - d0] += o.tj;
+                        }
+                        if hold {
+                            held.push((k0 + k, *o));
+                        }
+                    },
+                )
             })
             .reduce(|| false, |a, b| a || b);
         self.settle(links, force, torque);
