@@ -178,15 +178,15 @@ fn one_two_and_three_threads_give_the_same_bits_on_a_settled_pile() {
 }
 
 /// The settled pile and its mirror image side by side (20,000 discs), the mirror's discs
-/// listed after all of the pile's: the discs that pressed on the right wall now press on
-/// their images. The cut for two threads falls at the seam, where the first half's contacts
-/// reach discs spread over all the rows of the second (shared discs that are not a band at
-/// the start of its part).
+/// listed after all of the pile's and pressed 0.1 um into the seam: the discs that touched
+/// the right wall now press on their images. The cut for two threads falls at the seam, where
+/// the first half's contacts reach discs spread over all the rows of the second (shared discs
+/// that are not a band at the start of its part).
 #[test]
 fn one_two_and_three_threads_give_the_same_bits_across_a_seam() {
     let (pile_atoms, width) = pile::reference().sized(10_000);
     let mirror = pile_atoms.iter().map(|a| pile::Atom {
-        x: 2.0 * width - a.x,
+        x: 2.0 * width - a.x - 1e-7,
         ..*a
     });
     let atoms: Vec<pile::Atom> = pile_atoms.iter().copied().chain(mirror).collect();
