@@ -141,7 +141,8 @@ struct Pass {
     bounds: Bounds,
 }
 
-/// One chunk of the discs, as the drift takes it: every slice of one length.
+/// One chunk of the discs, as the AVX drift takes it: every slice of one length.
+#[cfg(target_arch = "x86_64")]
 struct Chunk<'a> {
     x: &'a mut [DVec2],
     v: &'a mut [DVec2],
