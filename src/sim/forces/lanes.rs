@@ -276,11 +276,17 @@ impl PairInput<'_> {
     /// set when the pair `four[s]` is within reach (lanes past the end repeat the last link).
     #[inline(always)]
     fn within(&self, v: &View, four: &[Link], cutoff: f64) -> u32 {
-        let idx: [usize; 4] = std::array::from_fn(|s| s.min(four.len() - 1));
-        let (bi, bj) = (
-            idx.map(|s| &v.bodies[four[s].i as usize]),
-            idx.map(|s| &v.bodies[four[s].j as usize]),
-        );
+        let last = four.len() - 1;
+        let l = [
+            &four[0],
+            &four[1.min(last)],
+            &four[2.min(last)],
+            &four[3.min(last)],
+        ];
+        // Written out: an array's `map` here is left a call, outside the AVX2 code.
+        let body = |k: u32| &v.bodies[k as usize];
+        let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
+        let bj = [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)];
         let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
         let dx = lane(&|s| bi[s].pos.x - bj[s].pos.x);
         let dy = lane(&|s| bi[s].pos.y - bj[s].pos.y);
@@ -291,10 +297,10 @@ impl PairInput<'_> {
     /// The lasting-contact law for the four links `l`, their inputs gathered lane by lane.
     #[inline(always)]
     fn lanes(&self, v: &View, l: [&Link; 4]) -> Lanes {
-        let (bi, bj) = (
-            l.map(|l| &v.bodies[l.i as usize]),
-            l.map(|l| &v.bodies[l.j as usize]),
-        );
+        // Written out, as in `within`.
+        let body = |k: u32| &v.bodies[k as usize];
+        let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
+        let bj = [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)];
         let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
         self.law4(Inputs {
             ri: lane(&|s| bi[s].radius),
