@@ -186,16 +186,22 @@ impl PairInput<'_> {
     fn sift(&self, v: &View, links: &mut [Link], near: &mut NearPart, cutoff: f64) {
         let n = links.len();
         near.links.clear();
-        near.links.resize(n, Link::default());
+        near.links.reserve_exact(n);
         near.from.clear();
-        near.from.resize(n, 0);
+        near.from.reserve_exact(n);
+        // Every link is written at `count`, which then grows only for a link inside: room for
+        // all of them, not filled first.
+        let (to, from) = (
+            &mut near.links.spare_capacity_mut()[..n],
+            &mut near.from.spare_capacity_mut()[..n],
+        );
         let mut count = 0;
         for (q, four) in links.chunks_mut(4).enumerate() {
             let within = self.within(v, four, cutoff);
             for (s, l) in four.iter_mut().enumerate() {
                 let inside = (within >> s) & 1;
-                near.links[count] = *l;
-                near.from[count] = (4 * q + s) as u32;
+                to[count].write(*l);
+                from[count].write((4 * q + s) as u32);
                 count += inside as usize;
                 // One branch, on a case that is rare (a contact that ended): out of reach and
                 // touching at the last step.
@@ -204,8 +210,12 @@ impl PairInput<'_> {
                 }
             }
         }
-        near.links.truncate(count);
-        near.from.truncate(count);
+        // SAFETY: the first `count` of each were written (a link is written at `count` before
+        // `count` passes it).
+        unsafe {
+            near.links.set_len(count);
+            near.from.set_len(count);
+        }
         // The room for every link was for the sift only.
         near.links.shrink_to_fit();
         near.from.shrink_to_fit();
