@@ -208,16 +208,14 @@ impl World {
         };
         // The evaluation takes a lasting wall contact's dashpot from its history: that of its
         // disc and wall now, whatever the saved state holds.
-        for c in &mut w.wall_contacts {
+        let mut contacts = std::mem::take(&mut w.wall_contacts);
+        for c in &mut contacts {
             let (i, p) = (c.i as usize, c.j as usize);
-            if let (Some(prim), Some(&m)) = (w.prims.get(p), w.discs.mass.get(i)) {
-                let wall = &w.walls[prim.wall as usize];
-                c.damp = w
-                    .pairs
-                    .get(w.discs.material[i] as usize, wall.material as usize)
-                    .dashpot(m);
+            if p < w.prims.len() && i < w.discs.len() {
+                c.damp = w.wall_params(i, p).dashpot(w.discs.mass[i]);
             }
         }
+        w.wall_contacts = contacts;
         w.spin = !w.pairs.torque_free() || w.discs.omega.iter().any(|&o| o != 0.0);
         w.fill_bodies();
         w.scratch.vmax_pred = w

@@ -257,6 +257,13 @@ impl<'a> PairInput<'a> {
 }
 
 impl World {
+    /// The contact parameters of disc `i` on primitive `p` (of its wall's material).
+    pub(crate) fn wall_params(&self, i: usize, p: usize) -> &ContactParams {
+        let wall = &self.walls[self.prims[p].wall as usize];
+        self.pairs
+            .get(self.discs.material[i] as usize, wall.material as usize)
+    }
+
     /// Velocity at `x` of the wall that primitive `p` belongs to.
     fn wall_velocity(&self, p: usize, x: DVec2) -> DVec2 {
         let w = self.prims[p].wall as usize;
@@ -459,10 +466,7 @@ impl World {
                 let prev = history(&self.wall_contacts, &mut old, i, p)
                     .or_else(|| self.handed_over(i, p, &s.hits));
                 let w = self.prims[pu].wall as usize;
-                let params = self.pairs.get(
-                    self.discs.material[iu] as usize,
-                    self.walls[w].material as usize,
-                );
+                let params = self.wall_params(iu, pu);
                 // A constant of the pair, carried by its history (`World::new` sets it in a
                 // saved state's).
                 let damp = prev.map_or_else(|| params.dashpot(self.discs.mass[iu]), |c| c.damp);
