@@ -22,6 +22,7 @@ use super::lane::{F4, Mask, Wide};
 use super::{PairForce, PairInput, View};
 use crate::sim::material::NormalModel;
 use crate::sim::neighbours::{Link, NearPart};
+use crate::sim::world::Body;
 use glam::DVec2;
 
 /// How many links ahead the second disc's body is asked for (16 to 32 is best here at 1e5 and
@@ -286,17 +287,10 @@ impl PairInput<'_> {
     /// set when the pair `four[s]` is within reach (lanes past the end repeat the last link).
     #[inline(always)]
     fn within(&self, v: &View, four: &[Link], cutoff: f64) -> u32 {
-        let last = four.len() - 1;
-        let l = [
-            &four[0],
-            &four[1.min(last)],
-            &four[2.min(last)],
-            &four[3.min(last)],
-        ];
-        // Written out: an array's `map` here is left a call, outside the AVX2 code.
-        let body = |k: u32| &v.bodies[k as usize];
-        let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
-        let bj = [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)];
+        let Some(l) = padded(four) else {
+            return 0;
+        };
+        let [bi, bj] = bodies(v, l);
         let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
         let dx = lane(&|s| bi[s].pos.x - bj[s].pos.x);
         let dy = lane(&|s| bi[s].pos.y - bj[s].pos.y);
@@ -307,10 +301,7 @@ impl PairInput<'_> {
     /// The lasting-contact law for the four links `l`, their inputs gathered lane by lane.
     #[inline(always)]
     fn lanes(&self, v: &View, l: [&Link; 4]) -> Lanes {
-        // Written out, as in `within`.
-        let body = |k: u32| &v.bodies[k as usize];
-        let bi = [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)];
-        let bj = [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)];
+        let [bi, bj] = bodies(v, l);
         let lane = |f: &dyn Fn(usize) -> f64| F4(std::array::from_fn(f));
         self.law4(Inputs {
             ri: lane(&|s| bi[s].radius),
@@ -476,12 +467,28 @@ impl PairInput<'_> {
     }
 }
 
-/// The last group of a block, short of four: its links, the last repeated; `None` where there
-/// is none.
+/// Up to four links as four, the last repeated (a block's last group, short of four, or the
+/// sift's); `None` where there is none.
 #[inline(always)]
 fn padded(rest: &[Link]) -> Option<[&Link; 4]> {
     let last = rest.len().checked_sub(1)?;
-    Some(std::array::from_fn(|s| &rest[s.min(last)]))
+    Some([
+        &rest[0],
+        &rest[1.min(last)],
+        &rest[2.min(last)],
+        &rest[3.min(last)],
+    ])
+}
+
+/// The first and the second discs' bodies of four links. Written out: an array's `map` is
+/// left a call here, outside the AVX2 code.
+#[inline(always)]
+fn bodies<'a>(v: &View<'a>, l: [&Link; 4]) -> [[&'a Body; 4]; 2] {
+    let body = |k: u32| &v.bodies[k as usize];
+    [
+        [body(l[0].i), body(l[1].i), body(l[2].i), body(l[3].i)],
+        [body(l[0].j), body(l[1].j), body(l[2].j), body(l[3].j)],
+    ]
 }
 
 /// The inputs of four pairs' law, lane `s` for pair `s`: the radii, the relative position
