@@ -15,6 +15,7 @@ mod integrate;
 pub mod lattice;
 pub mod material;
 pub mod neighbours;
+pub mod polygon;
 pub mod polyline;
 pub mod probes;
 pub mod spline;

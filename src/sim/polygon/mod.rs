@@ -1,0 +1,32 @@
+//! Convex polygon particles (SAND's PBlock): their geometry, the narrow phase and the normal
+//! contact law of rounded polygons, and the pure generators (random convex polygons, Voronoi
+//! fragments of a region).
+//!
+//! Nothing here knows the world, the Verlet list or the scene: these are the pieces the step
+//! will call once polygons join it (docs/polygons.md says how, and what is still to do).
+//!
+//! The model is the sphero-polygon (rounded polygon) of Alonso-Marroquin (2008),
+//! "Spheropolygons: a new method to simulate conservative and dissipative interactions between
+//! 2D complex-shaped rigid bodies", EPL 83, 14001, the shape LAMMPS's `body/rounded/polygon`
+//! uses (Fraige, Langston, Matchett and Dodds 2008, Particuology 6, 455). The user's polygon is
+//! the outer shape; its core is that polygon shrunk by the rounding radius `r_s`, and the
+//! particle is the core grown by a disc of radius `r_s` (the user's polygon with its corners
+//! rounded). Every contact is a rounded core vertex (a disc of radius `r_s`) against the other
+//! shape, or a point feature of the other shape (a vertex of the other core, the end of a wall)
+//! against this core; see [`narrow`].
+
+pub mod clip;
+pub mod generate;
+pub mod law;
+pub mod narrow;
+pub mod rounded;
+pub mod shape;
+
+#[cfg(test)]
+mod tests;
+
+pub use generate::{Fragment, GenerateError, RandomPolygons, VoronoiFill, VoronoiFragments};
+pub use law::{critical_step, dashpot, inverse_mass_at, normal_force};
+pub use narrow::{PointContact, PointFeature};
+pub use rounded::Rounded;
+pub use shape::{Polygon, PolygonError};

@@ -1,0 +1,502 @@
+//! The contact model against closed forms and invariants, and small velocity-Verlet runs of
+//! rigid polygons (a loop of this file's own, not the world's step).
+
+use super::law::{critical_step, dashpot, inverse_mass_at, normal_force};
+use super::narrow::{
+    PointContact, PointFeature, core_foot, polygon_disc, polygon_plane, polygon_polygon,
+};
+use super::rounded::Rounded;
+use super::shape::{Polygon, cross, to_world};
+use crate::sim::geometry::segment_foot;
+use crate::sim::material::{NormalModel, restitution_clamped, zeta_clamped, zeta_tension};
+use glam::DVec2;
+use std::f64::consts::PI;
+
+fn v(x: f64, y: f64) -> DVec2 {
+    DVec2::new(x, y)
+}
+
+/// A rigid polygon in motion.
+#[derive(Clone)]
+struct Body {
+    x: DVec2,
+    vel: DVec2,
+    angle: f64,
+    spin: f64,
+    mass: f64,
+    inertia: f64,
+    shape: Rounded,
+    radius: f64,
+}
+
+impl Body {
+    fn new(polygon: &Polygon, rounding: f64, density: f64, x: DVec2, angle: f64) -> Self {
+        Self {
+            x,
+            vel: DVec2::ZERO,
+            angle,
+            spin: 0.0,
+            mass: polygon.mass(density),
+            inertia: polygon.inertia(density),
+            shape: Rounded::new(polygon, rounding).unwrap(),
+            radius: polygon.radius(),
+        }
+    }
+
+    fn core(&self) -> Vec<DVec2> {
+        let mut out = Vec::new();
+        to_world(self.shape.core(), self.x, self.angle, &mut out);
+        out
+    }
+
+    fn velocity_at(&self, p: DVec2) -> DVec2 {
+        self.vel + self.spin * (p - self.x).perp()
+    }
+
+    fn kinetic(&self) -> f64 {
+        0.5 * self.mass * self.vel.length_squared() + 0.5 * self.inertia * self.spin * self.spin
+    }
+}
+
+/// The law's parameters for the runs.
+#[derive(Clone, Copy)]
+struct Law {
+    kn: f64,
+    zeta: f64,
+    model: NormalModel,
+}
+
+/// Force and torque on `a`, torque on `b`, the elastic energy and the number of contacts.
+fn pair_forces(a: &Body, b: &Body, law: Law) -> (DVec2, f64, f64, f64, usize) {
+    let mut cs = Vec::new();
+    polygon_polygon(
+        &a.core(),
+        a.shape.rounding(),
+        &b.core(),
+        b.shape.rounding(),
+        &mut cs,
+    );
+    let m_eff = a.mass * b.mass / (a.mass + b.mass);
+    let damp = dashpot(law.zeta, law.kn, m_eff, cs.len());
+    let (mut f, mut ta, mut tb, mut pe) = (DVec2::ZERO, 0.0, 0.0, 0.0);
+    for c in &cs {
+        let rate = -(a.velocity_at(c.point) - b.velocity_at(c.point)).dot(c.normal);
+        let fc = c.normal * normal_force(law.kn, damp, c.overlap, rate, law.model);
+        f += fc;
+        ta += cross(c.point - a.x, fc);
+        tb -= cross(c.point - b.x, fc);
+        pe += 0.5 * law.kn * c.overlap * c.overlap;
+    }
+    (f, ta, tb, pe, cs.len())
+}
+
+/// Velocity Verlet (kick, drift, kick) for two free bodies; the dashpot sees the velocities of
+/// the half step, as in a leapfrog. Returns the largest number of contacts seen.
+fn run_pair(a: &mut Body, b: &mut Body, law: Law, dt: f64, steps: usize) -> usize {
+    let (mut f, mut ta, mut tb, _, _) = pair_forces(a, b, law);
+    let mut most = 0;
+    for _ in 0..steps {
+        for (body, force, torque) in [(&mut *a, f, ta), (&mut *b, -f, tb)] {
+            body.vel += force / body.mass * (0.5 * dt);
+            body.spin += torque / body.inertia * (0.5 * dt);
+            body.x += body.vel * dt;
+            body.angle += body.spin * dt;
+        }
+        let n;
+        (f, ta, tb, _, n) = pair_forces(a, b, law);
+        most = most.max(n);
+        for (body, force, torque) in [(&mut *a, f, ta), (&mut *b, -f, tb)] {
+            body.vel += force / body.mass * (0.5 * dt);
+            body.spin += torque / body.inertia * (0.5 * dt);
+        }
+    }
+    most
+}
+
+fn square(side: f64) -> Polygon {
+    let h = side / 2.0;
+    Polygon::from_world(&[v(-h, -h), v(h, -h), v(h, h), v(-h, h)])
+        .unwrap()
+        .0
+}
+
+fn resultant(cs: &[PointContact], kn: f64, centre: DVec2) -> (DVec2, f64) {
+    let mut f = DVec2::ZERO;
+    let mut t = 0.0;
+    for c in cs {
+        f += c.normal * kn * c.overlap;
+        t += cross(c.point - centre, c.normal * kn * c.overlap);
+    }
+    (f, t)
+}
+
+/// Two squares pressed face to face: flush (four contacts, two per corner) and offset (two
+/// contacts, at the ends of the shared part). No torque when flush; offset, the resultant acts
+/// at the middle of the shared part, so the torque about each centroid is the resultant times
+/// its distance to that middle, and nothing more.
+#[test]
+fn parallel_faces_carry_no_spurious_torque() {
+    let (side, rs, kn) = (0.01, 5e-4, 1e6);
+    let sq = square(side);
+    let b = Body::new(&sq, rs, 2500.0, v(0.0, 0.0), 0.0);
+    for &shift in &[0.0, 0.0031, -0.0047] {
+        let a = Body::new(&sq, rs, 2500.0, v(shift, side - 1e-4), 0.0);
+        let mut cs = Vec::new();
+        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        let (f, ta) = resultant(&cs, kn, a.x);
+        let (_, tb) = resultant(&cs, kn, b.x);
+        assert!(f.x.abs() < 1e-12 * f.y, "no sideways force: {f}");
+        assert!((f.y - cs.len() as f64 * kn * 1e-4).abs() < 1e-9 * f.y);
+        // The middle of the shared part of the faces, on the line between the faces.
+        let mid = 0.5 * shift;
+        let scale = f.y * side * 1e-12;
+        assert!((ta - cross(v(mid - a.x.x, 0.0), f)).abs() < scale, "{ta}");
+        assert!((tb - cross(v(mid, 0.0), f)).abs() < scale, "{tb}");
+        if shift == 0.0 {
+            assert_eq!(cs.len(), 4);
+            assert!(ta.abs() < scale && tb.abs() < scale);
+        } else {
+            assert_eq!(cs.len(), 2);
+        }
+    }
+}
+
+/// A square tilted on a floor: the deeper corner carries more, the resultant moves towards it
+/// and the torque turns the square back flat (the face carries a distributed load; a single
+/// contact point would have it rock between its corners).
+#[test]
+fn tilted_face_on_a_floor_is_turned_back() {
+    let (side, rs, kn) = (0.01, 5e-4, 1e6);
+    let sq = square(side);
+    for &tilt in &[1e-3, -2e-3] {
+        let body = Body::new(&sq, rs, 2500.0, v(0.0, side / 2.0 - 2e-5), tilt);
+        let mut cs = Vec::new();
+        polygon_plane(&body.core(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
+        assert_eq!(cs.len(), 2);
+        let (_, t) = resultant(&cs, kn, body.x);
+        // Rocking stiffness of two springs at +-l from the middle: 2 kn l^2 (small angles).
+        let l = side / 2.0 - rs;
+        let expect = -2.0 * kn * l * l * tilt;
+        assert!(
+            (t - expect).abs() < 0.05 * expect.abs(),
+            "torque {t}, two springs give {expect}"
+        );
+    }
+}
+
+/// Mirror-symmetric configurations give mirror-symmetric forces: a hexagon centred above a
+/// hexagon, and Newton's third law for the pair in any configuration.
+#[test]
+fn symmetric_pairs() {
+    let (rs, kn) = (0.02, 1.0);
+    let hex = Polygon::regular(6, 1.0).unwrap();
+    // Flat faces at the top and bottom: the pair is symmetric about the y axis.
+    let b = Body::new(&hex, rs, 1.0, v(0.0, 0.0), 0.0);
+    let a = Body::new(&hex, rs, 1.0, v(0.0, 3f64.sqrt() - 0.01), 0.0);
+    let mut cs = Vec::new();
+    polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+    let (f, t) = resultant(&cs, kn, a.x);
+    assert!(f.y > 0.0 && f.x.abs() < 1e-14 && t.abs() < 1e-14, "{f} {t}");
+    // Swapping the roles reverses every normal: equal and opposite resultants, and the same
+    // contact points.
+    let b2 = Body::new(&hex, rs, 1.0, a.x + DVec2::from_angle(0.9) * 1.8, 0.4);
+    let mut ab = Vec::new();
+    let mut ba = Vec::new();
+    polygon_polygon(&a.core(), rs, &b2.core(), rs, &mut ab);
+    polygon_polygon(&b2.core(), rs, &a.core(), rs, &mut ba);
+    assert!(!ab.is_empty() && ab.len() == ba.len());
+    let (fab, _) = resultant(&ab, kn, a.x);
+    let (fba, _) = resultant(&ba, kn, a.x);
+    assert!((fab + fba).length() < 1e-14 * fab.length());
+}
+
+/// A vertex of one square slid along a face of another and round its corner, at a fixed
+/// height: the resultant's size and direction change no faster than translation allows
+/// (each overlap is a 1-Lipschitz function of the translation, each normal turns by at most
+/// `dx / d` with `d` the core distance), through vertex-face, vertex-vertex and vertex-face
+/// again; and the normal turns from the face's to the other face's.
+#[test]
+fn vertex_vertex_normal_is_continuous() {
+    let (h, rs, kn) = (1.0, 0.1, 1.0);
+    let sq = square(2.0 * (h + rs));
+    let b = Body::new(&sq, rs, 1.0, v(0.0, 0.0), 0.0);
+    let gap = 0.15; // core distance above the top face: overlap 0.05
+    let dx = 1e-4;
+    let mut prev: Option<DVec2> = None;
+    let mut first_normal = None;
+    let mut last_normal = DVec2::ZERO;
+    let mut most = 0;
+    let steps = 30_000;
+    for k in 0..=steps {
+        let x = 0.2 + k as f64 * dx;
+        // A diamond whose bottom core vertex is at (x, h + gap).
+        let diamond = Polygon::regular(4, h + rs * 2f64.sqrt()).unwrap();
+        let a = Body::new(&diamond, rs, 1.0, v(x, h + gap + h), PI / 2.0);
+        let mut cs = Vec::new();
+        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        most = most.max(cs.len());
+        let (f, _) = resultant(&cs, kn, a.x);
+        if f.length() > 0.0 {
+            first_normal.get_or_insert(f.normalize());
+            last_normal = f.normalize();
+        }
+        if let Some(p) = prev {
+            // Each contact changes by at most kn (1 + overlap / d) dx, d >= gap.
+            let bound = cs.len().max(1) as f64 * kn * (1.0 + 2.0 * rs / gap) * dx * 1.001;
+            assert!(
+                (f - p).length() <= bound,
+                "jump {} at x = {x}",
+                (f - p).length()
+            );
+        }
+        prev = Some(f);
+    }
+    assert!((first_normal.unwrap() - DVec2::Y).length() < 1e-12);
+    // Past the corner, at x = 0.2 + 3 = 3.2 > h, the contact is gone round the corner.
+    assert!(last_normal.x > 0.0 && most <= 2);
+}
+
+/// A rigid motion of both shapes moves the contacts with them: same overlaps, normals turned,
+/// points moved.
+#[test]
+fn rotation_and_translation_invariance() {
+    let pent = Polygon::regular(5, 1.0).unwrap();
+    let tri = Polygon::from_world(&[v(0.0, 0.0), v(2.0, 0.3), v(0.4, 1.5)])
+        .unwrap()
+        .0;
+    let (ra, rb) = (0.05, 0.08);
+    let (pa, pb) = (
+        Rounded::new(&pent, ra).unwrap(),
+        Rounded::new(&tri, rb).unwrap(),
+    );
+    let (xa, xb, aa, ab) = (v(0.1, 1.7), v(0.2, 0.75), 0.3, 1.1);
+    let place = |shift: DVec2, turn: f64| {
+        let rot = DVec2::from_angle(turn);
+        let (mut ca, mut cb) = (Vec::new(), Vec::new());
+        to_world(pa.core(), shift + rot.rotate(xa), aa + turn, &mut ca);
+        to_world(pb.core(), shift + rot.rotate(xb), ab + turn, &mut cb);
+        let mut cs = Vec::new();
+        polygon_polygon(&ca, ra, &cb, rb, &mut cs);
+        cs
+    };
+    let base = place(DVec2::ZERO, 0.0);
+    assert!(base.len() >= 2, "{base:?}");
+    for &(shift, turn) in &[
+        (v(3.0, -7.0), 0.0),
+        (DVec2::ZERO, 2.1),
+        (v(-1e3, 40.0), -0.7),
+    ] {
+        let moved = place(shift, turn);
+        assert_eq!(base.len(), moved.len());
+        let rot = DVec2::from_angle(turn);
+        for (c0, c1) in base.iter().zip(&moved) {
+            assert_eq!(c0.feature, c1.feature);
+            assert!((c0.overlap - c1.overlap).abs() < 1e-11);
+            assert!((rot.rotate(c0.normal) - c1.normal).length() < 1e-11);
+            assert!((shift + rot.rotate(c0.point) - c1.point).length() < 1e-11);
+        }
+    }
+}
+
+/// A disc against a polygon's face feels what it feels against the segment that is that face
+/// (the core edge moved out by the rounding radius), for the same kn: same overlap, same
+/// normal, to rounding, wherever the disc's closest point is on the flat part.
+#[test]
+fn disc_on_a_face_is_a_disc_on_a_segment() {
+    let pent = Polygon::from_world(&[
+        v(0.0, 0.0),
+        v(1.0, -0.2),
+        v(1.6, 0.7),
+        v(0.9, 1.5),
+        v(-0.3, 0.9),
+    ])
+    .unwrap()
+    .0;
+    let rs = 0.04;
+    let shape = Rounded::new(&pent, rs).unwrap();
+    let (x, angle) = (v(5.0, -2.0), 0.8);
+    let mut core = Vec::new();
+    to_world(shape.core(), x, angle, &mut core);
+    let r = 0.1;
+    let mut checked = 0;
+    for k in 0..core.len() {
+        let (p, q) = (core[k], core[(k + 1) % core.len()]);
+        let e = (q - p).normalize();
+        let n = DVec2::new(e.y, -e.x);
+        let (fa, fb) = (p + n * rs, q + n * rs);
+        for s in 1..20 {
+            let t = s as f64 / 20.0;
+            let c = fa + (fb - fa) * t + n * (r - 0.013);
+            let pc = polygon_disc(&core, rs, c, r).unwrap();
+            let wall = segment_foot(fa, fb, c);
+            // The wall's normal points to the disc, the polygon contact's to the polygon.
+            assert!(
+                (pc.overlap - (r - wall.distance)).abs() < 1e-14,
+                "{}",
+                pc.overlap
+            );
+            assert!((pc.normal + wall.normal).length() < 1e-14);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 5 * 19);
+    // Inside the core (a deep overlap) the overlap keeps growing past r + rs.
+    let deep = polygon_disc(&core, rs, x, r).unwrap();
+    assert!(deep.overlap > r + rs);
+    assert_eq!(deep.feature, PointFeature::Single);
+    let (_, _, d) = core_foot(&core, x);
+    assert!(d < 0.0);
+}
+
+/// Two squares meet face to face head on (four contacts through the collision) and part.
+/// Returns the restitution and the ratio of kinetic energies after and before, and `w dt`.
+fn head_on(law: Law, dt_w: f64, phase: f64) -> (f64, f64, f64) {
+    let (side, rs, rho, speed) = (0.01, 5e-4, 2500.0, 0.5);
+    let sq = square(side);
+    let mut a = Body::new(&sq, rs, rho, v(0.0, 0.0), 0.0);
+    let gap = 2e-4 * (1.0 + phase);
+    let mut b = Body::new(&sq, rs, rho, v(side + gap, 0.0), 0.0);
+    a.vel = v(speed, 0.0);
+    b.vel = v(-speed, 0.0);
+    let m_eff = a.mass * b.mass / (a.mass + b.mass);
+    let w = (4.0 * law.kn / m_eff).sqrt();
+    let dt = dt_w / w;
+    let e0 = a.kinetic() + b.kinetic();
+    // Long enough to meet, touch for pi / w and part.
+    let steps = ((gap / (2.0 * speed) + 3.0 * PI / w) / dt) as usize;
+    let most = run_pair(&mut a, &mut b, law, dt, steps);
+    assert_eq!(most, 4, "flush faces: two contacts at each corner");
+    let (_, _, _, pe, n) = pair_forces(&a, &b, law);
+    assert!(n == 0 && pe == 0.0, "apart at the end");
+    // No torque in a symmetric collision: the squares do not turn.
+    assert!(a.spin.abs() < 1e-9 && b.spin.abs() < 1e-9);
+    let e = (b.vel.x - a.vel.x) / (2.0 * speed);
+    (e, (a.kinetic() + b.kinetic()) / e0, dt_w)
+}
+
+/// Elastic: the energy comes back within the leapfrog's error. Velocity Verlet on a linear
+/// spring conserves a shadow energy that differs from the energy by a relative `(w dt)^2 / 4`
+/// inside the contact; what is left after it comes from where the kink of the force at zero
+/// overlap falls within a step, and is `O((w dt)^2)` too. Asserted: below `(w dt)^2 / 2` over
+/// eight phases of the onset (measured 2.1e-3 at `w dt = 0.1`), and at least 2.5 times smaller
+/// at half the step (second order gives 4).
+#[test]
+fn elastic_head_on_squares_keep_their_energy() {
+    let law = Law {
+        kn: 1e6,
+        zeta: 0.0,
+        model: NormalModel::Clamped,
+    };
+    let worst = |dt_w: f64| {
+        (0..8)
+            .map(|k| {
+                let (e, ratio, _) = head_on(law, dt_w, k as f64 / 8.0);
+                assert!(
+                    (e * e - ratio).abs() < 1e-12,
+                    "restitution and energy agree"
+                );
+                (ratio - 1.0).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (worst(0.1), worst(0.05));
+    println!("elastic: |dE/E| {coarse:.3e} at w dt 0.1, {fine:.3e} at 0.05");
+    assert!(coarse < 0.1 * 0.1 / 2.0, "{coarse}");
+    assert!(fine < coarse / 2.5, "second order: {coarse} then {fine}");
+}
+
+/// With a dashpot set from restitution e (split over the four contacts), the squares part at
+/// e. With tension allowed, e = exp(-pi zeta / sqrt(1 - zeta^2)) of the one oscillator of
+/// stiffness 4 kn; clamped, the exact clamped relation (Schwager and Poeschel 2007). The naive
+/// leapfrog samples the dashpot's jump `c v0` at onset for a whole step instead of the part
+/// of it in contact: a first-order error of at most about `zeta w dt` at onset and as much at
+/// the end, so below `2 zeta w dt`, and halving with the step.
+#[test]
+fn head_on_squares_part_at_the_restitution() {
+    for &e in &[0.9, 0.5, 0.2] {
+        for model in [NormalModel::Tension, NormalModel::Clamped] {
+            let zeta = match model {
+                NormalModel::Tension => zeta_tension(e),
+                NormalModel::Clamped => zeta_clamped(e).unwrap(),
+            };
+            if model == NormalModel::Clamped {
+                assert!((restitution_clamped(zeta) - e).abs() < 1e-12);
+            }
+            let law = Law {
+                kn: 1e6,
+                zeta,
+                model,
+            };
+            let worst = |dt_w: f64| {
+                let e_max = (0..12)
+                    .map(|k| (head_on(law, dt_w, k as f64 / 12.0).0 - e).abs())
+                    .fold(0.0, f64::max);
+                assert!(e_max < 2.0 * zeta * dt_w, "{e_max} at w dt {dt_w}");
+                e_max
+            };
+            // The worst phase of twelve is not the worst of all, so the error is compared
+            // over a factor 8 of the step, where first order means 8 times smaller.
+            let (coarse, fine) = (worst(0.08), worst(0.01));
+            println!("e {e} {model:?}: |de| {coarse:.2e} at w dt 0.08, {fine:.2e} at 0.01");
+            assert!(fine < coarse / 3.0, "first order: {coarse} then {fine}");
+        }
+    }
+}
+
+/// A square resting on a floor on two corner springs under gravity, set rocking: stable at the
+/// step of [`critical_step`], stable just under the exact limit `2 / w_max` of its stiffest
+/// mode (rocking, `w^2 = 2 kn l^2 / I`, `l` the corner springs' lever), and unstable just over
+/// it, which shows the estimate is safe and by how much (the doc's `sqrt(8/3)` for a square).
+#[test]
+fn critical_step_of_a_square_on_a_floor() {
+    let (side, rs, rho, kn, g) = (0.01, 5e-4, 2500.0, 1e6, 9.81);
+    let sq = square(side);
+    let start = |dt: f64| {
+        let mut body = Body::new(&sq, rs, rho, DVec2::ZERO, 2e-6);
+        let sag = body.mass * g / (2.0 * kn);
+        body.x = v(0.0, side / 2.0 - sag);
+        let law_e = |b: &Body| {
+            let mut cs = Vec::new();
+            polygon_plane(&b.core(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
+            let (f, t) = resultant(&cs, kn, b.x);
+            let pe: f64 = cs.iter().map(|c| 0.5 * kn * c.overlap * c.overlap).sum();
+            (f - v(0.0, b.mass * g), t, pe + b.mass * g * b.x.y)
+        };
+        let (mut f, mut t, e0) = law_e(&body);
+        let mut most = 0.0f64;
+        for _ in 0..4000 {
+            body.vel += f / body.mass * (0.5 * dt);
+            body.spin += t / body.inertia * (0.5 * dt);
+            body.x += body.vel * dt;
+            body.angle += body.spin * dt;
+            let pe;
+            (f, t, pe) = law_e(&body);
+            body.vel += f / body.mass * (0.5 * dt);
+            body.spin += t / body.inertia * (0.5 * dt);
+            most = most.max((body.kinetic() + pe - e0).abs());
+        }
+        most
+    };
+    let body = Body::new(&sq, rs, rho, DVec2::ZERO, 0.0);
+    let l = side / 2.0 - rs;
+    let w_rock = (2.0 * kn * l * l / body.inertia).sqrt();
+    let w_up = (2.0 * kn / body.mass).sqrt();
+    let exact = 2.0 / w_rock.max(w_up);
+    let safe = critical_step(
+        kn,
+        0.0,
+        inverse_mass_at(body.mass, body.inertia, body.radius),
+        2,
+    );
+    println!("critical step: estimate {safe:.3e} s, exact {exact:.3e} s");
+    assert!(safe < exact && safe > exact / 2.0);
+    let (calm, under, over) = (start(safe), start(0.97 * exact), start(1.03 * exact));
+    // The rocking energy at the start, for scale.
+    let e_rock = 0.5 * 2.0 * kn * (l * 2e-6).powi(2);
+    println!("energy drift: {calm:.2e} {under:.2e} {over:.2e} J (rocking {e_rock:.2e} J)");
+    assert!(
+        calm < e_rock && under < 50.0 * e_rock,
+        "stable: {calm} {under}"
+    );
+    assert!(over > 1e6 * e_rock, "unstable: {over}");
+}
