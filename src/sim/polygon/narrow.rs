@@ -47,7 +47,7 @@
 //! the core. The side is taken from where the core's vertex mean lies, which changes only when
 //! a polygon straddles the arc's circle, beyond an end of the arc or in a deep overlap.
 
-use crate::sim::geometry::{Feature, arc_foot, plane_foot, segment_foot};
+use crate::sim::geometry::{Feature, Foot, arc_foot, plane_foot, segment_foot};
 use glam::DVec2;
 use std::f64::consts::TAU;
 
@@ -177,6 +177,37 @@ fn end_contact(core: &[DVec2], ra: f64, e: DVec2, index: u16, on: Feature) -> Op
     })
 }
 
+/// Each rounded core vertex as a disc of radius `ra` against a wall primitive whose closest
+/// point to a point is `foot`: the disc's own wall contact, on the wall.
+fn vertices_as_discs(
+    core: &[DVec2],
+    ra: f64,
+    foot: impl Fn(DVec2) -> Foot,
+    out: &mut Vec<PointContact>,
+) {
+    for (i, &v) in core.iter().enumerate() {
+        let f = foot(v);
+        if ra - f.distance > 0.0 {
+            out.push(PointContact {
+                point: f.point,
+                normal: f.normal,
+                overlap: ra - f.distance,
+                feature: PointFeature::Vertex(i as u16),
+                on: f.feature,
+            });
+        }
+    }
+}
+
+/// The wall's two ends `e`, those that `ends` keeps, as point features against the core.
+fn wall_ends(core: &[DVec2], ra: f64, e: [DVec2; 2], ends: [bool; 2], out: &mut Vec<PointContact>) {
+    for (k, on) in [Feature::EndA, Feature::EndB].into_iter().enumerate() {
+        if ends[k] {
+            out.extend(end_contact(core, ra, e[k], k as u16, on));
+        }
+    }
+}
+
 /// Contacts of the rounded polygon with the segment `a`-`b` (a thin wall, two-sided),
 /// appended to `out`. `ends` says which ends count as point features: both for a lone
 /// segment; along a polyline each joint once (on one of its two segments), so that a joint is
@@ -190,27 +221,8 @@ pub fn polygon_segment(
     ends: [bool; 2],
     out: &mut Vec<PointContact>,
 ) {
-    for (i, &v) in core.iter().enumerate() {
-        let f = segment_foot(a, b, v);
-        if ra - f.distance > 0.0 {
-            out.push(PointContact {
-                point: f.point,
-                normal: f.normal,
-                overlap: ra - f.distance,
-                feature: PointFeature::Vertex(i as u16),
-                on: f.feature,
-            });
-        }
-    }
-    for (k, (&e, on)) in [a, b]
-        .iter()
-        .zip([Feature::EndA, Feature::EndB])
-        .enumerate()
-    {
-        if ends[k] {
-            out.extend(end_contact(core, ra, e, k as u16, on));
-        }
-    }
+    vertices_as_discs(core, ra, |v| segment_foot(a, b, v), out);
+    wall_ends(core, ra, [a, b], ends, out);
 }
 
 /// Contacts of the rounded polygon with the plane (half-space) through `point` with unit
@@ -222,18 +234,7 @@ pub fn polygon_plane(
     normal: DVec2,
     out: &mut Vec<PointContact>,
 ) {
-    for (i, &v) in core.iter().enumerate() {
-        let f = plane_foot(point, normal, v);
-        if ra - f.distance > 0.0 {
-            out.push(PointContact {
-                point: f.point,
-                normal,
-                overlap: ra - f.distance,
-                feature: PointFeature::Vertex(i as u16),
-                on: Feature::Interior,
-            });
-        }
-    }
+    vertices_as_discs(core, ra, |v| plane_foot(point, normal, v), out);
 }
 
 /// Contacts of the rounded polygon with the arc of `center`, `radius`, from angle `start`
@@ -289,27 +290,8 @@ pub fn polygon_arc(
         return;
     }
     // Concave side: the rounded vertices as discs against the arc, and the arc's ends.
-    for (i, &v) in core.iter().enumerate() {
-        let f = arc_foot(center, radius, start, sweep, v);
-        if ra - f.distance > 0.0 {
-            out.push(PointContact {
-                point: f.point,
-                normal: f.normal,
-                overlap: ra - f.distance,
-                feature: PointFeature::Vertex(i as u16),
-                on: f.feature,
-            });
-        }
-    }
-    for (k, (&e, on)) in [ea, eb]
-        .iter()
-        .zip([Feature::EndA, Feature::EndB])
-        .enumerate()
-    {
-        if ends[k] {
-            out.extend(end_contact(core, ra, e, k as u16, on));
-        }
-    }
+    vertices_as_discs(core, ra, |v| arc_foot(center, radius, start, sweep, v), out);
+    wall_ends(core, ra, [ea, eb], ends, out);
 }
 
 #[cfg(test)]
