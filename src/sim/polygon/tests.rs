@@ -500,3 +500,80 @@ fn critical_step_of_a_square_on_a_floor() {
     );
     assert!(over > 1e6 * e_rock, "unstable: {over}");
 }
+
+/// Two squares turned to point a corner at each other along a line at an angle: every contact
+/// has its normal along that line, and the overlap is the rounded corners' (two discs).
+#[test]
+fn vertex_against_vertex_normal_is_along_the_vertices() {
+    let (rs, dir) = (0.1, DVec2::from_angle(0.3));
+    let sq = square(2.0);
+    // Turned by the line's angle plus 45 degrees, a core vertex points along +dir (square a)
+    // and, turned by 180 more, along -dir (square b).
+    let half_diag = (1.0 - rs) * 2f64.sqrt();
+    let b = Body::new(&sq, rs, 1.0, DVec2::ZERO, 0.3 + PI / 4.0);
+    let gap = 0.15;
+    let a = Body::new(
+        &sq,
+        rs,
+        1.0,
+        dir * (2.0 * half_diag + gap),
+        0.3 + PI / 4.0 + PI,
+    );
+    let mut cs = Vec::new();
+    polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+    assert_eq!(
+        cs.len(),
+        2,
+        "each corner sees the other: the place counts twice"
+    );
+    for c in &cs {
+        assert!((c.normal - dir).length() < 1e-12, "{}", c.normal);
+        assert!((c.overlap - (2.0 * rs - gap)).abs() < 1e-12);
+        assert!((c.point - dir * (half_diag + 0.5 * gap)).length() < 1e-12);
+    }
+}
+
+/// A square moved over the convex side of an arc and past its end: one contact, whose
+/// overlap changes no faster than the motion (1-Lipschitz), through the hand-over from the
+/// arc's interior to its end.
+#[test]
+fn convex_arc_end_is_continuous() {
+    use super::narrow::polygon_arc;
+    let (rs, dx) = (0.05, 1e-4);
+    let sq = square(0.5);
+    let (center, radius) = (DVec2::ZERO, 1.0);
+    let mut prev: Option<f64> = None;
+    let mut ends_seen = 0;
+    for k in 0..20_000 {
+        // Along a line above the arc's top (the arc runs from 30 to 90 degrees), left to right.
+        let x = -0.5 + k as f64 * dx;
+        let body = Body::new(&sq, rs, 1.0, v(x, 1.0 + 0.25 - 0.02), 0.0);
+        let mut cs = Vec::new();
+        polygon_arc(
+            &body.core(),
+            rs,
+            center,
+            radius,
+            PI / 6.0,
+            PI / 3.0,
+            [true, true],
+            &mut cs,
+        );
+        assert!(cs.len() <= 1);
+        let overlap = cs.first().map_or(0.0, |c| c.overlap);
+        if cs
+            .first()
+            .is_some_and(|c| c.on != crate::sim::geometry::Feature::Interior)
+        {
+            ends_seen += 1;
+        }
+        if let Some(p) = prev {
+            assert!((overlap - p).abs() <= dx * 1.001, "jump at x = {x}");
+        }
+        prev = Some(overlap);
+    }
+    assert!(
+        ends_seen > 0,
+        "the path crossed the hand-over to the arc's end"
+    );
+}
