@@ -21,6 +21,7 @@ pub mod law;
 pub mod narrow;
 pub mod rounded;
 pub mod shape;
+pub mod walls;
 
 #[cfg(test)]
 mod tests;

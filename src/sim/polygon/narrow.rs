@@ -166,7 +166,13 @@ pub fn polygon_disc(core: &[DVec2], ra: f64, c: DVec2, r: f64) -> Option<PointCo
 
 /// A wall's point feature `e` (an end of a segment or arc, a joint of a polyline) against the
 /// core: the contact on the wall, normal from the wall to the polygon.
-fn end_contact(core: &[DVec2], ra: f64, e: DVec2, index: u16, on: Feature) -> Option<PointContact> {
+pub(crate) fn end_contact(
+    core: &[DVec2],
+    ra: f64,
+    e: DVec2,
+    index: u16,
+    on: Feature,
+) -> Option<PointContact> {
     let (_, n, d) = core_foot(core, e);
     (ra - d > 0.0).then_some(PointContact {
         point: e,
