@@ -86,6 +86,9 @@ pub struct PointContact {
 pub fn core_foot(core: &[DVec2], p: DVec2) -> (DVec2, DVec2, f64) {
     let m = core.len();
     let (mut best_s, mut best_n) = (f64::NEG_INFINITY, DVec2::ZERO);
+    // Outside, the closest point lies on an edge that faces `p`: those edges' closest points
+    // are taken in the same pass.
+    let (mut point, mut dist, mut normal) = (p, f64::INFINITY, DVec2::ZERO);
     for k in 0..m {
         let (a, b) = (core[k], core[(k + 1) % m]);
         let e = b - a;
@@ -94,26 +97,18 @@ pub fn core_foot(core: &[DVec2], p: DVec2) -> (DVec2, DVec2, f64) {
         if s > best_s {
             (best_s, best_n) = (s, n);
         }
+        if s > 0.0 {
+            let f = segment_foot(a, b, p);
+            if f.distance < dist {
+                (point, dist) = (f.point, f.distance);
+                // On the edge itself (by rounding) the segment's fallback normal is its left,
+                // the inside of a counter-clockwise core: the outward normal is the one wanted.
+                normal = if f.distance > 0.0 { f.normal } else { n };
+            }
+        }
     }
     if best_s <= 0.0 {
         return (p - best_n * best_s, best_n, best_s);
-    }
-    // Outside: the closest point lies on an edge that faces `p`.
-    let (mut point, mut dist, mut normal) = (DVec2::ZERO, f64::INFINITY, best_n);
-    for k in 0..m {
-        let (a, b) = (core[k], core[(k + 1) % m]);
-        let e = b - a;
-        let n = DVec2::new(e.y, -e.x) / e.length();
-        if n.dot(p - a) <= 0.0 {
-            continue;
-        }
-        let f = segment_foot(a, b, p);
-        if f.distance < dist {
-            (point, dist) = (f.point, f.distance);
-            // On the edge itself the segment's fallback normal is its left, the inside of a
-            // counter-clockwise core: the outward normal is the one wanted.
-            normal = if f.distance > 0.0 { f.normal } else { n };
-        }
     }
     (point, normal, dist)
 }
