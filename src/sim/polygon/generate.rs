@@ -391,6 +391,7 @@ mod tests {
 
     fn check_fill(fill: &VoronoiFill) {
         let out = fill.generate().unwrap();
+        assert_eq!(out, fill.generate().unwrap(), "seeded");
         let region_area = area(&fill.region);
         let h = 0.5 * fill.gap;
         assert_eq!(out.cells.len(), fill.cells);

@@ -72,4 +72,28 @@ mod tests {
             Err(PolygonError::RoundingTooLarge { .. })
         ));
     }
+
+    /// A short edge between two obtuse corners vanishes from the core when the rounding
+    /// passes its corners' tangent lengths; the core stays a valid convex polygon whose every
+    /// vertex is exactly `r_s` inside the polygon's nearest edge.
+    #[test]
+    fn short_edge_vanishes_from_the_core() {
+        let pts = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 0.0),
+            DVec2::new(2.3, 0.9),
+            DVec2::new(2.2, 1.1),
+            DVec2::new(0.0, 1.5),
+        ];
+        let (p, _) = Polygon::from_world(&pts).unwrap();
+        let r = Rounded::new(&p, 0.3).unwrap();
+        assert_eq!(r.core().len(), 4, "edge 2-3 is gone");
+        assert!(crate::sim::polygon::shape::validate(r.core()).is_ok());
+        for &c in r.core() {
+            let (_, _, d) = crate::sim::polygon::narrow::core_foot(p.vertices(), c);
+            assert!((d + 0.3).abs() < 1e-14, "{d}");
+        }
+        // A small rounding keeps every edge.
+        assert_eq!(Rounded::new(&p, 0.01).unwrap().core().len(), 5);
+    }
 }

@@ -622,7 +622,11 @@ fn oblique_spinning_collision_keeps_its_energy() {
         let most = run_pair(&mut a, &mut b, law, dt, (6e-3 / dt) as usize);
         assert!(most >= 1, "they met");
         assert_eq!(pair_forces(&a, &b, law).4, 0, "and parted");
-        assert!((a.spin - 30.0).abs() > 1.0, "the contact torqued the hexagon: {}", a.spin);
+        assert!(
+            (a.spin - 30.0).abs() > 1.0,
+            "the contact torqued the hexagon: {}",
+            a.spin
+        );
         ((energy(&a, &b) - e0) / e0).abs()
     };
     // Where a contact's onset falls within a step makes the error vary by a factor of a few
