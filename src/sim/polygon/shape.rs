@@ -17,6 +17,14 @@ pub enum PolygonError {
         /// How many were given.
         count: usize,
     },
+    /// More vertices than a particle's contacts can name ([`MAX_VERTICES`]).
+    #[error("a polygon particle has at most {max} vertices, got {count}")]
+    TooManyVertices {
+        /// How many were given.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
     /// A coordinate is NaN or infinite.
     #[error("vertex {index} has a coordinate that is not a finite number")]
     NonFinite {
@@ -69,6 +77,10 @@ pub enum PolygonError {
     },
 }
 
+/// Most vertices a polygon particle may have: contacts name a vertex in 16 bits, and the
+/// validation's self-intersection check is quadratic. Grains have a few to a few tens.
+pub const MAX_VERTICES: usize = 1024;
+
 /// Relative tolerance on lengths (of the polygon's size) below which an edge is of zero length:
 /// a few hundred ulps, so that only coincident points up to rounding are refused.
 const LENGTH_TOL: f64 = 1e-12;
@@ -109,6 +121,12 @@ pub fn validate(points: &[DVec2]) -> Result<(), PolygonError> {
     let n = points.len();
     if n < 3 {
         return Err(PolygonError::TooFewVertices { count: n });
+    }
+    if n > MAX_VERTICES {
+        return Err(PolygonError::TooManyVertices {
+            count: n,
+            max: MAX_VERTICES,
+        });
     }
     if let Some(index) = points.iter().position(|p| !p.is_finite()) {
         return Err(PolygonError::NonFinite { index });
@@ -336,9 +354,12 @@ mod tests {
             assert!(close(p.second_moment(), j, 1e-14), "n {n}");
             assert!(close(p.radius(), r, 1e-15));
         }
-        // Many sides: the disc, A = pi R^2, J = pi R^4 / 2, to O(1/n^2).
-        let p = Polygon::regular(2000, 1.0).unwrap();
-        assert!(close(p.area(), PI, 1e-5) && close(p.second_moment(), PI / 2.0, 1e-5));
+        // Many sides: the disc, A = pi R^2, J = pi R^4 / 2, short by (2 pi / n)^2 / 6 and
+        // (2 pi / n)^2 / 3 to leading order.
+        let p = Polygon::regular(1000, 1.0).unwrap();
+        let a2 = (TAU / 1000.0).powi(2);
+        assert!(close(p.area(), PI * (1.0 - a2 / 6.0), 1e-9));
+        assert!(close(p.second_moment(), PI / 2.0 * (1.0 - a2 / 3.0), 1e-9));
     }
 
     /// An irregular convex polygon against its fan of triangles, each with its own closed form
@@ -399,6 +420,10 @@ mod tests {
         use PolygonError::*;
         let sq = [v(0.0, 0.0), v(1.0, 0.0), v(1.0, 1.0), v(0.0, 1.0)];
         assert_eq!(validate(&sq[..2]), Err(TooFewVertices { count: 2 }));
+        let many: Vec<DVec2> = (0..2000)
+            .map(|k| DVec2::from_angle(TAU * k as f64 / 2000.0))
+            .collect();
+        assert!(matches!(validate(&many), Err(TooManyVertices { .. })));
         assert_eq!(
             validate(&[v(0.0, 0.0), v(1.0, f64::NAN), v(0.0, 1.0)]),
             Err(NonFinite { index: 1 })
