@@ -643,3 +643,101 @@ fn oblique_spinning_collision_keeps_its_energy() {
     assert!(coarse < 0.1 * 0.1, "{coarse}");
     assert!(fine < coarse / 20.0, "second order: {coarse} then {fine}");
 }
+
+/// A square dropped tilted onto a floor (restitution 0.5, no friction) comes to rest flat on
+/// its face, held at both corners with the static overlap `m g / (2 kn)` each: a face carries
+/// its load at two points, so the square does not rock from corner to corner.
+#[test]
+fn tilted_square_dropped_on_a_floor_settles_flat() {
+    let (side, rs, rho, kn, g) = (0.01, 5e-4, 2500.0, 1e6, 9.81);
+    let zeta = zeta_clamped(0.5).unwrap();
+    let sq = square(side);
+    let mut body = Body::new(&sq, rs, rho, v(0.0, side / 2.0 + 1e-3), 0.05);
+    let inv = inverse_mass_at(body.mass, body.inertia, body.radius);
+    let dt = 0.1 * critical_step(kn, zeta, inv, 2);
+    let forces = |b: &Body| {
+        let mut cs = Vec::new();
+        polygon_plane(&b.core(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
+        let damp = dashpot(zeta, kn, b.mass, cs.len());
+        let (mut f, mut t) = (v(0.0, -b.mass * g), 0.0);
+        for c in &cs {
+            let rate = -b.velocity_at(c.point).dot(c.normal);
+            let fc = c.normal * normal_force(kn, damp, c.overlap, rate, NormalModel::Clamped);
+            f += fc;
+            t += cross(c.point - b.x, fc);
+        }
+        (f, t, cs)
+    };
+    let (mut f, mut t, _) = forces(&body);
+    let steps = (0.3 / dt) as usize;
+    for _ in 0..steps {
+        body.vel += f / body.mass * (0.5 * dt);
+        body.spin += t / body.inertia * (0.5 * dt);
+        body.x += body.vel * dt;
+        body.angle += body.spin * dt;
+        (f, t, _) = forces(&body);
+        body.vel += f / body.mass * (0.5 * dt);
+        body.spin += t / body.inertia * (0.5 * dt);
+    }
+    let (_, _, cs) = forces(&body);
+    let sag = body.mass * g / (2.0 * kn);
+    // The nearest multiple of a quarter turn: the square may land on another face.
+    let flat = body.angle - (body.angle / (PI / 2.0)).round() * PI / 2.0;
+    println!(
+        "settled: angle {flat:.2e} rad, {} contacts, overlaps {:?}",
+        cs.len(),
+        cs.iter().map(|c| c.overlap).collect::<Vec<_>>()
+    );
+    assert_eq!(cs.len(), 2, "on both corners of a face");
+    assert!(flat.abs() < 1e-6, "flat: {flat}");
+    for c in &cs {
+        assert!(
+            (c.overlap - sag).abs() < 1e-3 * sag,
+            "{} against {sag}",
+            c.overlap
+        );
+    }
+}
+
+/// Sliding one square along another at a fixed gap: the total normal force is that of two
+/// springs where one square's corner is over the other's face, and rises to four where the
+/// corners meet (flush faces): the cost of counting each corner's point feature. It never
+/// leaves `[2, 4] kn delta` and changes continuously.
+#[test]
+fn sliding_faces_stiffness_between_two_and_four_springs() {
+    let (side, rs, kn) = (0.01, 5e-4, 1e6);
+    let sq = square(side);
+    let b = Body::new(&sq, rs, 2500.0, DVec2::ZERO, 0.0);
+    let delta = 1e-4;
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for k in 0..=400 {
+        let shift = -0.004 + 2e-5 * k as f64;
+        let a = Body::new(&sq, rs, 2500.0, v(shift, side - delta), 0.0);
+        let mut cs = Vec::new();
+        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        let (f, _) = resultant(&cs, kn, a.x);
+        let springs = f.y / (kn * delta);
+        (lo, hi) = (lo.min(springs), hi.max(springs));
+    }
+    println!("sliding faces: between {lo:.4} and {hi:.4} springs");
+    assert!((lo - 2.0).abs() < 1e-9 && (hi - 4.0).abs() < 1e-9);
+    // Where a corner's contact comes in (the corners' rounded discs touch at the shift
+    // sqrt((2 rs)^2 - d^2), d the cores' gap), finely: each overlap is 1-Lipschitz in the shift and each
+    // normal turns by at most dx / d (d >= 2 rs - delta), so the force in springs moves by at
+    // most 4 (1 + delta / d) dx / delta per step; a contact appearing with its overlap would
+    // jump by a whole spring.
+    let dx = 1e-8;
+    let d = 2.0 * rs - delta;
+    let onset = ((2.0 * rs).powi(2) - d * d).sqrt();
+    let mut prev: Option<f64> = None;
+    for k in -2000..=2000 {
+        let a = Body::new(&sq, rs, 2500.0, v(onset + k as f64 * dx, side - delta), 0.0);
+        let mut cs = Vec::new();
+        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        let springs = resultant(&cs, kn, a.x).0.length() / (kn * delta);
+        if let Some(p) = prev {
+            assert!((springs - p).abs() <= 4.0 * (1.0 + delta / d) * dx / delta * 1.001);
+        }
+        prev = Some(springs);
+    }
+}
