@@ -306,7 +306,7 @@ fn voronoi_cells(region: &[DVec2], seeds: &[DVec2]) -> Vec<Vec<DVec2>> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::narrow::core_foot;
+    use super::super::core::Core;
     use super::*;
 
     #[test]
@@ -384,8 +384,9 @@ mod tests {
     /// Distance between two disjoint convex polygons: the least distance of a vertex of one
     /// to the other.
     fn separation(a: &[DVec2], b: &[DVec2]) -> f64 {
-        let ab = a.iter().map(|&p| core_foot(b, p).2);
-        let ba = b.iter().map(|&p| core_foot(a, p).2);
+        let (ka, kb) = (Core::new(a.to_vec()), Core::new(b.to_vec()));
+        let ab = a.iter().map(|&p| kb.foot(p).2);
+        let ba = b.iter().map(|&p| ka.foot(p).2);
         ab.chain(ba).fold(f64::INFINITY, f64::min)
     }
 
@@ -399,6 +400,7 @@ mod tests {
         // The cells tile the region: their areas sum to its area, to rounding.
         let total: f64 = out.cells.iter().map(|c| area(c)).sum();
         assert!((total - region_area).abs() < 1e-12 * region_area, "{total}");
+        let region = Core::new(fill.region.clone());
         let mut world = Vec::new();
         for f in &out.fragments {
             let cell = &out.cells[f.cell];
@@ -406,7 +408,7 @@ mod tests {
             f.polygon.world_vertices(f.position, 0.0, &mut world);
             // Inside the region, at least half the gap from its boundary.
             for &p in &world {
-                assert!(core_foot(&fill.region, p).2 <= -h * (1.0 - 1e-9));
+                assert!(region.foot(p).2 <= -h * (1.0 - 1e-9));
             }
             // The inner parallel polygon's area, where no edge vanished:
             // A - P h + h^2 sum cot(t_k / 2), t_k the interior angles.

@@ -16,6 +16,7 @@
 //! against this core; see [`narrow`].
 
 pub mod clip;
+pub mod core;
 pub mod generate;
 pub mod law;
 pub mod narrow;
@@ -26,6 +27,7 @@ pub mod walls;
 #[cfg(test)]
 mod tests;
 
+pub use core::Core;
 pub use generate::{Fragment, GenerateError, RandomPolygons, VoronoiFill, VoronoiFragments};
 pub use law::{critical_step, dashpot, inverse_mass_at, normal_force};
 pub use narrow::{PointContact, PointFeature};

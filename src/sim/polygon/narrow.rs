@@ -47,6 +47,7 @@
 //! the core. The side is taken from where the core's vertex mean lies, which changes only when
 //! a polygon straddles the arc's circle, beyond an end of the arc or in a deep overlap.
 
+use super::core::Core;
 use crate::sim::geometry::{Feature, Foot, arc_foot, plane_foot, segment_foot};
 use glam::DVec2;
 use std::f64::consts::TAU;
@@ -80,45 +81,16 @@ pub struct PointContact {
     pub on: Feature,
 }
 
-/// Closest point of the convex counter-clockwise polygon `core` to `p`: the point, the unit
-/// normal from it towards `p` (the outward normal of the nearest edge when `p` is inside or on
-/// the boundary) and the signed distance, negative inside.
-pub fn core_foot(core: &[DVec2], p: DVec2) -> (DVec2, DVec2, f64) {
-    let m = core.len();
-    let (mut best_s, mut best_n) = (f64::NEG_INFINITY, DVec2::ZERO);
-    // Outside, the closest point lies on an edge that faces `p`: those edges' closest points
-    // are taken in the same pass.
-    let (mut point, mut dist, mut normal) = (p, f64::INFINITY, DVec2::ZERO);
-    for k in 0..m {
-        let (a, b) = (core[k], core[(k + 1) % m]);
-        let e = b - a;
-        let n = DVec2::new(e.y, -e.x) / e.length();
-        let s = n.dot(p - a);
-        if s > best_s {
-            (best_s, best_n) = (s, n);
-        }
-        if s > 0.0 {
-            let f = segment_foot(a, b, p);
-            if f.distance < dist {
-                (point, dist) = (f.point, f.distance);
-                // On the edge itself (by rounding) the segment's fallback normal is its left,
-                // the inside of a counter-clockwise core: the outward normal is the one wanted.
-                normal = if f.distance > 0.0 { f.normal } else { n };
-            }
-        }
-    }
-    if best_s <= 0.0 {
-        return (p - best_n * best_s, best_n, best_s);
-    }
-    (point, normal, dist)
-}
-
-/// Contacts of the rounded polygon `a` (core vertices `a` in the world, rounding `ra`)
-/// with the rounded polygon `b`, appended to `out`. The normal points from `b` to `a`.
-pub fn polygon_polygon(a: &[DVec2], ra: f64, b: &[DVec2], rb: f64, out: &mut Vec<PointContact>) {
+/// Contacts of the rounded polygon `a` (its core in the world, rounding `ra`) with the
+/// rounded polygon `b`, appended to `out`. The normal points from `b` to `a`. A vertex beyond
+/// the other core's bounding circle plus the reach is skipped before its closest point.
+pub fn polygon_polygon(a: &Core, ra: f64, b: &Core, rb: f64, out: &mut Vec<PointContact>) {
     let reach = ra + rb;
-    for (i, &v) in a.iter().enumerate() {
-        let (q, n, d) = core_foot(b, v);
+    for (i, &v) in a.vertices().iter().enumerate() {
+        if b.beyond(v, reach) {
+            continue;
+        }
+        let (q, n, d) = b.foot(v);
         if reach - d > 0.0 {
             out.push(PointContact {
                 point: 0.5 * ((v - n * ra) + (q + n * rb)),
@@ -129,8 +101,11 @@ pub fn polygon_polygon(a: &[DVec2], ra: f64, b: &[DVec2], rb: f64, out: &mut Vec
             });
         }
     }
-    for (j, &w) in b.iter().enumerate() {
-        let (q, n, d) = core_foot(a, w);
+    for (j, &w) in b.vertices().iter().enumerate() {
+        if a.beyond(w, reach) {
+            continue;
+        }
+        let (q, n, d) = a.foot(w);
         if reach - d > 0.0 {
             // `n` points from a's core towards w, i.e. from a to b.
             out.push(PointContact {
@@ -147,8 +122,8 @@ pub fn polygon_polygon(a: &[DVec2], ra: f64, b: &[DVec2], rb: f64, out: &mut Vec
 /// The contact of the rounded polygon (core `core` in the world, rounding `ra`) with the disc
 /// of centre `c` and radius `r`, if they overlap. The normal points from the disc to the
 /// polygon.
-pub fn polygon_disc(core: &[DVec2], ra: f64, c: DVec2, r: f64) -> Option<PointContact> {
-    let (q, n, d) = core_foot(core, c);
+pub fn polygon_disc(core: &Core, ra: f64, c: DVec2, r: f64) -> Option<PointContact> {
+    let (q, n, d) = core.foot(c);
     let overlap = ra + r - d;
     (overlap > 0.0).then(|| PointContact {
         point: 0.5 * ((q + n * ra) + (c - n * r)),
@@ -162,13 +137,13 @@ pub fn polygon_disc(core: &[DVec2], ra: f64, c: DVec2, r: f64) -> Option<PointCo
 /// A wall's point feature `e` (an end of a segment or arc, a joint of a polyline) against the
 /// core: the contact on the wall, normal from the wall to the polygon.
 pub(crate) fn end_contact(
-    core: &[DVec2],
+    core: &Core,
     ra: f64,
     e: DVec2,
     index: u16,
     on: Feature,
 ) -> Option<PointContact> {
-    let (_, n, d) = core_foot(core, e);
+    let (_, n, d) = core.foot(e);
     (ra - d > 0.0).then_some(PointContact {
         point: e,
         normal: -n,
@@ -181,12 +156,12 @@ pub(crate) fn end_contact(
 /// Each rounded core vertex as a disc of radius `ra` against a wall primitive whose closest
 /// point to a point is `foot`: the disc's own wall contact, on the wall.
 fn vertices_as_discs(
-    core: &[DVec2],
+    core: &Core,
     ra: f64,
     foot: impl Fn(DVec2) -> Foot,
     out: &mut Vec<PointContact>,
 ) {
-    for (i, &v) in core.iter().enumerate() {
+    for (i, &v) in core.vertices().iter().enumerate() {
         let f = foot(v);
         if ra - f.distance > 0.0 {
             out.push(PointContact {
@@ -201,7 +176,7 @@ fn vertices_as_discs(
 }
 
 /// The wall's two ends `e`, those that `ends` keeps, as point features against the core.
-fn wall_ends(core: &[DVec2], ra: f64, e: [DVec2; 2], ends: [bool; 2], out: &mut Vec<PointContact>) {
+fn wall_ends(core: &Core, ra: f64, e: [DVec2; 2], ends: [bool; 2], out: &mut Vec<PointContact>) {
     for (k, on) in [Feature::EndA, Feature::EndB].into_iter().enumerate() {
         if ends[k] {
             out.extend(end_contact(core, ra, e[k], k as u16, on));
@@ -215,7 +190,7 @@ fn wall_ends(core: &[DVec2], ra: f64, e: [DVec2; 2], ends: [bool; 2], out: &mut 
 /// not seen twice. The polygon's rounded vertices are discs of radius `ra` against the segment,
 /// which is what lets the disc's polyline joint rule apply to them unchanged (the `on` field).
 pub fn polygon_segment(
-    core: &[DVec2],
+    core: &Core,
     ra: f64,
     a: DVec2,
     b: DVec2,
@@ -229,7 +204,7 @@ pub fn polygon_segment(
 /// Contacts of the rounded polygon with the plane (half-space) through `point` with unit
 /// outward `normal`, appended to `out`: each rounded core vertex as a disc against it.
 pub fn polygon_plane(
-    core: &[DVec2],
+    core: &Core,
     ra: f64,
     point: DVec2,
     normal: DVec2,
@@ -243,7 +218,7 @@ pub fn polygon_plane(
 /// [`polygon_segment`].
 #[allow(clippy::too_many_arguments)]
 pub fn polygon_arc(
-    core: &[DVec2],
+    core: &Core,
     ra: f64,
     center: DVec2,
     radius: f64,
@@ -254,12 +229,11 @@ pub fn polygon_arc(
 ) {
     let ea = center + DVec2::from_angle(start) * radius;
     let eb = center + DVec2::from_angle(start + sweep) * radius;
-    let mean = core.iter().copied().sum::<DVec2>() / core.len() as f64;
-    if mean.distance_squared(center) >= radius * radius {
+    if core.centre().distance_squared(center) >= radius * radius {
         // Convex side: the closest points of the circle and the core, if on the arc; else the
         // nearer end, which is then the arc's closest point (both agree where the closest
         // direction crosses an end, so the overlap is continuous there).
-        let (_, n, d) = core_foot(core, center);
+        let (_, n, d) = core.foot(center);
         let u = -n;
         let offset = (u.y.atan2(u.x) - start).rem_euclid(TAU);
         let contact = if offset <= sweep {
@@ -272,8 +246,8 @@ pub fn polygon_arc(
                 on: Feature::Interior,
             })
         } else {
-            let (_, na, da) = core_foot(core, ea);
-            let (_, nb, db) = core_foot(core, eb);
+            let (_, na, da) = core.foot(ea);
+            let (_, nb, db) = core.foot(eb);
             let (e, ne, de, on) = if da <= db {
                 (ea, na, da, Feature::EndA)
             } else {
@@ -303,26 +277,8 @@ mod tests {
         DVec2::new(x, y)
     }
 
-    fn square(c: DVec2, h: f64) -> Vec<DVec2> {
-        vec![c + v(-h, -h), c + v(h, -h), c + v(h, h), c + v(-h, h)]
-    }
-
-    #[test]
-    fn core_foot_inside_outside_and_corner() {
-        let k = square(DVec2::ZERO, 1.0);
-        let (q, n, d) = core_foot(&k, v(0.2, 0.9));
-        assert!((d + 0.1).abs() < 1e-15 && (n - DVec2::Y).length() < 1e-15);
-        assert!((q - v(0.2, 1.0)).length() < 1e-15);
-        let (q, n, d) = core_foot(&k, v(0.2, 1.5));
-        assert!((d - 0.5).abs() < 1e-15 && (n - DVec2::Y).length() < 1e-15);
-        assert!((q - v(0.2, 1.0)).length() < 1e-15);
-        let (q, n, d) = core_foot(&k, v(4.0, 5.0));
-        assert!((d - 5.0).abs() < 1e-15 && (n - v(0.6, 0.8)).length() < 1e-15);
-        assert_eq!(q, v(1.0, 1.0));
-        // On the boundary: the outward normal, not the segment's left.
-        let (_, n, d) = core_foot(&k, v(0.3, -1.0));
-        assert_eq!(d, 0.0);
-        assert!((n + DVec2::Y).length() < 1e-15);
+    fn square(c: DVec2, h: f64) -> Core {
+        Core::new(vec![c + v(-h, -h), c + v(h, -h), c + v(h, h), c + v(-h, h)])
     }
 
     #[test]

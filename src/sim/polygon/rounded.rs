@@ -9,13 +9,14 @@
 //! (pi - t_k) / 2)` of area (`t_k` the interior angles), a relative `O((r_s / size)^2)`.
 
 use super::clip::{area, offset_inward};
+use super::core::Core;
 use super::shape::{Polygon, PolygonError};
 use glam::DVec2;
 
 /// The core and rounding radius of a polygon, in its body frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rounded {
-    core: Vec<DVec2>,
+    core: Core,
     rounding: f64,
 }
 
@@ -32,14 +33,23 @@ impl Rounded {
         if core.len() < 3 || area(&core) <= tol * polygon.radius() {
             return Err(PolygonError::RoundingTooLarge { rounding });
         }
-        Ok(Self { core, rounding })
+        Ok(Self {
+            core: Core::new(core),
+            rounding,
+        })
     }
 
     /// Core vertices in the body frame (about the polygon's centroid), counter-clockwise. An
     /// edge of the polygon shorter than its two corners' tangent lengths has no core edge, so
     /// the core may have fewer vertices than the polygon.
-    pub fn core(&self) -> &[DVec2] {
+    pub fn core(&self) -> &Core {
         &self.core
+    }
+
+    /// The core placed in the world for the polygon's centroid at `position` and its angle
+    /// `angle`, into `out` (its buffers reused).
+    pub fn place(&self, position: DVec2, angle: f64, out: &mut Core) {
+        out.place_from(&self.core, position, angle);
     }
 
     /// Rounding radius `r_s` (m).
@@ -56,9 +66,9 @@ mod tests {
     fn square_core_and_refusals() {
         let sq = Polygon::regular(4, 0.5f64.sqrt()).unwrap(); // side 1, axis-turned by 45 deg
         let r = Rounded::new(&sq, 0.1).unwrap();
-        assert_eq!(r.core().len(), 4);
+        assert_eq!(r.core().vertices().len(), 4);
         // Core side 1 - 2 r_s.
-        assert!((area(r.core()) - 0.8 * 0.8).abs() < 1e-14);
+        assert!((area(r.core().vertices()) - 0.8 * 0.8).abs() < 1e-14);
         assert!(matches!(
             Rounded::new(&sq, 0.0),
             Err(PolygonError::BadRounding { .. })
@@ -87,13 +97,14 @@ mod tests {
         ];
         let (p, _) = Polygon::from_world(&pts).unwrap();
         let r = Rounded::new(&p, 0.3).unwrap();
-        assert_eq!(r.core().len(), 4, "edge 2-3 is gone");
-        assert!(crate::sim::polygon::shape::validate(r.core()).is_ok());
-        for &c in r.core() {
-            let (_, _, d) = crate::sim::polygon::narrow::core_foot(p.vertices(), c);
+        assert_eq!(r.core().vertices().len(), 4, "edge 2-3 is gone");
+        assert!(crate::sim::polygon::shape::validate(r.core().vertices()).is_ok());
+        let outline = Core::new(p.vertices().to_vec());
+        for &c in r.core().vertices() {
+            let (_, _, d) = outline.foot(c);
             assert!((d + 0.3).abs() < 1e-14, "{d}");
         }
         // A small rounding keeps every edge.
-        assert_eq!(Rounded::new(&p, 0.01).unwrap().core().len(), 5);
+        assert_eq!(Rounded::new(&p, 0.01).unwrap().core().vertices().len(), 5);
     }
 }

@@ -1,12 +1,11 @@
 //! The contact model against closed forms and invariants, and small velocity-Verlet runs of
 //! rigid polygons (a loop of this file's own, not the world's step).
 
+use super::core::Core;
 use super::law::{critical_step, dashpot, inverse_mass_at, normal_force};
-use super::narrow::{
-    PointContact, PointFeature, core_foot, polygon_disc, polygon_plane, polygon_polygon,
-};
+use super::narrow::{PointContact, PointFeature, polygon_disc, polygon_plane, polygon_polygon};
 use super::rounded::Rounded;
-use super::shape::{Polygon, cross, to_world};
+use super::shape::{Polygon, cross};
 use crate::sim::geometry::segment_foot;
 use crate::sim::material::{NormalModel, restitution_clamped, zeta_clamped, zeta_tension};
 use glam::DVec2;
@@ -43,9 +42,9 @@ impl Body {
         }
     }
 
-    fn core(&self) -> Vec<DVec2> {
-        let mut out = Vec::new();
-        to_world(self.shape.core(), self.x, self.angle, &mut out);
+    fn core(&self) -> Core {
+        let mut out = Core::default();
+        self.shape.place(self.x, self.angle, &mut out);
         out
     }
 
@@ -272,9 +271,9 @@ fn rotation_and_translation_invariance() {
     let (xa, xb, aa, ab) = (v(0.1, 1.7), v(0.2, 0.75), 0.3, 1.1);
     let place = |shift: DVec2, turn: f64| {
         let rot = DVec2::from_angle(turn);
-        let (mut ca, mut cb) = (Vec::new(), Vec::new());
-        to_world(pa.core(), shift + rot.rotate(xa), aa + turn, &mut ca);
-        to_world(pb.core(), shift + rot.rotate(xb), ab + turn, &mut cb);
+        let (mut ca, mut cb) = (Core::default(), Core::default());
+        pa.place(shift + rot.rotate(xa), aa + turn, &mut ca);
+        pb.place(shift + rot.rotate(xb), ab + turn, &mut cb);
         let mut cs = Vec::new();
         polygon_polygon(&ca, ra, &cb, rb, &mut cs);
         cs
@@ -315,12 +314,13 @@ fn disc_on_a_face_is_a_disc_on_a_segment() {
     let rs = 0.04;
     let shape = Rounded::new(&pent, rs).unwrap();
     let (x, angle) = (v(5.0, -2.0), 0.8);
-    let mut core = Vec::new();
-    to_world(shape.core(), x, angle, &mut core);
+    let mut core = Core::default();
+    shape.place(x, angle, &mut core);
     let r = 0.1;
     let mut checked = 0;
-    for k in 0..core.len() {
-        let (p, q) = (core[k], core[(k + 1) % core.len()]);
+    let vs = core.vertices();
+    for k in 0..vs.len() {
+        let (p, q) = (vs[k], vs[(k + 1) % vs.len()]);
         let e = (q - p).normalize();
         let n = DVec2::new(e.y, -e.x);
         let (fa, fb) = (p + n * rs, q + n * rs);
@@ -344,7 +344,7 @@ fn disc_on_a_face_is_a_disc_on_a_segment() {
     let deep = polygon_disc(&core, rs, x, r).unwrap();
     assert!(deep.overlap > r + rs);
     assert_eq!(deep.feature, PointFeature::Single);
-    let (_, _, d) = core_foot(&core, x);
+    let (_, _, d) = core.foot(x);
     assert!(d < 0.0);
 }
 

@@ -15,6 +15,7 @@
 //!   1 cm face on a 1-degree bend). A concave joint is never a point feature (the polygon can
 //!   only reach it through the segments' interiors).
 
+use super::core::Core;
 use super::narrow::{PointContact, PointFeature, end_contact, polygon_arc, polygon_plane};
 use super::shape::cross;
 use crate::sim::geometry::Feature;
@@ -26,14 +27,14 @@ use glam::DVec2;
 /// primitives `candidates` (indices into `prims`, the polygon's wall candidates from the broad
 /// phase), appended to `out` with the primitive of each. `hits` is scratch.
 pub fn polygon_walls(
-    core: &[DVec2],
+    core: &Core,
     ra: f64,
     prims: &[Primitive],
     candidates: &[u32],
     hits: &mut Vec<WallHit>,
     out: &mut Vec<(u32, PointContact)>,
 ) {
-    let centre = core.iter().copied().sum::<DVec2>() / core.len() as f64;
+    let centre = core.centre();
     let mut scratch = Vec::new();
     // Arcs and planes stand alone: no joints.
     for &k in candidates {
@@ -62,7 +63,7 @@ pub fn polygon_walls(
         out.extend(scratch.iter().map(|&c| (k, c)));
     }
     // Each rounded vertex as a disc against the segments, through the joint rule.
-    for (i, &v) in core.iter().enumerate() {
+    for (i, &v) in core.vertices().iter().enumerate() {
         hits.clear();
         for &k in candidates {
             let p = &prims[k as usize];
@@ -125,7 +126,7 @@ mod tests {
         DVec2::new(x, y)
     }
 
-    fn contacts(points: Vec<DVec2>, core: &[DVec2], ra: f64) -> Vec<(u32, PointContact)> {
+    fn contacts(points: Vec<DVec2>, core: &Core, ra: f64) -> Vec<(u32, PointContact)> {
         let (prims, _) = compile(&[Wall::fixed(
             Shape::Polyline {
                 points,
@@ -139,8 +140,8 @@ mod tests {
         out
     }
 
-    fn square(c: DVec2, h: f64) -> Vec<DVec2> {
-        vec![c + v(-h, -h), c + v(h, -h), c + v(h, h), c + v(-h, h)]
+    fn square(c: DVec2, h: f64) -> Core {
+        Core::new(vec![c + v(-h, -h), c + v(h, -h), c + v(h, h), c + v(-h, h)])
     }
 
     /// A square resting on 50 collinear segments, a vertex exactly above a joint: two
