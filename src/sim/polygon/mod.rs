@@ -26,6 +26,8 @@ pub mod walls;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod verlet_tests;
 
 pub use core::Core;
 pub use generate::{Fragment, GenerateError, RandomPolygons, VoronoiFill, VoronoiFragments};
