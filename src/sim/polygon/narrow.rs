@@ -45,7 +45,9 @@
 //! core. On the concave side (inside a drum) a convex polygon touches only at its vertices:
 //! each core vertex against the arc, as a disc of radius `r_s`, and each end of the arc against
 //! the core. The side is taken from where the core's vertex mean lies, which changes only when
-//! a polygon straddles the arc's circle, beyond an end of the arc or in a deep overlap.
+//! a polygon straddles the arc's circle, beyond an end of the arc or in a deep overlap. Beyond
+//! an end both sides give the same contact of that end against the core; they differ (the
+//! force jumps) only if a core vertex is then within `r_s` of the end.
 
 use super::core::Core;
 use crate::sim::geometry::{Feature, Foot, arc_foot, plane_foot, segment_foot};
