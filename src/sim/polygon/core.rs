@@ -2,7 +2,7 @@
 //! bounding circle, rebuilt once per step so that the narrow phase reads them without
 //! trigonometry or square roots.
 
-use crate::sim::geometry::segment_foot;
+use super::uses::segment_foot;
 use glam::DVec2;
 
 /// A convex counter-clockwise polygon with its edges' outward unit normals (normal `k` is that

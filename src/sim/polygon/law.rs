@@ -15,7 +15,7 @@
 //! pair's damping ratio is `zeta` and the restitution the material's, whatever `N`
 //! ([`dashpot`]). `m*` is the translational effective mass, as for discs.
 
-use crate::sim::material::NormalModel;
+use super::uses::NormalModel;
 
 /// Normal force (N) of one contact point: `kn overlap + damp rate`, with `rate` the rate of
 /// the overlap (m/s, positive when closing). Clamped at zero unless tension is allowed.

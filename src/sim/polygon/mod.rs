@@ -24,6 +24,20 @@ pub mod rounded;
 pub mod shape;
 pub mod walls;
 
+/// The rest of the core this module builds on, named in one place: the closest points of the
+/// wall primitives and the disc's polyline joint rule (a rounded vertex is a disc to them),
+/// the normal models and the restitution relations of the materials.
+mod uses {
+    pub(super) use crate::sim::geometry::{Feature, Foot, arc_foot, plane_foot, segment_foot};
+    pub(super) use crate::sim::material::NormalModel;
+    #[cfg(test)]
+    pub(super) use crate::sim::material::{restitution_clamped, zeta_clamped, zeta_tension};
+    pub(super) use crate::sim::polyline::{self, GENTLE_BEND, WallHit};
+    pub(super) use crate::sim::walls::{PrimShape, Primitive};
+    #[cfg(test)]
+    pub(super) use crate::sim::walls::{Shape, Wall, compile};
+}
+
 #[cfg(test)]
 mod tests;
 #[cfg(test)]

@@ -50,7 +50,7 @@
 //! force jumps) only if a core vertex is then within `r_s` of the end.
 
 use super::core::Core;
-use crate::sim::geometry::{Feature, Foot, arc_foot, plane_foot, segment_foot};
+use super::uses::{Feature, Foot, arc_foot, plane_foot, segment_foot};
 use glam::DVec2;
 use std::f64::consts::TAU;
 

@@ -98,7 +98,7 @@ mod tests {
         let (p, _) = Polygon::from_world(&pts).unwrap();
         let r = Rounded::new(&p, 0.3).unwrap();
         assert_eq!(r.core().vertices().len(), 4, "edge 2-3 is gone");
-        assert!(crate::sim::polygon::shape::validate(r.core().vertices()).is_ok());
+        assert!(super::super::shape::validate(r.core().vertices()).is_ok());
         let outline = Core::new(p.vertices().to_vec());
         for &c in r.core().vertices() {
             let (_, _, d) = outline.foot(c);

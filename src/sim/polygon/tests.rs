@@ -5,7 +5,7 @@ use super::core::Core;
 use super::narrow::{PointContact, PointFeature, polygon_disc, polygon_plane, polygon_polygon};
 use super::rounded::Rounded;
 use super::shape::{Polygon, cross};
-use crate::sim::geometry::segment_foot;
+use super::uses::{Feature, segment_foot};
 use glam::DVec2;
 use std::f64::consts::PI;
 
@@ -357,10 +357,7 @@ fn convex_arc_end_is_continuous() {
         );
         assert!(cs.len() <= 1);
         let overlap = cs.first().map_or(0.0, |c| c.overlap);
-        if cs
-            .first()
-            .is_some_and(|c| c.on != crate::sim::geometry::Feature::Interior)
-        {
+        if cs.first().is_some_and(|c| c.on != Feature::Interior) {
             ends_seen += 1;
         }
         if let Some(p) = prev {

@@ -5,7 +5,7 @@ use super::law::{critical_step, dashpot, inverse_mass_at, normal_force};
 use super::narrow::{polygon_plane, polygon_polygon};
 use super::shape::{Polygon, cross};
 use super::tests::{Body, resultant, square, v};
-use crate::sim::material::{NormalModel, restitution_clamped, zeta_clamped, zeta_tension};
+use super::uses::{NormalModel, restitution_clamped, zeta_clamped, zeta_tension};
 use glam::DVec2;
 use std::f64::consts::PI;
 

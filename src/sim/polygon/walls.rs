@@ -18,9 +18,7 @@
 use super::core::Core;
 use super::narrow::{PointContact, PointFeature, end_contact, polygon_arc, polygon_plane};
 use super::shape::cross;
-use crate::sim::geometry::Feature;
-use crate::sim::polyline::{self, GENTLE_BEND, WallHit};
-use crate::sim::walls::{PrimShape, Primitive};
+use super::uses::{Feature, GENTLE_BEND, PrimShape, Primitive, WallHit, polyline};
 use glam::DVec2;
 
 /// Contacts of the rounded polygon (core `core` in the world, rounding `ra`) with the wall
@@ -119,8 +117,8 @@ pub fn polygon_walls(
 
 #[cfg(test)]
 mod tests {
+    use super::super::uses::{Shape, Wall, compile};
     use super::*;
-    use crate::sim::walls::{Shape, Wall, compile};
 
     fn v(x: f64, y: f64) -> DVec2 {
         DVec2::new(x, y)
