@@ -8,11 +8,13 @@
 //! - [`scene`]: the user's document (JSON): load, validate, save, and build a [`sim::World`].
 //! - [`io`]: exports of a run (CSV frames).
 //! - [`run`]: the headless run loop.
+//! - [`replay`]: a run read back from LAMMPS dumps (frames, probes, exports).
 //! - [`script`]: the Lua API (`sand.*`) over the scene, sandboxed.
 
 pub mod app;
 pub mod bench;
 pub mod io;
+pub mod replay;
 pub mod run;
 pub mod scene;
 pub mod script;

@@ -48,6 +48,128 @@ enum Command {
     Script(ScriptArgs),
     /// Speed against error, scaling, size ratio, the cost of each term, the race with LAMMPS.
     Bench(BenchArgs),
+    /// Export a scene for another engine (LAMMPS: data file and input deck).
+    Export(ExportArgs),
+    /// Read back a LAMMPS dump series (from `sand export lammps`, or any `dump custom`):
+    /// frame summaries, probes, CSV/VTK frames.
+    Import(ImportArgs),
+}
+
+#[derive(clap::Args)]
+struct ExportArgs {
+    #[command(subcommand)]
+    to: ExportTo,
+}
+
+#[derive(Subcommand)]
+enum ExportTo {
+    /// A LAMMPS run of the scene: DIR/data.sand, DIR/in.sand (`lmp -in in.sand`, or
+    /// `mpirun -np N lmp -in in.sand`), DIR/scene.json and DIR/sand_export.json.
+    Lammps(LammpsExportArgs),
+}
+
+#[derive(clap::Args)]
+struct LammpsExportArgs {
+    /// Scene file (JSON).
+    scene: PathBuf,
+    /// Folder for the data file and the deck.
+    dir: PathBuf,
+    /// Simulated time the deck runs (s).
+    #[arg(long, default_value_t = 1.0)]
+    time: f64,
+    /// A dump frame every K steps.
+    #[arg(long, value_name = "K", default_value_t = 1000)]
+    every: u64,
+}
+
+#[derive(clap::Args)]
+struct ImportArgs {
+    /// Dump files, or an export folder (its dump.sand, manifest and scene).
+    #[arg(required = true)]
+    dumps: Vec<PathBuf>,
+    /// The scene the run came from (walls, materials, probes), if not in the export folder.
+    #[arg(long, value_name = "SCENE.json")]
+    scene: Option<PathBuf>,
+    /// Write every frame (and the probes) into this folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Format of the frames written.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: Format,
+    /// VTK frames: add the contact forces as lines.
+    #[arg(long)]
+    contacts: bool,
+}
+
+/// Writes the LAMMPS export of a scene and lists what was not exported.
+fn export_lammps(args: &LammpsExportArgs) -> Result<(), Failure> {
+    let name = args.scene.display().to_string();
+    let scene = load(&args.scene)?;
+    if !(args.time.is_finite() && args.time > 0.0) {
+        return Err(Failure::BadInput(anyhow::anyhow!(
+            "--time must be a positive number of seconds"
+        )));
+    }
+    let world = build(&scene).map_err(|e| Failure::BadInput(anyhow::anyhow!("{name}: {e}")))?;
+    let opts = sand::io::lammps_export::ExportOptions {
+        duration_s: args.time,
+        dump_every: args.every,
+    };
+    let export = sand::io::lammps_export::export(&scene, &world, &opts)
+        .map_err(|e| Failure::BadInput(anyhow::anyhow!("{name}: {e}")))?;
+    export
+        .write(&args.dir)
+        .with_context(|| format!("writing {}", args.dir.display()))
+        .map_err(Failure::Other)?;
+    let m = &export.manifest;
+    println!(
+        "{}: {} discs, {} wall atoms, {} atom types, {} steps of {:e} s, a frame every {} steps",
+        args.dir.display(),
+        m.discs,
+        m.wall_atoms,
+        m.types.len(),
+        m.steps,
+        m.dt,
+        m.dump_every
+    );
+    for n in export.not_exported() {
+        println!("not exported: {n}");
+    }
+    println!(
+        "run: cd {} && lmp -in in.sand   (or mpirun -np N lmp -in in.sand); then sand import {}",
+        args.dir.display(),
+        args.dir.display()
+    );
+    Ok(())
+}
+
+/// Reads a dump series back: a line per frame, and the frames and probes with --out.
+fn import(args: &ImportArgs) -> Result<(), Failure> {
+    use sand::replay::Replay;
+    let mut replay = Replay::open(&args.dumps).map_err(|e| Failure::BadInput(e.into()))?;
+    if let Some(p) = &args.scene {
+        let scene = load(p)?;
+        replay
+            .set_scene(scene)
+            .map_err(|e| Failure::BadInput(anyhow::anyhow!("{}: {e}", p.display())))?;
+    }
+    println!("{} frames", replay.len());
+    println!("time_s,discs,kinetic_J,rotational_J,front_m");
+    for k in 0..replay.len() {
+        let f = replay.frame(k).map_err(|e| Failure::BadInput(e.into()))?;
+        let s = replay.summary(k, &f);
+        println!(
+            "{},{},{},{},{}",
+            s.time, s.discs, s.kinetic, s.rotational, s.front
+        );
+    }
+    if let Some(dir) = &args.out {
+        let n = replay
+            .export(dir, args.format.into(), args.contacts)
+            .map_err(|e| Failure::BadInput(e.into()))?;
+        println!("{n} frames written to {}", dir.display());
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -419,6 +541,10 @@ fn main() -> ExitCode {
             load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))
         }
         Some(Command::Script(args)) => script(&args),
+        Some(Command::Export(args)) => match &args.to {
+            ExportTo::Lammps(a) => export_lammps(a),
+        },
+        Some(Command::Import(args)) => import(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
 //! Frames as a LAMMPS text dump (`ITEM:` blocks), which OVITO reads: one file, one block per
-//! frame, a disc per atom with its radius, velocity and spin (z is 0: a 2D run).
+//! frame, a disc per atom with its radius, velocity and spin (z is 0: a 2D run). LAMMPS's
+//! `read_dump` reads it, and so does [`super::lammps_dump`].
 
 use crate::sim::World;
 use std::io::Write;
@@ -19,8 +20,10 @@ pub fn write_block(world: &World, out: &mut impl Write) -> std::io::Result<()> {
         (lo, hi) = (crate::sim::DVec2::ZERO, crate::sim::DVec2::ONE);
     }
     let rmax = d.max_radius().max(1e-9);
-    writeln!(out, "ITEM: TIMESTEP\n{}", world.steps)?;
+    // LAMMPS writes the time before the timestep (`dump_modify time yes`), and its own
+    // reader (`read_dump`, reader_native) refuses the other order.
     writeln!(out, "ITEM: TIME\n{}", world.time)?;
+    writeln!(out, "ITEM: TIMESTEP\n{}", world.steps)?;
     writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", d.len())?;
     writeln!(out, "ITEM: BOX BOUNDS ff ff pp")?;
     writeln!(

@@ -1,8 +1,11 @@
 //! Exports of a run: frames as CSV, VTK (ParaView) or a LAMMPS dump (OVITO), and probe series
-//! as CSV.
+//! as CSV; a scene as a LAMMPS run ([`lammps_export`]) and LAMMPS dumps read back
+//! ([`lammps_dump`]).
 
 pub mod csv;
 pub mod lammps;
+pub mod lammps_dump;
+pub mod lammps_export;
 pub mod series;
 pub mod vtk;
 

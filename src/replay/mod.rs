@@ -1,0 +1,348 @@
+//! A run read back: the frames of a LAMMPS dump series (one LAMMPS itself wrote from
+//! `sand export lammps`, or sand's own `--format lammps`), with their times, the discs' fields,
+//! the probes computed on the frames and the exports of a run.
+//!
+//! The frames stay in their files: [`Replay`] holds the index of the series and reads one frame
+//! when asked ([`Replay::frame`]), so that a series of a million discs a frame costs one frame
+//! of memory. With the scene the run came from, a frame becomes a [`World`]
+//! ([`Replay::world`]): the scene's walls and materials placed at the frame's time, the frame's
+//! discs in it, the contacts found and the forces evaluated, so that every probe and every
+//! export of `sand run` applies to it unchanged. What a frame cannot give back is the history
+//! of the contacts (the tangential springs): forces that depend on it (friction, the wall
+//! force's tangential part) are those of fresh contacts.
+
+use crate::io::lammps_dump::{DumpError, DumpIndex, Frame};
+use crate::io::lammps_export::{MANIFEST_FILE, Manifest};
+use crate::io::{FrameFormat, Frames};
+use crate::scene::{DiscSpec, Scene, SceneError, StateSpec, build};
+use crate::sim::World;
+use crate::sim::probes::Recorder;
+use glam::DVec2;
+use std::path::{Path, PathBuf};
+
+/// What can go wrong replaying.
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    /// The dumps.
+    #[error(transparent)]
+    Dump(#[from] DumpError),
+    /// The scene, or a frame made into a scene.
+    #[error("{0}")]
+    Scene(#[from] SceneError),
+    /// A file.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The system's message.
+        message: String,
+    },
+    /// The frames do not fit the scene.
+    #[error("{0}")]
+    Mismatch(String),
+}
+
+/// What a frame tells at a glance, computed from the frame alone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameSummary {
+    /// Time (s, the scene's clock).
+    pub time: f64,
+    /// Atoms in the frame.
+    pub discs: usize,
+    /// Translational kinetic energy of the moving discs (J), from the frame's masses.
+    pub kinetic: f64,
+    /// Rotational kinetic energy (J) with a disc's inertia `m r^2 / 2`, as sand counts it.
+    pub rotational: f64,
+    /// Farthest disc surface along +x (m).
+    pub front: f64,
+}
+
+/// A dump series and what it was made from.
+#[derive(Clone, Debug)]
+pub struct Replay {
+    /// The frames.
+    pub index: DumpIndex,
+    /// The export's manifest, when the dumps came from `sand export lammps`.
+    pub manifest: Option<Manifest>,
+    /// The scene the run came from, when known.
+    pub scene: Option<Scene>,
+    /// Density of each disc of the scene (kg/m^3), for frames without masses.
+    densities: Vec<f64>,
+}
+
+fn io_err(path: &Path, e: impl std::fmt::Display) -> ReplayError {
+    ReplayError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+impl Replay {
+    /// Opens dump files, or a folder: the export folder of `sand export lammps` (its dump,
+    /// manifest and scene), or a folder of `sand run --format lammps` frames.
+    pub fn open(paths: &[PathBuf]) -> Result<Self, ReplayError> {
+        let mut files = Vec::new();
+        let mut manifest = None;
+        let mut scene = None;
+        for p in paths {
+            if p.is_dir() {
+                let m = p.join(MANIFEST_FILE);
+                if m.is_file() {
+                    let text = std::fs::read_to_string(&m).map_err(|e| io_err(&m, e))?;
+                    let parsed: Manifest =
+                        serde_json::from_str(&text).map_err(|e| io_err(&m, e))?;
+                    files.push(p.join(&parsed.dump));
+                    manifest = Some(parsed);
+                    let s = p.join(crate::io::lammps_export::SCENE_FILE);
+                    if s.is_file() {
+                        scene = Some(Scene::load(&s)?);
+                    }
+                } else if p.join("dump.lammpstrj").is_file() {
+                    files.push(p.join("dump.lammpstrj"));
+                } else {
+                    return Err(ReplayError::Mismatch(format!(
+                        "{}: neither {MANIFEST_FILE} nor dump.lammpstrj in it",
+                        p.display()
+                    )));
+                }
+            } else {
+                files.push(p.clone());
+                if manifest.is_none()
+                    && let Some(dir) = p.parent()
+                    && dir.join(MANIFEST_FILE).is_file()
+                {
+                    let m = dir.join(MANIFEST_FILE);
+                    let text = std::fs::read_to_string(&m).map_err(|e| io_err(&m, e))?;
+                    manifest = serde_json::from_str(&text).ok();
+                }
+            }
+        }
+        let index = DumpIndex::open(&files)?;
+        let mut r = Self {
+            index,
+            manifest,
+            scene: None,
+            densities: Vec::new(),
+        };
+        if let Some(s) = scene {
+            r.set_scene(s)?;
+        }
+        Ok(r)
+    }
+
+    /// Sets the scene the run came from (its walls, materials and probes).
+    pub fn set_scene(&mut self, scene: Scene) -> Result<(), ReplayError> {
+        let index = crate::scene::build::material_indices(&scene);
+        crate::scene::validate::validate(&scene)?;
+        self.densities = crate::scene::build::discs(&scene, &index).density;
+        self.scene = Some(scene);
+        Ok(())
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    /// True without frames (never, once opened).
+    pub fn is_empty(&self) -> bool {
+        self.index.is_empty()
+    }
+
+    /// Time of frame `k` on the scene's clock (s): the dump's time from the start of the
+    /// LAMMPS run plus the scene's start time; without `ITEM: TIME`, the step times the
+    /// manifest's step (or the step number).
+    pub fn time(&self, k: usize) -> f64 {
+        let f = &self.index.frames[k];
+        let (t0, dt) = self
+            .manifest
+            .as_ref()
+            .map_or((0.0, 1.0), |m| (m.start_time, m.dt));
+        match f.time {
+            Some(t) => t0 + t,
+            None => t0 + f.step as f64 * dt,
+        }
+    }
+
+    /// Reads frame `k`.
+    pub fn frame(&self, k: usize) -> Result<Frame, ReplayError> {
+        Ok(self.index.frame(k)?)
+    }
+
+    /// Disc index in the scene of atom `id`: atoms are numbered from 1 in the scene's order.
+    fn disc_of(id: u64) -> usize {
+        id.saturating_sub(1) as usize
+    }
+
+    /// Whether an atom of `kind` is a fixed disc.
+    fn fixed(&self, kind: u32, disc: usize) -> bool {
+        if let Some(m) = &self.manifest {
+            return m
+                .types
+                .iter()
+                .find(|t| t.id == kind)
+                .is_some_and(|t| t.fixed);
+        }
+        self.scene
+            .as_ref()
+            .and_then(|s| s.discs.get(disc))
+            .is_some_and(|d| d.fixed)
+    }
+
+    /// Summary of a frame read with [`Self::frame`] as frame `k`.
+    pub fn summary(&self, k: usize, f: &Frame) -> FrameSummary {
+        let (mut kinetic, mut rotational, mut front) = (0.0, 0.0, f64::NEG_INFINITY);
+        for i in 0..f.len() {
+            let r = f.radius.as_ref().map_or(0.0, |r| r[i]);
+            front = front.max(f.pos[i].x + r);
+            let disc = Self::disc_of(f.id[i]);
+            if self.fixed(f.kind[i], disc) {
+                continue;
+            }
+            let m = match &f.mass {
+                Some(m) => m[i],
+                None => {
+                    self.densities.get(disc).copied().unwrap_or(0.0) * std::f64::consts::PI * r * r
+                }
+            };
+            kinetic += 0.5 * m * f.vel[i].length_squared();
+            rotational += 0.25 * m * r * r * f.omega[i] * f.omega[i];
+        }
+        FrameSummary {
+            time: self.time(k),
+            discs: f.len(),
+            kinetic,
+            rotational,
+            front,
+        }
+    }
+
+    /// The scene at frame `k`: the scene's walls, materials, settings and probes, with the
+    /// frame's discs (materials, layers and fixed flags from the atom types or the scene's
+    /// discs, densities from the frame's masses) at the frame's time.
+    pub fn frame_scene(&self, k: usize, f: &Frame) -> Result<Scene, ReplayError> {
+        let scene = self.scene.as_ref().ok_or_else(|| {
+            ReplayError::Mismatch("a frame becomes a world only with its scene (--scene)".into())
+        })?;
+        let radius = f.radius.as_ref().ok_or_else(|| {
+            ReplayError::Mismatch("the dump has no radius column: dump ... radius".into())
+        })?;
+        let index = crate::scene::build::material_indices(scene);
+        let originals = crate::scene::build::discs(scene, &index);
+        let names: Vec<&String> = scene.materials.keys().collect();
+        let mut discs = Vec::with_capacity(f.len());
+        for i in 0..f.len() {
+            let disc = Self::disc_of(f.id[i]);
+            let (material, layer, fixed) = match &self.manifest {
+                Some(m) => {
+                    let t = m.types.iter().find(|t| t.id == f.kind[i]).ok_or_else(|| {
+                        ReplayError::Mismatch(format!(
+                            "atom type {} not in the manifest",
+                            f.kind[i]
+                        ))
+                    })?;
+                    if t.wall {
+                        continue;
+                    }
+                    (t.material.clone(), t.layer, t.fixed)
+                }
+                None => {
+                    if disc >= originals.len() {
+                        return Err(ReplayError::Mismatch(format!(
+                            "atom {} beyond the scene's {} discs",
+                            f.id[i],
+                            originals.len()
+                        )));
+                    }
+                    (
+                        names[originals.material[disc] as usize].clone(),
+                        originals.layer[disc],
+                        originals.is_fixed(disc),
+                    )
+                }
+            };
+            let r = radius[i];
+            let density = match &f.mass {
+                Some(m) => m[i] / (std::f64::consts::PI * r * r),
+                None => self.densities.get(disc).copied().ok_or_else(|| {
+                    ReplayError::Mismatch(format!("atom {} has no mass and no disc", f.id[i]))
+                })?,
+            };
+            let mut d = DiscSpec::new(f.pos[i], r, &material);
+            d.density = Some(density);
+            d.vel = if fixed { DVec2::ZERO } else { f.vel[i] };
+            d.omega = if fixed { 0.0 } else { f.omega[i] };
+            d.fixed = fixed;
+            d.layer = layer;
+            discs.push(d);
+        }
+        let mut s = scene.clone();
+        s.discs = discs;
+        s.generators.clear();
+        // A state: no initial-overlap check (a flowing frame overlaps), walls at its time.
+        s.state = Some(StateSpec {
+            time: self.time(k),
+            step: f.step,
+            contacts: Vec::new(),
+            wall_contacts: Vec::new(),
+        });
+        Ok(s)
+    }
+
+    /// Frame `k` as a world (see the module's documentation).
+    pub fn world(&self, k: usize) -> Result<World, ReplayError> {
+        let f = self.frame(k)?;
+        Ok(build(&self.frame_scene(k, &f)?)?)
+    }
+
+    /// The scene's probes sampled on every frame. A wall's impulse is the sum of its force at
+    /// each frame times the time to the next (the rectangle rule on the frames: the bounces
+    /// between frames are not seen).
+    pub fn probes(&self) -> Result<Option<(Recorder, Vec<String>)>, ReplayError> {
+        let Some(scene) = &self.scene else {
+            return Ok(None);
+        };
+        if scene.probes.is_empty() {
+            return Ok(None);
+        }
+        let mut rec: Option<Recorder> = None;
+        for k in 0..self.len() {
+            let w = self.world(k)?;
+            let r = match &mut rec {
+                Some(r) => r,
+                None => rec.insert(Recorder::new(crate::scene::probes::probes(
+                    &self.frame_scene(k, &self.frame(k)?)?,
+                    w.discs.len(),
+                )?)),
+            };
+            r.sample(&w);
+            if k + 1 < self.len() {
+                let steps = ((self.time(k + 1) - self.time(k)) / w.settings.dt).round() as u64;
+                for _ in 0..steps {
+                    r.after_step(&w);
+                }
+            }
+        }
+        let names = scene.probes.iter().map(|p| p.name().to_string()).collect();
+        Ok(rec.map(|r| (r, names)))
+    }
+
+    /// Writes every frame into `dir` in `format` (as `sand run --out` does), and the probes'
+    /// series beside them; returns the number of frames written.
+    pub fn export(
+        &self,
+        dir: &Path,
+        format: FrameFormat,
+        contacts: bool,
+    ) -> Result<usize, ReplayError> {
+        let mut frames = Frames::new(dir, format, contacts).map_err(|e| io_err(dir, e))?;
+        for k in 0..self.len() {
+            let w = self.world(k)?;
+            frames.write(&w).map_err(|e| io_err(dir, e))?;
+        }
+        if let Some((rec, names)) = self.probes()? {
+            crate::io::series::write_all(&rec, &names, dir).map_err(|e| io_err(dir, e))?;
+        }
+        Ok(frames.count())
+    }
+}

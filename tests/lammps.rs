@@ -1,0 +1,369 @@
+//! sand and LAMMPS on the same scenes: sand's dump read by LAMMPS's own `read_dump`, the
+//! export of every example scene run by LAMMPS, dumps that LAMMPS wrote replayed in sand, and
+//! one flow run by both codes. Each test runs where `lmp` is installed (`.ci/run` installs
+//! Debian's `lammps`) and says that it skipped otherwise.
+
+use sand::io::lammps_export::{ExportOptions, export};
+use sand::io::{FrameFormat, Frames};
+use sand::replay::Replay;
+use sand::scene::{Scene, build};
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A scratch folder removed at the end.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Self {
+        let p = std::env::temp_dir().join(format!("sand-lammps-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        Self(p)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// True when `lmp` runs here; prints that the test skipped otherwise.
+fn have_lmp(test: &str) -> bool {
+    let ok = Command::new("lmp")
+        .arg("-h")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        eprintln!("{test}: skipped, `lmp` is not installed (apt-get install -y lammps)");
+    }
+    ok
+}
+
+/// Runs `lmp -in deck` in `dir`; returns the screen output, or panics with it.
+fn lmp(dir: &Path, deck: &str) -> String {
+    let out = Command::new("lmp")
+        .args(["-in", deck, "-log", "log.lammps", "-nocite"])
+        .current_dir(dir)
+        .output()
+        .expect("lmp runs");
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && !text.contains("ERROR"),
+        "lmp -in {deck} in {} failed:\n{}",
+        dir.display(),
+        text.lines()
+            .rev()
+            .take(30)
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    text
+}
+
+fn scene(v: serde_json::Value) -> Scene {
+    serde_json::from_value(v).expect("test scene parses")
+}
+
+/// A box of discs falling onto a floor, with a segment and a spline.
+fn small_scene() -> Scene {
+    scene(json!({
+        "version": 1,
+        "materials": {
+            "sand": {"density": 2650, "kn": 1e5, "kt": 5e4, "friction": 0.5, "restitution": 0.5},
+            "steel": {"density": 7800, "kn": 1e5, "kt": 5e4, "friction": 0.3, "restitution": 0.6,
+                      "rolling_friction": 0.05}
+        },
+        "walls": [
+            {"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "steel"},
+            {"type": "segment", "a": [0, 0], "b": [0, 0.2], "material": "steel"},
+            {"type": "segment", "a": [0.1, 0.0], "b": [0.1, 0.2], "material": "steel",
+             "until": 0.02},
+            {"type": "spline", "points": [[0.12, 0.0], [0.2, 0.015], [0.3, 0.0]],
+             "material": "steel"}
+        ],
+        "generators": [
+            {"kind": "dense", "n": 9, "m": 12, "origin": [0.0055, 0.0055],
+             "radius": [0.004, 0.005], "material": "sand", "seed": 3}
+        ]
+    }))
+}
+
+#[test]
+fn sands_dump_is_read_by_lammps_read_dump() {
+    if !have_lmp("sands_dump_is_read_by_lammps_read_dump") {
+        return;
+    }
+    let dir = Scratch::new("read-dump");
+    let s = small_scene();
+    let mut w = build(&s).unwrap();
+    // The system LAMMPS reads the dump into: the export of the same scene.
+    let e = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: 0.0,
+            dump_every: 1,
+        },
+    )
+    .unwrap();
+    e.write(&dir.0).unwrap();
+    let mut frames = Frames::new(&dir.0, FrameFormat::Lammps, false).unwrap();
+    frames.write(&w).unwrap();
+    w.advance(300).unwrap();
+    frames.write(&w).unwrap();
+    drop(frames);
+    let deck = "dimension 2\nunits si\natom_style sphere\nboundary m m p\nread_data data.sand\n\
+                read_dump dump.lammpstrj 300 x y vx vy box no\n\
+                write_dump all custom back.dump id x y vx vy modify format float %.17g\n";
+    std::fs::write(dir.0.join("in.read"), deck).unwrap();
+    let text = lmp(&dir.0, "in.read");
+    assert!(
+        text.contains(&format!("{} atoms replaced", w.discs.len())),
+        "{text}"
+    );
+    // LAMMPS's view of the frame: the discs where sand left them.
+    let back = Replay::open(&[dir.0.join("back.dump")]).unwrap();
+    let f = back.frame(0).unwrap();
+    let d = &w.discs;
+    for (k, id) in
+        f.id.iter()
+            .enumerate()
+            .filter(|(_, id)| **id as usize <= d.len())
+    {
+        let i = *id as usize - 1;
+        // sand writes shortest round-trip decimals and LAMMPS reads them with strtod: exact.
+        assert_eq!(f.pos[k], d.pos[i], "disc {i}");
+        assert_eq!(f.vel[k], d.vel[i], "disc {i}");
+    }
+}
+
+#[test]
+fn every_example_scene_runs_100_steps_in_lammps() {
+    if !have_lmp("every_example_scene_runs_100_steps_in_lammps") {
+        return;
+    }
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(&assets)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    scenes.sort();
+    assert!(!scenes.is_empty());
+    for path in scenes {
+        let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        let dir = Scratch::new(&format!("example-{name}"));
+        let s = Scene::load(&path).unwrap();
+        let w = build(&s).unwrap();
+        let e = export(
+            &s,
+            &w,
+            &ExportOptions {
+                duration_s: 100.0 * w.settings.dt,
+                dump_every: 50,
+            },
+        )
+        .unwrap();
+        assert_eq!(e.manifest.steps, 100, "{name}");
+        e.write(&dir.0).unwrap();
+        let text = lmp(&dir.0, "in.sand");
+        assert!(text.contains("Loop time of"), "{name}: {text}");
+        let r = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
+        assert_eq!(r.len(), 3, "{name}: frames at steps 0, 50 and 100");
+        assert_eq!(
+            r.frame(2).unwrap().len(),
+            w.discs.len(),
+            "{name}: no disc lost"
+        );
+    }
+}
+
+#[test]
+fn dumps_lammps_wrote_replay_with_probes_and_exports() {
+    if !have_lmp("dumps_lammps_wrote_replay_with_probes_and_exports") {
+        return;
+    }
+    let dir = Scratch::new("replay");
+    let mut s = small_scene();
+    s.probes = serde_json::from_value(json!([{"kind": "energy"}, {"kind": "front"},
+                                             {"kind": "wall_force", "wall": 0}]))
+    .unwrap();
+    let w = build(&s).unwrap();
+    let steps = 400;
+    let e = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: steps as f64 * w.settings.dt,
+            dump_every: 100,
+        },
+    )
+    .unwrap();
+    e.write(&dir.0).unwrap();
+    lmp(&dir.0, "in.sand");
+    let r = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
+    assert_eq!(r.len(), 5);
+    for k in 0..r.len() {
+        // LAMMPS's time is its step times dt, to its printing precision.
+        let t = k as f64 * 100.0 * w.settings.dt;
+        assert!(
+            (r.time(k) - t).abs() < 1e-9 * (1.0 + t),
+            "frame {k}: {}",
+            r.time(k)
+        );
+    }
+    // The first frame is the scene itself: the same discs, masses matched.
+    let f0 = r.frame(0).unwrap();
+    let world0 = r.world(0).unwrap();
+    assert_eq!(world0.discs.len(), w.discs.len());
+    for i in 0..w.discs.len() {
+        let rel = (world0.discs.mass[i] - w.discs.mass[i]).abs() / w.discs.mass[i];
+        // The dump prints 10 significant digits.
+        assert!(
+            rel < 1e-9,
+            "disc {i}: mass {} against {}",
+            world0.discs.mass[i],
+            w.discs.mass[i]
+        );
+        assert!(world0.discs.pos[i].distance(w.discs.pos[i]) < 1e-9);
+    }
+    let s0 = r.summary(0, &f0);
+    assert_eq!(s0.kinetic, 0.0);
+    let last = r.frame(4).unwrap();
+    let s4 = r.summary(4, &last);
+    // Falling from rest for t: every disc is still in the air at 400 steps (about 2 ms), so
+    // the kinetic energy is sum m g^2 t^2 / 2, exact under velocity Verlet (to the dump's 10 digits).
+    let t = r.time(4);
+    let free: f64 = w
+        .discs
+        .mass
+        .iter()
+        .map(|m| 0.5 * m * (9.81 * t).powi(2))
+        .sum();
+    assert!(
+        (s4.kinetic - free).abs() < 1e-6 * free,
+        "{} against {free}",
+        s4.kinetic
+    );
+    let out = dir.0.join("out");
+    let n = r.export(&out, FrameFormat::Vtk, true).unwrap();
+    assert_eq!(n, 5);
+    assert!(out.join("frames.pvd").is_file());
+    for k in 0..3 {
+        let p = out.join(sand::io::series::file_name(
+            k,
+            ["energy", "front", "wall_force"][k],
+        ));
+        let rows = std::fs::read_to_string(&p).unwrap();
+        assert_eq!(
+            rows.lines().filter(|l| !l.starts_with('#')).count(),
+            6,
+            "{}",
+            p.display()
+        );
+    }
+}
+
+/// The cross-check's scene: a column of discs behind a gate on a floor, a back wall, and a
+/// spline hump on the floor in front of the gate.
+fn flow_scene() -> Scene {
+    scene(json!({
+        "version": 1,
+        "materials": {
+            "sand": {"density": 2650, "kn": 1e5, "kt": 5e4, "friction": 0.5, "restitution": 0.5},
+            "steel": {"density": 7800, "kn": 1e5, "kt": 5e4, "friction": 0.3, "restitution": 0.5}
+        },
+        "walls": [
+            {"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "steel",
+             "name": "floor"},
+            {"type": "segment", "a": [0, 0], "b": [0, 0.3], "material": "steel", "name": "back"},
+            {"type": "segment", "a": [0.1, 0.0], "b": [0.1, 0.3], "material": "steel",
+             "name": "gate", "until": 0.05},
+            {"type": "spline", "points": [[0.12, -0.005], [0.2, 0.012], [0.3, -0.005]],
+             "material": "steel", "name": "bed"}
+        ],
+        "generators": [
+            {"kind": "dense", "n": 9, "m": 20, "origin": [0.0055, 0.0055],
+             "radius": [0.004, 0.005], "material": "sand", "seed": 3}
+        ]
+    }))
+}
+
+/// Translational kinetic energy of the moving discs and the front (farthest surface along x).
+fn ke_front(w: &sand::sim::World) -> (f64, f64) {
+    let d = &w.discs;
+    let mut ke = 0.0;
+    let mut front = f64::NEG_INFINITY;
+    for i in 0..d.len() {
+        if !d.is_fixed(i) {
+            ke += 0.5 * d.mass[i] * d.vel[i].length_squared();
+        }
+        front = front.max(d.pos[i].x + d.radius[i]);
+    }
+    (ke, front)
+}
+
+#[test]
+fn a_flow_run_by_sand_and_by_lammps_agrees() {
+    if !have_lmp("a_flow_run_by_sand_and_by_lammps_agrees") {
+        return;
+    }
+    let dir = Scratch::new("cross-check");
+    let s = flow_scene();
+    let mut w = build(&s).unwrap();
+    let duration = 0.4;
+    let every = (0.05 / w.settings.dt).round() as u64;
+    let e = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: duration,
+            dump_every: every,
+        },
+    )
+    .unwrap();
+    e.write(&dir.0).unwrap();
+    let steps = e.manifest.steps;
+    let mut sand_rows = vec![ke_front(&w)];
+    let mut done = 0;
+    while done < steps {
+        let n = every.min(steps - done);
+        w.advance(n).unwrap();
+        done += n;
+        sand_rows.push(ke_front(&w));
+    }
+    lmp(&dir.0, "in.sand");
+    let r = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
+    assert_eq!(r.len(), sand_rows.len());
+    let d_mean = 0.009;
+    let mut report = String::from("time_s sand_KE_J lammps_KE_J sand_front_m lammps_front_m\n");
+    let mut rows = Vec::new();
+    for (k, (ke, front)) in sand_rows.iter().enumerate() {
+        let f = r.frame(k).unwrap();
+        let l = r.summary(k, &f);
+        report += &format!(
+            "{:.3} {:.5e} {:.5e} {:.4} {:.4}\n",
+            l.time, ke, l.kinetic, front, l.front
+        );
+        rows.push((l.time, *ke, l.kinetic, *front, l.front));
+    }
+    eprintln!("{report}");
+    let peak = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+    for (t, ke_s, ke_l, fr_s, fr_l) in rows {
+        // Tolerances: see docs/scale-out.md, "The cross-check".
+        assert!(
+            (ke_s - ke_l).abs() <= 0.15 * peak,
+            "t {t}: KE {ke_s} against {ke_l}\n{report}"
+        );
+        assert!(
+            (fr_s - fr_l).abs() <= 2.0 * d_mean,
+            "t {t}: front {fr_s} against {fr_l}\n{report}"
+        );
+    }
+}
