@@ -195,13 +195,13 @@ fn dumps_lammps_wrote_replay_with_probes_and_exports() {
                                              {"kind": "wall_force", "wall": 0}]))
     .unwrap();
     let w = build(&s).unwrap();
-    let steps = 400;
+    let steps = 80;
     let e = export(
         &s,
         &w,
         &ExportOptions {
             duration_s: steps as f64 * w.settings.dt,
-            dump_every: 100,
+            dump_every: 20,
         },
     )
     .unwrap();
@@ -211,7 +211,7 @@ fn dumps_lammps_wrote_replay_with_probes_and_exports() {
     assert_eq!(r.len(), 5);
     for k in 0..r.len() {
         // LAMMPS's time is its step times dt, to its printing precision.
-        let t = k as f64 * 100.0 * w.settings.dt;
+        let t = k as f64 * 20.0 * w.settings.dt;
         assert!(
             (r.time(k) - t).abs() < 1e-9 * (1.0 + t),
             "frame {k}: {}",
@@ -237,7 +237,8 @@ fn dumps_lammps_wrote_replay_with_probes_and_exports() {
     assert_eq!(s0.kinetic, 0.0);
     let last = r.frame(4).unwrap();
     let s4 = r.summary(4, &last);
-    // Falling from rest for t: every disc is still in the air at 400 steps (about 2 ms), so
+    // Falling from rest for t: every disc is still in the air at 80 steps (7 ms, 0.25 mm of
+    // fall against gaps of 0.5 mm at least), so
     // the kinetic energy is sum m g^2 t^2 / 2, exact under velocity Verlet (to the dump's 10 digits).
     let t = r.time(4);
     let free: f64 = w
@@ -317,8 +318,8 @@ fn a_flow_run_by_sand_and_by_lammps_agrees() {
     let dir = Scratch::new("cross-check");
     let s = flow_scene();
     let mut w = build(&s).unwrap();
-    let duration = 0.4;
     let every = (0.05 / w.settings.dt).round() as u64;
+    let duration = 8.0 * every as f64 * w.settings.dt;
     let e = export(
         &s,
         &w,
@@ -355,14 +356,21 @@ fn a_flow_run_by_sand_and_by_lammps_agrees() {
     }
     eprintln!("{report}");
     let peak = rows.iter().map(|r| r.1).fold(0.0, f64::max);
+    let front0 = rows[0].3;
     for (t, ke_s, ke_l, fr_s, fr_l) in rows {
-        // Tolerances: see docs/scale-out.md, "The cross-check".
+        // The budget of the documented differences (docs/scale-out.md, "The cross-check"): a
+        // rolling disc accelerates 7% more in LAMMPS (sphere inertia, 5/7 against 2/3 of
+        // g sin), the sampled law at onset errs by about 4% in restitution at this step (0.07
+        // of the critical one), and the bed of frozen atoms stands 1 mm higher, with bumps:
+        // 15% of the peak kinetic energy; the front's travel within 10%, and one mean diameter
+        // for the front being one disc (the leading grain of a chaotic flow).
         assert!(
             (ke_s - ke_l).abs() <= 0.15 * peak,
             "t {t}: KE {ke_s} against {ke_l}\n{report}"
         );
+        let travel = fr_s - front0;
         assert!(
-            (fr_s - fr_l).abs() <= 2.0 * d_mean,
+            (fr_s - fr_l).abs() <= 0.10 * travel + d_mean,
             "t {t}: front {fr_s} against {fr_l}\n{report}"
         );
     }
