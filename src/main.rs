@@ -135,6 +135,9 @@ fn export_lammps(args: &LammpsExportArgs) -> Result<(), Failure> {
     for n in export.not_exported() {
         println!("not exported: {n}");
     }
+    for n in export.differences() {
+        println!("differs: {n}");
+    }
     println!(
         "run: cd {} && lmp -in in.sand   (or mpirun -np N lmp -in in.sand); then sand import {}",
         args.dir.display(),

@@ -375,3 +375,75 @@ fn a_flow_run_by_sand_and_by_lammps_agrees() {
         );
     }
 }
+
+/// The bump of a wall made of frozen atoms, measured: a frictionless disc slid slowly along a
+/// straight polyline (which LAMMPS gets as a chain of atoms) rises and sinks as it passes over
+/// the atoms and the gaps between them.
+#[test]
+fn a_chain_of_wall_atoms_bumps_as_documented() {
+    if !have_lmp("a_chain_of_wall_atoms_bumps_as_documented") {
+        return;
+    }
+    use sand::io::lammps_export::{WALL_ATOM_FRACTION, WALL_ATOM_SPACING, bump};
+    let dir = Scratch::new("bump");
+    let (r, rho, kn) = (0.004, 2650.0, 1e5);
+    let rw = WALL_ATOM_FRACTION * r;
+    let s = scene(json!({
+        "version": 1,
+        "materials": {
+            "sand": {"density": rho, "kn": kn, "kt": 5e4, "friction": 0.0, "restitution": 0.5}
+        },
+        "walls": [{"type": "polyline", "points": [[-0.01, 0.0], [0.05, 0.0]], "material": "sand"}],
+        // On top of an atom (the chain starts at x = -0.01, an atom every rw), 0.01 m/s along.
+        "discs": [{"pos": [0.0, r + rw], "radius": r, "material": "sand", "vel": [0.01, 0.0]}]
+    }));
+    let w = build(&s).unwrap();
+    let e = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: 0.6,
+            dump_every: 5,
+        },
+    )
+    .unwrap();
+    e.write(&dir.0).unwrap();
+    lmp(&dir.0, "in.sand");
+    let rep = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
+    // The first 0.1 s let the start's vertical oscillation die out (restitution 0.5).
+    let ys: Vec<f64> = (0..rep.len())
+        .filter(|&k| rep.time(k) > 0.1)
+        .map(|k| rep.frame(k).unwrap().pos[0].y)
+        .collect();
+    let (lo, hi) = ys
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &y| {
+            (a.min(y), b.max(y))
+        });
+    let b = bump(r, rw, WALL_ATOM_SPACING * rw);
+    // Quasi-static: over an atom one contact carries the weight (overlap m g / kn), over a gap
+    // two share it at a small angle (about half that each): the centre's travel is the
+    // geometric bump less half the static overlap.
+    let static_overlap = rho * std::f64::consts::PI * r * r * 9.81 / kn;
+    let expected = b - 0.5 * static_overlap;
+    eprintln!(
+        "bump: measured {:.3e} m peak to peak over {} frames; geometric {b:.3e} m, less half \
+         the static overlap {expected:.3e} m; surface {rw:.1e} m off the line",
+        hi - lo,
+        ys.len()
+    );
+    // A fifth either way: the disc's own small oscillation at the bumps' passing (10 Hz
+    // against the contact's 140 Hz) and the dump's sampling of the crests.
+    assert!(
+        (hi - lo - expected).abs() < 0.2 * expected,
+        "{} against {expected}",
+        hi - lo
+    );
+    // And the surface stands rw off the line: over an atom the disc rides at r + rw less the
+    // static overlap.
+    assert!(
+        (hi - (r + rw - static_overlap)).abs() < 0.2 * static_overlap,
+        "{hi} against {}",
+        r + rw - static_overlap
+    );
+}

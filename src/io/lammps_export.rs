@@ -110,6 +110,9 @@ pub struct Manifest {
     pub dump: String,
     /// What was not exported.
     pub not_exported: Vec<String>,
+    /// What was exported but behaves differently in LAMMPS.
+    #[serde(default)]
+    pub differences: Vec<String>,
 }
 
 /// A scene made into LAMMPS input.
@@ -131,6 +134,11 @@ impl Export {
     /// What was not exported (also in the deck's comments).
     pub fn not_exported(&self) -> &[String] {
         &self.manifest.not_exported
+    }
+
+    /// What was exported but differs in LAMMPS (also in the deck's comments).
+    pub fn differences(&self) -> &[String] {
+        &self.manifest.differences
     }
 
     /// Writes the files into `dir` (created if missing).
@@ -415,6 +423,9 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
          comm_modify vel yes\n",
     );
     let _ = writeln!(deck, "read_data {DATA_FILE}");
+    // On MPI, the cuts between ranks put as many atoms on each (a scene's discs seldom fill
+    // its box evenly); nothing on one rank.
+    deck.push_str("balance 1.1 shift xy 20 1.05\n");
     deck.push_str("pair_style granular\n");
     for a in &types {
         for b in types.iter().filter(|b| b.id >= a.id) {
@@ -523,7 +534,29 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
                 };
                 match &wall.motion {
                     None => {
-                        if angle0 != 0.0 {
+                        // An axis-aligned segment is a static block of zero width (a rotated
+                        // region is transformed for every atom at every step).
+                        if let Shape::Segment { a, b } = &wall.shape
+                            && a.x == b.x
+                        {
+                            spec = format!(
+                                "block {} {} {} {} INF INF side out units box",
+                                num(a.x),
+                                num(a.x),
+                                num(a.y.min(b.y)),
+                                num(a.y.max(b.y))
+                            );
+                        } else if let Shape::Segment { a, b } = &wall.shape
+                            && a.y == b.y
+                        {
+                            spec = format!(
+                                "block {} {} {} {} INF INF side out units box",
+                                num(a.x.min(b.x)),
+                                num(a.x.max(b.x)),
+                                num(a.y),
+                                num(a.y)
+                            );
+                        } else if angle0 != 0.0 {
                             let _ = writeln!(deck, "variable wall{w}_angle equal {}", num(angle0));
                             let _ = write!(
                                 spec,
@@ -815,8 +848,6 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         let _ = writeln!(head, "# DIFFERS: {n}");
     }
     deck.insert_str(not_exported_at, &head);
-    let mut listed = not_exported;
-    listed.extend(notes.iter().map(|n| format!("differs: {n}")));
 
     // The data file: discs, then the wall atoms present at the start.
     let start_atoms: Vec<(DVec2, u32, usize)> = wall_atoms
@@ -852,7 +883,8 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
             start_time: t0,
             steps,
             dump: DUMP_FILE.into(),
-            not_exported: listed,
+            not_exported,
+            differences: notes,
         },
         scene: scene.to_json(),
     })
