@@ -34,6 +34,9 @@ struct Cli {
     /// GUI: pause the run when its time reaches this (s).
     #[arg(long, value_name = "T")]
     pause_at: Option<f64>,
+    /// GUI: replay a LAMMPS dump series (an export folder or dump files) instead of a run.
+    #[arg(long, value_name = "DUMPS")]
+    replay: Vec<PathBuf>,
     /// Threads for the simulation (default: one per core). Results are the same to the bit
     /// whatever the number.
     #[arg(long, global = true, value_name = "N")]
@@ -509,8 +512,14 @@ fn gui(
     play: bool,
     forces: bool,
     pause_at: Option<f64>,
+    replay: &[PathBuf],
 ) -> Result<(), Failure> {
     let mut app = SandApp::with_default_scene();
+    if !replay.is_empty() {
+        let panel = sand::app::replay::ReplayPanel::open(replay)
+            .map_err(|e| Failure::BadInput(anyhow::anyhow!("{e}")))?;
+        app.replay = Some(panel);
+    }
     if let Some(p) = scene {
         app.open(p);
     }
@@ -538,7 +547,13 @@ fn main() -> ExitCode {
         }
     }
     let outcome = match cli.command {
-        None => gui(cli.scene.as_deref(), cli.play, cli.forces, cli.pause_at),
+        None => gui(
+            cli.scene.as_deref(),
+            cli.play,
+            cli.forces,
+            cli.pause_at,
+            &cli.replay,
+        ),
         Some(Command::Bench(args)) => bench(&args),
         Some(Command::Run(args)) => {
             load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))

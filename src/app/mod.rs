@@ -13,6 +13,7 @@ pub mod history;
 mod inspector;
 mod layout;
 mod plots;
+pub mod replay;
 pub mod runner;
 pub mod tools;
 pub mod view;
@@ -137,6 +138,8 @@ pub struct SandApp {
     pub pause_at: Option<f64>,
     /// The Lua console.
     pub console: console::Console,
+    /// A replay of dumps, shown in place of the canvas while open.
+    pub replay: Option<replay::ReplayPanel>,
 }
 
 impl SandApp {
@@ -187,6 +190,7 @@ impl SandApp {
             show_plots: true,
             pause_at: None,
             console: console::Console::default(),
+            replay: None,
         }
     }
 
@@ -498,7 +502,10 @@ impl SandApp {
                 .default_size(200.0)
                 .show(ui, |ui| self.plots(ui));
         }
-        egui::CentralPanel::default().show(ui, |ui| self.canvas(ui));
+        match &mut self.replay {
+            Some(r) => egui::CentralPanel::default().show(ui, |ui| r.ui(ui)),
+            None => egui::CentralPanel::default().show(ui, |ui| self.canvas(ui)),
+        };
         self.dialogs(ui);
         if self.playing() {
             ui.ctx().request_repaint();

@@ -1,0 +1,84 @@
+//! The replay panel (src/app/replay.rs) driven headless by egui_kittest: a dump series opens,
+//! the slider and the step button move through its frames, and the overlays draw.
+//!
+//! The series is sand's own LAMMPS dump (`--format lammps`), so that the test needs no `lmp`;
+//! tests/lammps.rs replays dumps LAMMPS wrote.
+
+use egui::vec2;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use sand::app::replay::ReplayPanel;
+use sand::io::{FrameFormat, Frames};
+use sand::replay::Replay;
+use sand::scene::{Scene, build};
+
+const SCENE: &str = r#"{
+  "version": 1,
+  "materials": {
+    "sand": {"density": 2650, "kn": 100000.0, "kt": 50000.0, "friction": 0.5, "restitution": 0.5}
+  },
+  "walls": [{"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "sand"}],
+  "generators": [
+    {"kind": "dense", "n": 10, "m": 3, "origin": [0.0035, 0.0035],
+     "radius": [0.0025, 0.003], "material": "sand", "seed": 3, "vel": [0.2, 0.0]}
+  ]
+}"#;
+
+#[test]
+fn a_dump_series_opens_the_slider_moves_and_overlays_draw() {
+    let dir = std::env::temp_dir().join(format!("sand-replay-gui-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = Scene::from_json(SCENE).unwrap();
+    let mut w = build(&scene).unwrap();
+    let mut frames = Frames::new(&dir, FrameFormat::Lammps, false).unwrap();
+    for _ in 0..4 {
+        frames.write(&w).unwrap();
+        w.advance(200).unwrap();
+    }
+    drop(frames);
+    let mut replay = Replay::open(std::slice::from_ref(&dir)).unwrap();
+    assert_eq!(replay.len(), 4);
+    replay.set_scene(scene).unwrap();
+    let mut h = Harness::builder()
+        .with_size(vec2(1000.0, 700.0))
+        .with_accessibility_check(false)
+        .build_ui_state(|ui, p: &mut ReplayPanel| p.ui(ui), ReplayPanel::new(replay));
+    h.run_steps(2);
+    assert_eq!(h.state().frame, 0);
+    assert_eq!(h.state().drawn.discs, 30, "the first frame's discs drawn");
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+
+    // The step button, then the slider (as a screen reader moves it).
+    h.get_by_label("Next frame").click();
+    h.run_steps(2);
+    assert_eq!(h.state().frame, 1);
+    h.get_by(|n| n.role() == egui::accesskit::Role::Slider)
+        .increment_accesskit();
+    h.run_steps(2);
+    assert_eq!(h.state().frame, 2, "the slider moved one frame");
+    // The discs drawn are those of the frame shown: they moved at 0.2 m/s along x.
+    let x0 = h.state_mut().snapshot().unwrap().pos[0].x;
+    h.get_by_label("Previous frame").click();
+    h.run_steps(2);
+    let x1 = h.state_mut().snapshot().unwrap().pos[0].x;
+    assert!(x0 > x1, "frame 2 ({x0}) is ahead of frame 1 ({x1})");
+
+    // Overlays: velocity arrows and displacements from the first frame.
+    h.get_by_label("Velocities").click();
+    h.get_by_label("Displacements").click();
+    h.run_steps(2);
+    assert!(h.state().drawn.arrows > 0, "{:?}", h.state().drawn);
+    assert!(h.state().drawn.displacements > 0, "{:?}", h.state().drawn);
+
+    // Play runs to the last frame and stops there.
+    h.get_by_label("Play").click();
+    for _ in 0..100 {
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        if !h.state().playing {
+            break;
+        }
+    }
+    assert_eq!(h.state().frame, 3);
+    let _ = std::fs::remove_dir_all(&dir);
+}
