@@ -447,3 +447,81 @@ fn a_chain_of_wall_atoms_bumps_as_documented() {
         r + rw - static_overlap
     );
 }
+
+/// Moving walls: a segment (a moving region in LAMMPS), a polyline (wall atoms moved by `fix
+/// move`) and a turning segment push three discs along a frictionless floor, in sand and in
+/// LAMMPS from the export.
+#[test]
+fn moving_walls_push_alike_in_sand_and_lammps() {
+    if !have_lmp("moving_walls_push_alike_in_sand_and_lammps") {
+        return;
+    }
+    let dir = Scratch::new("moving");
+    let r = 0.005;
+    let s = scene(json!({
+        "version": 1,
+        "materials": {
+            "m": {"density": 2650, "kn": 1e5, "kt": 5e4, "friction": 0.0, "restitution": 0.5}
+        },
+        "walls": [
+            {"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "m"},
+            {"type": "segment", "a": [0.01, 0.001], "b": [0.01, 0.02], "material": "m",
+             "motion": {"velocity": [0.1, 0.0], "until": 0.2}},
+            {"type": "polyline", "points": [[0.29, 0.001], [0.29, 0.02], [0.28, 0.02]],
+             "material": "m", "motion": {"velocity": [0.1, 0.0], "from": 0.05, "until": 0.2}},
+            {"type": "segment", "a": [0.5, 0.001], "b": [0.5, 0.03], "material": "m",
+             "motion": {"omega": -4.0, "pivot": [0.5, 0.0], "until": 0.3}}
+        ],
+        "discs": [
+            {"pos": [0.02, r], "radius": r, "material": "m"},
+            {"pos": [0.30, r], "radius": r, "material": "m"},
+            {"pos": [0.51, r], "radius": r, "material": "m"}
+        ]
+    }));
+    let mut w = build(&s).unwrap();
+    let duration = 0.3;
+    let e = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: duration,
+            dump_every: 1_000_000,
+        },
+    )
+    .unwrap();
+    let steps = e.manifest.steps;
+    e.write(&dir.0).unwrap();
+    // The last frame too.
+    let deck = std::fs::read_to_string(dir.0.join("in.sand")).unwrap();
+    std::fs::write(
+        dir.0.join("in.sand"),
+        deck + "write_dump discs custom end.dump id x y vx vy modify format float %.17g\n",
+    )
+    .unwrap();
+    lmp(&dir.0, "in.sand");
+    w.advance(steps).unwrap();
+    let end = Replay::open(&[dir.0.join("end.dump")]).unwrap();
+    let f = end.frame(0).unwrap();
+    let mut report = String::new();
+    // The wall of atoms stands rw off its line (1.25 mm here, inside the tolerance below): the
+    // disc meets it earlier, and leaves it at a slightly different speed.
+
+    for (i, what) in [
+        (0, "moving segment (region)"),
+        (1, "moving polyline (wall atoms)"),
+        (2, "turning segment (rotated region)"),
+    ] {
+        let (xs, xl) = (w.discs.pos[i].x, f.pos[i].x);
+        let travel = xs - [0.02, 0.30, 0.51][i];
+        report += &format!("{what}: sand {xs:.5} m, LAMMPS {xl:.5} m, travel {travel:.4} m\n");
+        // The push is a few bounces off the paddle at restitution 0.5; the sampled law at
+        // onset (about 4% in the restitution) changes the bounces' speeds by a few percent
+        // of the paddle's: 5% of the travel.
+        assert!(travel > 0.01, "{what} was pushed\n{report}");
+        assert!(
+            (xl - xs).abs() < 0.05 * travel,
+            "{what}: {xl} against {xs}\n{report}"
+        );
+    }
+    eprintln!("{report}");
+}

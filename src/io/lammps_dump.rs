@@ -226,19 +226,20 @@ fn index_file(path: &Path, out: &mut Vec<FrameRef>) -> Result<(), DumpError> {
         } else if item == "NUMBER OF ATOMS" {
             atoms = Some(r.parse::<usize>("a number of atoms")?);
         } else if item.starts_with("BOX BOUNDS") {
-            let mut b = [DVec2::ZERO; 2];
-            for axis in 0..3 {
+            // x, y and z lines (a triclinic box adds a tilt factor to each: ignored).
+            let mut lohi = [[0.0; 2]; 3];
+            for axis in &mut lohi {
                 let l = r.need("box bounds")?;
                 let v: Vec<f64> = l.split_whitespace().map_while(|w| w.parse().ok()).collect();
                 if v.len() < 2 {
                     return Err(r.error(format!("expected two box bounds, got `{l}`")));
                 }
-                if axis < 2 {
-                    b[0][axis] = v[0];
-                    b[1][axis] = v[1];
-                }
+                *axis = [v[0], v[1]];
             }
-            bounds = Some(b);
+            bounds = Some([
+                DVec2::new(lohi[0][0], lohi[1][0]),
+                DVec2::new(lohi[0][1], lohi[1][1]),
+            ]);
         } else if let Some(cols) = item.strip_prefix("ATOMS") {
             let columns: Vec<String> = cols.split_whitespace().map(String::from).collect();
             for need in ["id", "x", "y"] {

@@ -333,7 +333,8 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     let r_min = if r_min.is_finite() { r_min } else { 1e-3 };
     let rw = WALL_ATOM_FRACTION * r_min;
     let spacing = WALL_ATOM_SPACING * rw;
-    let mut wall_atoms: Vec<(DVec2, u32, usize)> = Vec::new();
+    // Position, type, wall and atom id of each wall atom.
+    let mut wall_atoms: Vec<(DVec2, u32, usize, usize)> = Vec::new();
     let mut outs = Vec::with_capacity(world.walls.len());
     for (w, wall) in world.walls.iter().enumerate() {
         if atom_walls[w] {
@@ -354,7 +355,8 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
                     pts.len() - 1
                 };
                 for x in pts.into_iter().take(take) {
-                    wall_atoms.push((x, ty, w));
+                    let id = d.len() + wall_atoms.len() + 1;
+                    wall_atoms.push((x, ty, w, id));
                 }
             }
             outs.push(WallOut::Atoms(start, wall_atoms.len()));
@@ -401,7 +403,6 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
 
     // The deck.
     let mut deck = String::new();
-    let n_atoms = d.len() + wall_atoms.len();
     let _ = writeln!(
         deck,
         "# sand export: {} discs, {} walls ({} wall atoms), {} steps of {} s from t = {} s",
@@ -608,11 +609,8 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
                 }
                 let _ = writeln!(deck, "region wall{w} {spec}");
             }
-            WallOut::Atoms(..) | WallOut::Plane(_) => {
-                if wall.motion.is_some() && matches!(o, WallOut::Plane(_)) {
-                    unreachable!("a moving plane is a region");
-                }
-            }
+            // A moving plane is a region; a wall of atoms moves by `fix move` when it is added.
+            WallOut::Atoms(..) | WallOut::Plane(_) => {}
         }
     }
     // The wall fixes and atoms present at the start, then the run in segments between the
@@ -751,9 +749,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
                     name.clone(),
                     data_file(
                         &format!("sand export: the atoms of wall {w}"),
-                        &[],
                         &wall_atoms[a..b],
-                        d.len() + a,
                         types.len(),
                         rw,
                         None,
@@ -850,7 +846,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     deck.insert_str(not_exported_at, &head);
 
     // The data file: discs, then the wall atoms present at the start.
-    let start_atoms: Vec<(DVec2, u32, usize)> = wall_atoms
+    let start_atoms: Vec<(DVec2, u32, usize, usize)> = wall_atoms
         .iter()
         .copied()
         .filter(|a| world.walls[a.2].is_present(t0))
@@ -862,14 +858,11 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
             d.len(),
             start_atoms.len()
         ),
-        &types,
         &start_atoms,
-        d.len(),
         types.len(),
         rw,
         Some((world, &disc_types, &bounds(world, &wall_atoms, rw))),
     );
-    let _ = n_atoms;
     Ok(Export {
         data,
         deck,
@@ -899,7 +892,7 @@ pub fn bump(r: f64, rw: f64, s: f64) -> f64 {
 
 /// Box bounds: the discs, the wall atoms and the planes' points, with room around them (the
 /// boundary is shrink-wrapped with these as its least extent, `boundary m m p`).
-fn bounds(world: &World, atoms: &[(DVec2, u32, usize)], rw: f64) -> [DVec2; 2] {
+fn bounds(world: &World, atoms: &[(DVec2, u32, usize, usize)], rw: f64) -> [DVec2; 2] {
     let d = &world.discs;
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
     for i in 0..d.len() {
@@ -923,16 +916,21 @@ fn bounds(world: &World, atoms: &[(DVec2, u32, usize)], rw: f64) -> [DVec2; 2] {
     [lo - pad, hi + pad]
 }
 
-/// A data file of the discs (when `discs` is given) and the wall `atoms`, numbered from
-/// `first_wall_id + 1`.
+/// What a data file of the discs needs: the world, the atom type of each (material, layer,
+/// fixed), the box bounds.
+type DiscsData<'a> = (
+    &'a World,
+    &'a BTreeMap<(u16, u32, bool), u32>,
+    &'a [DVec2; 2],
+);
+
+/// A data file of the discs (when `discs` is given) and the wall `atoms`, with their ids.
 fn data_file(
     title: &str,
-    types: &[AtomType],
-    atoms: &[(DVec2, u32, usize)],
-    first_wall_id: usize,
+    atoms: &[(DVec2, u32, usize, usize)],
     n_types: usize,
     rw: f64,
-    discs: Option<(&World, &BTreeMap<(u16, u32, bool), u32>, &[DVec2; 2])>,
+    discs: Option<DiscsData>,
 ) -> String {
     let n_discs = discs.map_or(0, |(w, ..)| w.discs.len());
     let mut s = String::with_capacity(80 * (n_discs + atoms.len()) + 1024);
@@ -954,7 +952,6 @@ fn data_file(
             num(zr)
         );
     }
-    let _ = types;
     if n_discs + atoms.len() == 0 {
         return s;
     }
@@ -976,13 +973,12 @@ fn data_file(
             );
         }
     }
-    for (k, (x, ty, _)) in atoms.iter().enumerate() {
+    for (x, ty, _, id) in atoms {
         // Frozen: the density only keeps LAMMPS's checks happy (a frozen atom's mass is not
         // used for m*).
         let _ = writeln!(
             s,
-            "{} {ty} {} 1000 {} {} 0",
-            first_wall_id + k + 1,
+            "{id} {ty} {} 1000 {} {} 0",
             num(2.0 * rw),
             num(x.x),
             num(x.y)
@@ -1001,8 +997,8 @@ fn data_file(
                 num(d.omega[i])
             );
         }
-        for k in 0..atoms.len() {
-            let _ = writeln!(s, "{} 0 0 0 0 0 0", first_wall_id + k + 1);
+        for (.., id) in atoms {
+            let _ = writeln!(s, "{id} 0 0 0 0 0 0");
         }
     }
     s
