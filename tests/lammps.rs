@@ -358,12 +358,13 @@ fn a_flow_run_by_sand_and_by_lammps_agrees() {
     let peak = rows.iter().map(|r| r.1).fold(0.0, f64::max);
     let front0 = rows[0].3;
     for (t, ke_s, ke_l, fr_s, fr_l) in rows {
-        // The budget of the documented differences (docs/scale-out.md, "The cross-check"): a
+        // The budget of the documented differences (docs/scale-out.md, "A flow"): a
         // rolling disc accelerates 7% more in LAMMPS (sphere inertia, 5/7 against 2/3 of
-        // g sin), the sampled law at onset errs by about 4% in restitution at this step (0.07
-        // of the critical one), and the bed of frozen atoms stands 1 mm higher, with bumps:
-        // 15% of the peak kinetic energy; the front's travel within 10%, and one mean diameter
-        // for the front being one disc (the leading grain of a chaotic flow).
+        // g sin), the sampled law at onset errs by 1 to 2% in restitution at this step (0.07
+        // of the critical one; measured in docs/scale-out.md), and the bed of frozen atoms
+        // stands 1 mm higher, with bumps: 15% of the peak kinetic energy; the front's travel
+        // within 10%, and one mean diameter for the front being one disc (the leading grain
+        // of a chaotic flow).
         assert!(
             (ke_s - ke_l).abs() <= 0.15 * peak,
             "t {t}: KE {ke_s} against {ke_l}\n{report}"
@@ -515,8 +516,8 @@ fn moving_walls_push_alike_in_sand_and_lammps() {
         let travel = xs - [0.02, 0.30, 0.51][i];
         report += &format!("{what}: sand {xs:.5} m, LAMMPS {xl:.5} m, travel {travel:.4} m\n");
         // The push is a few bounces off the paddle at restitution 0.5; the sampled law at
-        // onset (about 4% in the restitution) changes the bounces' speeds by a few percent
-        // of the paddle's: 5% of the travel.
+        // onset (1 to 2% in the restitution at this step) changes the bounces' speeds by a
+        // few percent of the paddle's: 5% of the travel.
         assert!(travel > 0.01, "{what} was pushed\n{report}");
         assert!(
             (xl - xs).abs() < 0.05 * travel,
@@ -524,4 +525,60 @@ fn moving_walls_push_alike_in_sand_and_lammps() {
         );
     }
     eprintln!("{report}");
+}
+
+/// The dashpot LAMMPS gets (`damping tsuji` with the coefficient solved for sand's damping
+/// ratio) gives sand's restitution for unequal discs and against a wall, where plain
+/// `gran/hooke/history` with one `gamma_n` would give each pair of masses its own.
+#[test]
+fn lammps_bounces_with_sands_restitution() {
+    if !have_lmp("lammps_bounces_with_sands_restitution") {
+        return;
+    }
+    let dir = Scratch::new("restitution");
+    let e = 0.5;
+    let s = scene(json!({
+        "version": 1,
+        "gravity": [0, 0],
+        // A small step: LAMMPS samples the law at onset, first order in dt (sand averages it).
+        "settings": {"dt_safety": 0.005},
+        "materials": {
+            "m": {"density": 2650, "kn": 1e5, "kt": 5e4, "friction": 0.0, "restitution": e}
+        },
+        "walls": [{"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "m"}],
+        "discs": [
+            {"pos": [0.0, 0.1], "radius": 0.004, "material": "m", "vel": [0.5, 0.0]},
+            {"pos": [0.03, 0.1], "radius": 0.008, "material": "m", "vel": [-0.5, 0.0]},
+            {"pos": [0.2, 0.02], "radius": 0.005, "material": "m", "vel": [0.0, -0.5]}
+        ]
+    }));
+    let w = build(&s).unwrap();
+    let out = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: 0.05,
+            dump_every: 1_000_000,
+        },
+    )
+    .unwrap();
+    out.write(&dir.0).unwrap();
+    let deck = std::fs::read_to_string(dir.0.join("in.sand")).unwrap();
+    std::fs::write(
+        dir.0.join("in.sand"),
+        deck + "write_dump discs custom end.dump id x y vx vy modify format float %.17g\n",
+    )
+    .unwrap();
+    lmp(&dir.0, "in.sand");
+    let f = Replay::open(&[dir.0.join("end.dump")])
+        .unwrap()
+        .frame(0)
+        .unwrap();
+    // Both contacts are over within 0.05 s (about 3 ms each).
+    let pair = (f.vel[1].x - f.vel[0].x) / 1.0;
+    let wall = f.vel[2].y / 0.5;
+    eprintln!("LAMMPS restitution: pair {pair:.4}, wall {wall:.4} (sand's {e})");
+    // The step is 0.005 of the critical one: the sampled onset errs by well under 1%.
+    assert!((pair - e).abs() < 0.01 * e, "pair {pair}");
+    assert!((wall - e).abs() < 0.01 * e, "wall {wall}");
 }
