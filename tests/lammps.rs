@@ -582,3 +582,60 @@ fn lammps_bounces_with_sands_restitution() {
     assert!((pair - e).abs() < 0.01 * e, "pair {pair}");
     assert!((wall - e).abs() < 0.01 * e, "wall {wall}");
 }
+
+/// The commands: `sand export lammps` lists on the terminal what it did not export, and `sand
+/// import` prints a line per frame of a dump series (sand's own here: no `lmp` needed).
+#[test]
+fn export_and_import_commands() {
+    let dir = Scratch::new("cli");
+    let sand = env!("CARGO_BIN_EXE_sand");
+    let mut s = small_scene();
+    s.settings.damping = Some(sand::scene::DampingSpec::Local { alpha: 0.3 });
+    let scene_path = dir.0.join("scene.json");
+    s.save(&scene_path).unwrap();
+    let out = Command::new(sand)
+        .args(["export", "lammps"])
+        .arg(&scene_path)
+        .arg(dir.0.join("run"))
+        .args(["--time", "0.01", "--every", "10"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert!(text.contains("not exported: settings.damping"), "{text}");
+    let deck = std::fs::read_to_string(dir.0.join("run/in.sand")).unwrap();
+    assert!(deck.contains("# NOT EXPORTED: settings.damping"), "{deck}");
+    for f in ["data.sand", "scene.json", "sand_export.json"] {
+        assert!(dir.0.join("run").join(f).is_file(), "{f}");
+    }
+    // A dump series of sand's, read back with its scene.
+    let frames_dir = dir.0.join("frames");
+    let run = Command::new(sand)
+        .arg("run")
+        .arg(&scene_path)
+        .args([
+            "--steps", "20", "--every", "10", "--format", "lammps", "--quiet", "--out",
+        ])
+        .arg(&frames_dir)
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    let out = Command::new(sand)
+        .arg("import")
+        .arg(&frames_dir)
+        .arg("--scene")
+        .arg(&scene_path)
+        .arg("--out")
+        .arg(dir.0.join("csv"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.starts_with("3 frames\ntime_s,discs,"), "{text}");
+    assert!(text.contains("3 frames written"), "{text}");
+    assert!(dir.0.join("csv/frame_000002.csv").is_file());
+}
