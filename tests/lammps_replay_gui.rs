@@ -70,6 +70,11 @@ fn a_dump_series_opens_the_slider_moves_and_overlays_draw() {
     assert!(h.state().drawn.arrows > 0, "{:?}", h.state().drawn);
     assert!(h.state().drawn.displacements > 0, "{:?}", h.state().drawn);
 
+    // A tracked disc leaves a path through the frames shown.
+    h.get_by_label("Track disc").click();
+    h.run_steps(2);
+    assert_eq!(h.state().tracked, Some(0));
+
     // Play runs to the last frame and stops there.
     h.get_by_label("Play").click();
     for _ in 0..100 {
@@ -80,5 +85,7 @@ fn a_dump_series_opens_the_slider_moves_and_overlays_draw() {
         }
     }
     assert_eq!(h.state().frame, 3);
+    // Frames 1 (where tracking started), 2 and 3 were shown.
+    assert_eq!(h.state().track.len(), 3, "{:?}", h.state().track);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,8 @@
 //! The replay of a run read back from dumps ([`crate::replay::Replay`]): a time slider over
 //! the frames, play and step, and the overlays the frames' fields allow (velocities,
-//! displacements from the first frame, colours by material, speed, radius or layer; contact
-//! links and force chains when the scene is known, a frame then being made into a world).
+//! displacements from the first frame, colours by material, speed, radius or layer, a tracked
+//! disc and its path; contact links and force chains when the scene is known, a frame then
+//! being made into a world).
 //!
 //! One frame is loaded at a time, when the slider reaches it: a series of a million discs a
 //! frame costs one frame.
@@ -34,6 +35,10 @@ pub struct ReplayPanel {
     pub drawn: Drawn,
     /// Why the frame shown could not be loaded, if it could not.
     pub error: Option<String>,
+    /// A tracked disc (its index in the frames), with its path over the frames visited.
+    pub tracked: Option<usize>,
+    /// Positions of the tracked disc, by frame, as the frames are shown.
+    pub track: std::collections::BTreeMap<usize, DVec2>,
     view: View,
     fitted: bool,
     loaded: Option<(usize, Arc<Snapshot>, Vec<u32>)>,
@@ -58,6 +63,8 @@ impl ReplayPanel {
             colour: ColourMode::Material,
             drawn: Drawn::default(),
             error: None,
+            tracked: None,
+            track: std::collections::BTreeMap::new(),
             view: View::default(),
             fitted: false,
             loaded: None,
@@ -193,6 +200,16 @@ impl ReplayPanel {
                 scene,
                 egui::Checkbox::new(&mut self.overlays.forces, "Force chains"),
             );
+            let mut tracking = self.tracked.is_some();
+            if ui.checkbox(&mut tracking, "Track disc").changed() {
+                self.tracked = tracking.then_some(0);
+                self.track.clear();
+            }
+            if let Some(i) = &mut self.tracked
+                && ui.add(egui::DragValue::new(i)).changed()
+            {
+                self.track.clear();
+            }
             egui::ComboBox::from_id_salt("replay colour")
                 .selected_text(format!("{:?}", self.colour))
                 .show_ui(ui, |ui| {
@@ -247,5 +264,22 @@ impl ReplayPanel {
         };
         let painter = ui.painter_at(rect);
         self.drawn = canvas::paint(&painter, rect, &self.view, &snap, &input);
+        if let Some(i) = self.tracked.filter(|&i| i < snap.pos.len()) {
+            self.track.insert(self.frame, snap.pos[i]);
+            let path: Vec<egui::Pos2> = self
+                .track
+                .values()
+                .map(|p| self.view.to_screen(rect, *p))
+                .collect();
+            painter.add(egui::Shape::line(
+                path,
+                egui::Stroke::new(1.5, egui::Color32::YELLOW),
+            ));
+            painter.circle_stroke(
+                self.view.to_screen(rect, snap.pos[i]),
+                snap.radius[i] as f32 * self.view.scale as f32 + 2.0,
+                egui::Stroke::new(2.0, egui::Color32::YELLOW),
+            );
+        }
     }
 }
