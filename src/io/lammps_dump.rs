@@ -134,6 +134,32 @@ impl<R: BufRead> Lines<R> {
         Ok(Some(self.buf.trim()))
     }
 
+    /// Skips `n` lines without decoding them (the index passes over the atoms this way);
+    /// returns how many there were before the end.
+    fn skip(&mut self, n: usize) -> Result<usize, DumpError> {
+        let mut done = 0;
+        while done < n {
+            let buf = self.inner.fill_buf().map_err(|e| io_err(&self.path, e))?;
+            if buf.is_empty() {
+                break;
+            }
+            let mut used = buf.len();
+            for (k, &b) in buf.iter().enumerate() {
+                if b == b'\n' {
+                    done += 1;
+                    if done == n {
+                        used = k + 1;
+                        break;
+                    }
+                }
+            }
+            self.inner.consume(used);
+            self.offset += used as u64;
+        }
+        self.line += done;
+        Ok(done)
+    }
+
     fn error(&self, message: impl Into<String>) -> DumpError {
         DumpError::Format {
             path: self.path.display().to_string(),
@@ -264,12 +290,10 @@ fn index_file(path: &Path, out: &mut Vec<FrameRef>) -> Result<(), DumpError> {
                 columns,
                 bounds: bounds.unwrap_or([DVec2::ZERO, DVec2::ZERO]),
             };
-            for _ in 0..n {
-                if r.next()?.is_none() {
-                    return Err(r.error(format!(
-                        "the file ends within the atoms of timestep {s} ({n} expected)"
-                    )));
-                }
+            if r.skip(n)? < n {
+                return Err(r.error(format!(
+                    "the file ends within the atoms of timestep {s} ({n} expected)"
+                )));
             }
             out.push(frame);
             (step, time, atoms, bounds) = (None, None, None, None);
