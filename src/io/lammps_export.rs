@@ -613,6 +613,21 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
             WallOut::Atoms(..) | WallOut::Plane(_) => {}
         }
     }
+    // A wall fix's law, like a pair's, may be beyond damping tsuji: said once per pair.
+    let mut wall_pairs: Vec<(usize, u16)> = Vec::new();
+    for wall in &world.walls {
+        for &m in &mobile_materials {
+            if !wall_pairs.contains(&(m, wall.material)) {
+                wall_pairs.push((m, wall.material));
+                let p = world.pairs.get(m, wall.material as usize);
+                let what = format!(
+                    "material {} against walls of {}",
+                    world.materials[m].name, world.materials[wall.material as usize].name
+                );
+                law(p, model, &what, &mut notes);
+            }
+        }
+    }
     // The wall fixes and atoms present at the start, then the run in segments between the
     // times at which walls appear or go.
     let present = |w: usize, t: f64| world.walls[w].is_present(t);
@@ -836,6 +851,9 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         ["settings.max_overlap, max_step_motion, max_speed: sand's divergence checks"]
             .map(String::from),
     );
+    // Several atom types share a material pair: each difference is said once.
+    let mut seen = std::collections::BTreeSet::new();
+    notes.retain(|n| seen.insert(n.clone()));
     let mut head = String::new();
     for n in &not_exported {
         let _ = writeln!(head, "# NOT EXPORTED: {n}");
@@ -1103,6 +1121,64 @@ mod tests {
             assert!((tsuji_alpha(e) - 2.0 * zeta).abs() < 1e-12, "zeta {zeta}");
         }
         assert_eq!(tsuji_coefficient(0.7), None);
+    }
+
+    /// A scene of two discs of `restitution` on a plane and a segment.
+    fn two_discs(restitution: f64) -> (Scene, World) {
+        let scene = Scene::from_json(&format!(
+            r#"{{"version": 1, "materials": {{"a": {{"density": 2500, "kn": 1e5, "kt": 5e4,
+                "friction": 0.5, "restitution": {restitution}}}}},
+              "walls": [{{"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "a"}},
+                        {{"type": "segment", "a": [0.1, 0], "b": [0.2, 0.1], "material": "a",
+                          "until": 0.01}}],
+              "discs": [{{"pos": [0.0, 0.01], "radius": 0.005, "material": "a"}},
+                        {{"pos": [0.03, 0.01], "radius": 0.004, "material": "a", "layer": 1}}]}}"#
+        ))
+        .unwrap();
+        let world = crate::scene::build(&scene).unwrap();
+        (scene, world)
+    }
+
+    #[test]
+    fn a_damping_beyond_tsuji_is_said_for_pairs_and_walls() {
+        let opts = ExportOptions {
+            duration_s: 0.02,
+            dump_every: 10,
+        };
+        let (s, w) = two_discs(0.5);
+        let e = export(&s, &w, &opts).unwrap();
+        assert!(e.differences().iter().all(|d| !d.contains("tsuji")));
+        let (s, w) = two_discs(0.001);
+        let e = export(&s, &w, &opts).unwrap();
+        let said: Vec<&String> = e
+            .differences()
+            .iter()
+            .filter(|d| d.contains("tsuji"))
+            .collect();
+        // The pair a-a (two layers, two types: three pairs of types) and a against its walls.
+        assert!(
+            said.iter().any(|d| d.contains("materials a and a")),
+            "{said:?}"
+        );
+        assert!(
+            said.iter().any(|d| d.contains("against walls of a")),
+            "{said:?}"
+        );
+        // The gate goes at the first step at or after 0.01 s, as sand removes it.
+        let at = (0.01 / w.settings.dt - 1e-9).ceil() as u64;
+        assert!(
+            e.deck.contains(&format!(
+                "run {at}\n# wall 1 goes at step {at}\nunfix wall1_m0"
+            )),
+            "{}",
+            e.deck
+        );
+        // Two types (the layers), each disc's sphere mass its disc mass.
+        assert_eq!(e.manifest.types.len(), 2);
+        let row = e.data.lines().find(|l| l.starts_with("2 2 ")).unwrap();
+        let v: Vec<f64> = row.split(' ').map(|x| x.parse().unwrap()).collect();
+        let sphere = 4.0 / 3.0 * std::f64::consts::PI * (v[2] / 2.0).powi(3) * v[3];
+        assert!((sphere - w.discs.mass[1]).abs() < 1e-12 * w.discs.mass[1]);
     }
 
     #[test]
