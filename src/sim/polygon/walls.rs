@@ -19,7 +19,6 @@ use super::core::Core;
 use super::narrow::{PointContact, PointFeature, end_contact, polygon_arc, polygon_plane};
 use super::shape::cross;
 use super::uses::{Feature, GENTLE_BEND, PrimShape, Primitive, WallHit, polyline};
-use glam::DVec2;
 
 /// Contacts of the rounded polygon (core `core` in the world, rounding `ra`) with the wall
 /// primitives `candidates` (indices into `prims`, the polygon's wall candidates from the broad
@@ -119,6 +118,7 @@ pub fn polygon_walls(
 mod tests {
     use super::super::uses::{Shape, Wall, compile};
     use super::*;
+    use glam::DVec2;
 
     fn v(x: f64, y: f64) -> DVec2 {
         DVec2::new(x, y)
