@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
 use sand::io::{FrameFormat, Frames, series};
-use sand::run::{Goal, run};
+use sand::run::{Goal, run_until};
 use sand::scene::{Scene, SceneError, WallKind, build, probes, spline, state};
 use sand::sim::SimError;
 use sand::sim::probes::Recorder;
@@ -146,6 +146,10 @@ struct RunArgs {
     /// Run this many steps.
     #[arg(long)]
     steps: Option<u64>,
+    /// Stop early once the unbalanced-force ratio (mean net force over mean contact force)
+    /// is below this (looked at every 256 steps); --time or --steps bound the run.
+    #[arg(long, value_name = "X")]
+    until_ratio: Option<f64>,
     /// Write the end state as a scene, which reopens and continues.
     #[arg(long = "final", value_name = "OUT.json")]
     final_state: Option<PathBuf>,
@@ -271,10 +275,22 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         r.sample(&world);
     }
     let probe_every = scene.settings.probe_every;
-    let result: Result<_, Failure> = run(
+    if let Some(x) = args.until_ratio
+        && !(x.is_finite() && x > 0.0)
+    {
+        return Err(Failure::BadInput(anyhow::anyhow!(
+            "--until-ratio must be a positive number, got {x}"
+        )));
+    }
+    let settled = |w: &sand::sim::World| {
+        args.until_ratio
+            .is_some_and(|x| sand::sim::probes::unbalanced_ratio(w).is_some_and(|r| r < x))
+    };
+    let result: Result<_, Failure> = run_until(
         &mut world,
         steps,
         1,
+        settled,
         |w, k| {
             if let Some(r) = &mut recorder {
                 r.after_step(w);
@@ -294,6 +310,19 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     );
     bar.finish_and_clear();
     let summary = result?;
+    if let Some(x) = args.until_ratio {
+        let ratio = sand::sim::probes::unbalanced_ratio(&world)
+            .map_or("none (no contact)".to_string(), |r| format!("{r:.3e}"));
+        if settled(&world) {
+            println!("settled: unbalanced-force ratio {ratio} < {x:e} at t = {:.6} s", world.time);
+        } else {
+            println!(
+                "not settled: unbalanced-force ratio {ratio}, not below {x:e}, at the end of the run \
+                 (t = {:.6} s)",
+                world.time
+            );
+        }
+    }
     if let Some(out) = &args.final_state {
         state::capture(scene, &world)
             .save(out)

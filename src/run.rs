@@ -69,6 +69,19 @@ pub fn run<E: From<SimError>>(
     world: &mut World,
     steps: u64,
     every: u64,
+    on_frame: impl FnMut(&World, u64) -> Result<(), E>,
+    on_progress: impl FnMut(u64),
+) -> Result<Summary, E> {
+    run_until(world, steps, every, |_| false, on_frame, on_progress)
+}
+
+/// [`run`], ending early once `settled(world)` holds, looked at every [`PROGRESS_EVERY`]
+/// steps (e.g. the unbalanced-force ratio below a bound); the summary counts the steps done.
+pub fn run_until<E: From<SimError>>(
+    world: &mut World,
+    steps: u64,
+    every: u64,
+    mut settled: impl FnMut(&World) -> bool,
     mut on_frame: impl FnMut(&World, u64) -> Result<(), E>,
     mut on_progress: impl FnMut(u64),
 ) -> Result<Summary, E> {
@@ -86,11 +99,14 @@ pub fn run<E: From<SimError>>(
         }
         if k % PROGRESS_EVERY == 0 {
             on_progress(k);
+            if settled(world) {
+                break;
+            }
         }
     }
-    on_progress(steps);
+    on_progress(k);
     Ok(Summary {
-        steps,
+        steps: k,
         time: world.time,
         wall_s: start.elapsed().as_secs_f64(),
         discs: world.discs.len(),

@@ -2,7 +2,8 @@
 //! clicks, drags and key presses, checked on the app's state and on what the canvas painted.
 //!
 //! The tests run one at a time (a shared lock): the runner threads of a test would otherwise
-//! take the CPU from another test's frames, and one test measures how long frames take.
+//! take the CPU from another test's frames. No verdict depends on how long anything takes:
+//! a test that needs the runner mid-batch holds it there with a channel.
 
 use egui::{Event, Key, Modifiers, PointerButton, Pos2, vec2};
 use egui_kittest::Harness;
@@ -59,7 +60,12 @@ fn harness(scene: Scene) -> Harness<'static, SandApp> {
         .with_size(vec2(1280.0, 800.0))
         .with_accessibility_check(false)
         .allow_missing_glyphs()
-        .build_ui_state(|ui, app: &mut SandApp| app.show(ui), SandApp::new(scene));
+        .build_ui_state(|ui, app: &mut SandApp| app.show(ui), {
+            let mut app = SandApp::new(scene);
+            // No system dialog in a test: a missing path is reported instead.
+            app.native_dialogs = false;
+            app
+        });
     h.run_steps(3);
     assert!(
         h.state().canvas_rect.width() > 300.0 && h.state().canvas_rect.height() > 200.0,
@@ -545,40 +551,41 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The runner is held inside a command (on its thread) until the test lets it go: frames
+/// still come, one after another, and show the state of before; once released, the run goes
+/// on. A UI that waited on the runner would hang here instead of drawing.
 #[test]
-fn frames_never_wait_on_a_slow_runner() {
+fn frames_never_wait_on_a_held_runner() {
     let _serial = serial();
     let mut h = harness(small_scene());
-    // 50 ms a step and a snapshot every 10 steps: a batch takes 0.5 s.
     h.state_mut().interval = 10;
-    assert!(
-        h.state()
-            .runner
-            .send(Command::SlowDown(Duration::from_millis(50)))
-    );
     click(&mut h, "Play");
     assert!(h.state().loaded);
-    let start = Instant::now();
+    let (release, held) = std::sync::mpsc::channel::<()>();
+    let (entered_tx, entered) = std::sync::mpsc::channel::<f64>();
+    assert!(h.state().runner.send(Command::Call(Box::new(move |w| {
+        let _ = entered_tx.send(w.map_or(f64::NAN, |w| w.time));
+        let _ = held.recv();
+    }))));
+    // The runner takes the command between two batches; from then on it is held.
+    let t_held = entered
+        .recv_timeout(Duration::from_secs(30))
+        .expect("the runner takes the command");
     for _ in 0..20 {
         h.step();
     }
-    let took = start.elapsed();
-    eprintln!("20 frames while the runner is mid-batch: {took:?}");
     assert!(
-        took < Duration::from_millis(400),
-        "20 frames took {took:?}, under one batch (0.5 s)"
+        time(h.state()) <= t_held,
+        "no step is done while the runner is held: {} > {t_held}",
+        time(h.state())
     );
-    assert_eq!(
-        time(h.state()),
-        0.0,
-        "those frames ran while the first batch was still running"
-    );
+    assert!(h.state().playing() || h.state().snapshot.is_none() || time(h.state()) <= t_held);
+    release.send(()).unwrap();
     assert!(
-        wait_until(&mut h, Duration::from_secs(5), |a| time(a) > 0.0),
-        "the slow run still advances"
+        wait_until(&mut h, Duration::from_secs(10), |a| time(a) > t_held),
+        "the run goes on once released"
     );
     assert_eq!(steps(h.state()) % 10, 0, "snapshots every 10 steps");
-    h.state_mut().runner.send(Command::SlowDown(Duration::ZERO));
 }
 
 #[test]
@@ -591,7 +598,9 @@ fn a_runner_panic_is_reported_and_play_works_again() {
         wait_until(&mut h, Duration::from_secs(5), |a| time(a) > 0.0),
         "the run starts"
     );
-    assert!(h.state().runner.send(Command::Panic));
+    assert!(h.state().runner.send(Command::Call(Box::new(|_| {
+        panic!("the runner was asked to panic (test)")
+    }))));
     assert!(
         wait_until(&mut h, Duration::from_secs(5), |a| a
             .messages
@@ -806,4 +815,510 @@ fn example_script_runs_from_the_console() {
         "console: {:?}",
         h.state().console.lines
     );
+}
+
+// ---- Issue 16: the GUI as a tool to work in all day. ----
+
+use sand::app::canvas::ColourMode;
+use sand::scene::probes::ProbeSpec;
+
+/// Plays until `t`, then pauses (as [`run_until`]) and draws a frame of the paused state.
+fn run_to(h: &mut Harness<'_, SandApp>, t: f64) {
+    run_until(h, t);
+    h.step();
+    h.step();
+}
+
+/// The screen point of world point `p`.
+fn screen(h: &Harness<'_, SandApp>, p: DVec2) -> Pos2 {
+    h.state().view.to_screen(h.state().canvas_rect, p)
+}
+
+/// Opens a menu and clicks one of its entries.
+fn menu(h: &mut Harness<'_, SandApp>, name: &str, entry: &str) {
+    click(h, name);
+    h.step();
+    click(h, entry);
+    h.step();
+}
+
+/// Defect 1: File > New forgets everything tied to the old scene's discs.
+#[test]
+fn new_document_forgets_the_old_scenes_layers_tracking_and_reference() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    run_to(&mut h, 0.02);
+    click(&mut h, "Set layers");
+    click(&mut h, "Set reference");
+    // Track disc 5 by clicking it (Select tool, run loaded).
+    let p = h.state().snapshot.clone().unwrap().pos[5];
+    let at = screen(&h, p);
+    click_at(&mut h, at);
+    assert_eq!(h.state().tracked, Some(5), "a click on a disc of the run tracks it");
+    assert!(!h.state().layers.is_empty() && !h.state().reference.is_empty());
+    assert!(h.query_by_label("tracking disc 5").is_some());
+    menu(&mut h, "File", "New");
+    let a = h.state();
+    assert!(a.layers.is_empty(), "the layers go with the old scene");
+    assert_ne!(a.colour, ColourMode::Layer, "no colouring by layers that are gone");
+    assert!(a.reference.is_empty(), "the displacements' reference goes");
+    assert_eq!(a.tracked, None, "no disc is tracked in the new scene");
+    assert!(a.track_path.is_empty() && a.series.time.is_empty());
+    assert_eq!(a.selection, Selection::None);
+    assert!(a.runner.probes().lock().unwrap().times.is_empty());
+    h.step();
+    assert!(h.query_by_label("tracking disc 5").is_none());
+    // Fill the new scene: its discs are drawn in their material, with no ring.
+    click(&mut h, "Fill");
+    let c = h.state().canvas_rect.center();
+    drag(&mut h, c + vec2(-80.0, 40.0), c + vec2(80.0, -40.0));
+    assert!(!h.state().doc.discs.is_empty());
+    h.step();
+    assert!(h.state().layers.is_empty() && h.state().tracked.is_none());
+}
+
+/// Defect 2: the displacement overlay says when there is no reference, draws arrows of a
+/// readable length with a key, or colours the discs with a colour bar.
+#[test]
+fn displacements_say_when_there_is_no_reference_and_are_drawn_to_scale() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "displacements");
+    h.step();
+    let d = h.state().drawn.clone();
+    assert_eq!(d.displacements, 0);
+    assert!(
+        d.notes.iter().any(|n| n.contains("no reference")),
+        "the canvas says there is no reference: {:?}",
+        d.notes
+    );
+    run_to(&mut h, 0.01);
+    click(&mut h, "Set reference");
+    run_to(&mut h, 0.12);
+    let d = h.state().drawn.clone();
+    assert!(d.displacements > 0, "displacements drawn");
+    assert!(d.notes.is_empty(), "no note once a reference is set: {:?}", d.notes);
+    // The falling disc moved ~6 cm, hundreds of pixels: its arrow is still short.
+    assert!(
+        d.longest_arrow_px >= 14.0 && d.longest_arrow_px <= 40.5,
+        "arrows scaled to a readable length: {} px",
+        d.longest_arrow_px
+    );
+    assert!(d.keys.iter().any(|k| k == "displacement arrows (m)"), "{:?}", d.keys);
+    click(&mut h, "as colour");
+    h.step();
+    let d = h.state().drawn.clone();
+    assert!(d.keys.iter().any(|k| k == "displacement (m)"), "{:?}", d.keys);
+    assert!(d.displacements > 0 && d.longest_arrow_px == 0.0, "colour, not arrows");
+}
+
+/// Defect 3: every colouring and every overlay has a key, with its unit.
+#[test]
+fn every_colouring_and_overlay_has_a_key_with_its_unit() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    run_to(&mut h, 0.05);
+    let keys = |h: &Harness<'_, SandApp>| h.state().drawn.keys.clone();
+    assert!(keys(&h).iter().any(|k| k == "material"), "{:?}", keys(&h));
+    for (mode, key) in [
+        (ColourMode::Speed, "speed (m/s)"),
+        (ColourMode::Radius, "radius (m)"),
+    ] {
+        h.state_mut().colour = mode;
+        h.step();
+        assert!(keys(&h).iter().any(|k| k == key), "{key}: {:?}", keys(&h));
+    }
+    click(&mut h, "Set layers");
+    h.step();
+    assert!(
+        keys(&h).iter().any(|k| k.starts_with("layer (bands of 2.000 cm)")),
+        "{:?}",
+        keys(&h)
+    );
+    for (overlay, key) in [
+        ("force chains", "force chains: normal force (N), width too"),
+        ("velocities", "velocity arrows (m/s)"),
+        ("wall forces", "wall forces (N)"),
+    ] {
+        click(&mut h, overlay);
+        h.step();
+        assert!(keys(&h).iter().any(|k| k == key), "{key}: {:?}", keys(&h));
+        if overlay == "velocities" {
+            assert!(
+                h.state().drawn.longest_arrow_px >= 14.0,
+                "the fastest velocity arrow is readable: {} px",
+                h.state().drawn.longest_arrow_px
+            );
+        }
+        click(&mut h, overlay);
+    }
+}
+
+/// Defect 4: an export with no path says what is missing; a success is said in the status
+/// bar, not in a window of problems.
+#[test]
+fn probe_export_says_what_it_did_in_the_status_bar() {
+    let _serial = serial();
+    let mut scene = small_scene();
+    scene.probes.push(ProbeSpec::Energy);
+    scene.settings.probe_every = 10;
+    let mut h = harness(scene);
+    run_to(&mut h, 0.01);
+    click(&mut h, "Export probes (CSV)");
+    let notice = h.state().notice.clone().unwrap_or_default();
+    assert!(notice.contains("no path given"), "{notice}");
+    assert!(h.state().messages.is_empty());
+    let dir = temp_dir().join("export");
+    h.state_mut().typed_path = dir.display().to_string();
+    click(&mut h, "Export probes (CSV)");
+    let notice = h.state().notice.clone().unwrap_or_default();
+    assert!(notice.starts_with("wrote 1 probe series"), "{notice}");
+    assert!(h.state().messages.is_empty(), "{:?}", h.state().messages);
+    h.step();
+    assert!(h.query_by_label(&notice).is_some(), "the status bar shows it");
+    assert!(h.query_by_label("Problems").is_none());
+    assert!(std::fs::read_dir(&dir).unwrap().count() >= 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Defect 5: a disc placed while paused keeps the contact history of the others, and Reset
+/// says where it goes.
+#[test]
+fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    run_to(&mut h, 0.08);
+    let s = h.state().snapshot.clone().unwrap();
+    let (links, wall_links) = (s.links.len(), s.wall_links.len());
+    assert!(links > 10 && wall_links > 5, "a settled lattice: {links}, {wall_links}");
+    assert!(h.query_by_label("Reset to t = 0").is_some());
+    click(&mut h, "Disc");
+    let at = screen(&h, DVec2::new(0.015, 0.09));
+    click_at(&mut h, at);
+    let doc = &h.state().doc;
+    assert_eq!(doc.discs.len(), s.pos.len() + 1, "the disc is added to the run's state");
+    let st = doc.state.as_ref().expect("the run's state");
+    assert_eq!(st.contacts.len(), links, "the disc-disc history is kept");
+    assert_eq!(st.wall_contacts.len(), wall_links, "the disc-wall history is kept");
+    h.step();
+    let label = format!("Reset to t = {:.4} s", st.time);
+    assert!(h.query_by_label(&label).is_some(), "Reset names its target: {label}");
+    // The state saves with its contacts, and plays on.
+    let path = temp_dir().join("edited_paused.json");
+    h.state_mut().save_to(path.clone());
+    let saved = Scene::load(&path).unwrap();
+    assert_eq!(saved.state.unwrap().contacts.len(), links);
+    let t = st.time;
+    click(&mut h, "Play");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| time(a) > t + 0.005),
+        "the edited state plays on: {:?}",
+        h.state().messages
+    );
+    assert!(h.state().messages.is_empty());
+}
+
+/// Defect 6: a disc placed deep in a spline is an initial overlap, named with the wall and
+/// its segment; the message is whole with the console open; dt is not shown as zero.
+#[test]
+fn an_initial_overlap_names_the_wall_and_its_segment() {
+    let _serial = serial();
+    let mut scene = small_scene();
+    let mut spline = sand::scene::WallSpec::new(WallKind::Spline, "sand");
+    spline.points = Some(vec![
+        DVec2::new(0.0, 0.06),
+        DVec2::new(0.03, 0.05),
+        DVec2::new(0.06, 0.055),
+        DVec2::new(0.1, 0.05),
+    ]);
+    spline.name = Some("bed".into());
+    scene.walls.push(spline);
+    // A saved state (as after an edit while paused): the loader's start check does not apply.
+    scene.state = Some(sand::scene::StateSpec {
+        time: 0.5,
+        ..Default::default()
+    });
+    scene.discs.push(sand::scene::DiscSpec::new(
+        DVec2::new(0.045, 0.0535),
+        0.003,
+        "sand",
+    ));
+    let mut h = harness(scene);
+    click(&mut h, "console");
+    h.step();
+    click(&mut h, "Play");
+    h.step();
+    let m = h.state().messages.clone();
+    assert_eq!(m.len(), 1, "{m:?}");
+    assert!(
+        m[0].contains("initial overlap")
+            && m[0].contains("wall 1 (spline \"bed\", segment")
+            && !m[0].contains("diverged"),
+        "{}",
+        m[0]
+    );
+    h.step();
+    let label = h.get_by_label(&m[0]);
+    assert!(
+        label.rect().right() <= 1280.0 && label.rect().left() >= 0.0,
+        "the message lies within the window: {:?}",
+        label.rect()
+    );
+    assert!(h.query_by_label("dt = 0.000e0 s").is_none());
+    assert!(h.query_by_label("dt: – (the scene does not build)").is_some());
+}
+
+/// Defect 6: a plane shows its solid side.
+#[test]
+fn a_plane_is_hatched_on_its_solid_side() {
+    let _serial = serial();
+    let mut scene = small_scene();
+    let mut plane = sand::scene::WallSpec::new(WallKind::Plane, "sand");
+    plane.point = Some(DVec2::new(0.0, 0.0));
+    plane.normal = Some(DVec2::Y);
+    scene.walls.push(plane);
+    let mut h = harness(scene);
+    h.step();
+    assert!(h.state().drawn.plane_hatches > 10, "{}", h.state().drawn.plane_hatches);
+}
+
+/// Defect 7: a shipped example is never overwritten by Save.
+#[test]
+fn a_shipped_example_is_never_overwritten() {
+    let _serial = serial();
+    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenes/column_collapse.json");
+    let bytes = std::fs::read(&example).unwrap();
+    let mut h = harness(small_scene());
+    open_typed(&mut h, &example.display().to_string());
+    assert_eq!(h.state().path.as_deref(), Some(example.as_path()));
+    click(&mut h, "Disc");
+    let at = h.state().canvas_rect.center() + vec2(0.0, -200.0);
+    click_at(&mut h, at);
+    assert!(h.state().dirty);
+    // Ctrl+S, with the example's path still typed: refused.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+    h.step();
+    let after = std::fs::read(&example).unwrap();
+    if after != bytes {
+        std::fs::write(&example, &bytes).unwrap();
+    }
+    assert!(after == bytes, "Save overwrote the shipped example");
+    assert!(
+        h.state().messages.iter().any(|m| m.contains("shipped example")),
+        "{:?}",
+        h.state().messages
+    );
+    assert!(h.state().dirty);
+    h.step();
+    let status = format!(
+        "{} * (a shipped example: Save writes a new file)",
+        example.display()
+    );
+    assert!(h.query_by_label(&status).is_some(), "the status bar says it");
+}
+
+/// Defect 8: plots name both axes with units, profiles stand height up, the tracked plots
+/// wait for a tracked disc, and opening the probe plots keeps the canvas's framing.
+#[test]
+fn plots_name_their_axes_and_the_canvas_keeps_its_framing() {
+    let _serial = serial();
+    let mut scene = small_scene();
+    scene.probes.push(ProbeSpec::Depth {
+        from: DVec2::new(0.0, 0.0),
+        to: DVec2::new(0.1, 0.0),
+        bins: 10,
+        moving: 0.001,
+    });
+    scene.probes.push(ProbeSpec::Velocity {
+        at: 0.05,
+        half_width: 0.02,
+        bottom: 0.0,
+        top: 0.1,
+        bins: 10,
+    });
+    scene.probes.push(ProbeSpec::Energy);
+    scene.settings.probe_every = 10;
+    let mut h = harness(scene);
+    h.run_steps(3);
+    let rect = h.state().canvas_rect;
+    let before = h.state().view.visible(rect);
+    run_to(&mut h, 0.03);
+    let after = h.state().view.visible(h.state().canvas_rect);
+    let eps = 1e-9;
+    assert!(
+        after.0.x <= before.0.x + eps
+            && after.0.y <= before.0.y + eps
+            && after.1.x >= before.1.x - eps
+            && after.1.y >= before.1.y - eps,
+        "what was in view stays in view: {before:?} then {after:?}"
+    );
+    let plotted = h.state().plotted.clone();
+    assert!(plotted.len() >= 4, "{plotted:?}");
+    for p in &plotted {
+        for label in [&p.x_label, &p.y_label] {
+            assert!(
+                label.contains(" (") && label.ends_with(')'),
+                "{}: an axis without its unit: {label:?}",
+                p.title
+            );
+        }
+        assert!(p.points > 0, "{}: an empty plot", p.title);
+    }
+    let velocity = plotted
+        .iter()
+        .find(|p| p.title.contains("velocity profile"))
+        .expect("the velocity profile");
+    assert_eq!(
+        (velocity.x_label.as_str(), velocity.y_label.as_str()),
+        ("vx (m/s)", "height (m)")
+    );
+    let depth = plotted
+        .iter()
+        .find(|p| p.title.contains("flow depth profile"))
+        .unwrap();
+    assert_eq!(depth.y_label, "flow depth (m)");
+    let energy = plotted.iter().find(|p| p.title.ends_with(": energy")).unwrap();
+    assert_eq!(energy.curves.len(), 4, "its legend row names the four curves");
+    assert!(!plotted.iter().any(|p| p.title.contains("disc")), "no tracked plot yet");
+}
+
+/// Defect 9: the rate of steps is not shown while paused.
+#[test]
+fn steps_per_second_reads_nothing_while_paused() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    run_to(&mut h, 0.01);
+    assert_eq!(h.state().snapshot.as_ref().unwrap().steps_per_second, 0.0);
+    assert!(h.query_by_label("– steps/s").is_some());
+}
+
+/// Defect 9: the console prints a table by its contents, bounded.
+#[test]
+fn the_console_prints_tables_by_their_contents() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "console");
+    h.step();
+    console_line(&mut h, "print({1, 2, x = 3, t = {y = 'a'}})");
+    let want = "{1, 2, t = {y = \"a\"}, x = 3}";
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| a
+            .console
+            .lines
+            .iter()
+            .any(|(_, l)| l == want)),
+        "{:?}",
+        h.state().console.lines
+    );
+    console_line(&mut h, "local t = {} for k = 1, 100000 do t[k] = k end print(t)");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| a
+            .console
+            .lines
+            .iter()
+            .any(|(_, l)| l.starts_with("{1, 2, 3") && l.ends_with("…}"))),
+        "{:?}",
+        h.state().console.lines.last()
+    );
+    let longest = h.state().console.lines.iter().map(|(_, l)| l.len()).max();
+    assert!(longest.unwrap() < 2100, "bounded: {longest:?}");
+}
+
+/// Defect 9: discs are drawn round at every zoom: the polygon's gap to the circle stays under
+/// a quarter of a pixel, from a sub-pixel disc to one filling the screen.
+#[test]
+fn discs_are_drawn_round_at_every_zoom() {
+    for r in [0.75f32, 2.0, 5.0, 12.0, 50.0, 300.0, 2000.0, 10_000.0] {
+        let n = sand::app::canvas::disc_sides(r);
+        let gap = r * (1.0 - (std::f32::consts::PI / n as f32).cos());
+        assert!(
+            gap <= sand::app::canvas::ROUND_TOLERANCE_PX + 1e-4,
+            "a disc of {r} px as {n} sides is {gap} px off its circle"
+        );
+    }
+    // And a disc of 5 px is not a diamond.
+    assert!(sand::app::canvas::disc_sides(5.0) >= 8);
+}
+
+/// Defect 9: a tool that makes discs shows its material, never a blank picker.
+#[test]
+fn a_tool_material_is_never_blank() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "Disc");
+    h.step();
+    assert_eq!(h.state().tools.material, "sand");
+}
+
+/// Issue 12 in the GUI: "Run until ratio <" plays until the sample has settled, then pauses.
+#[test]
+fn run_until_ratio_settles_then_pauses() {
+    let _serial = serial();
+    let mut scene = small_scene();
+    scene.discs.clear(); // only the lattice, which settles
+    scene.settings.damping = Some(sand::scene::DampingSpec::Viscous { c: 30.0 });
+    let mut h = harness(scene);
+    h.state_mut().until_ratio = 1e-2;
+    click(&mut h, "Run until ratio <");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(60), |a| a.loaded
+            && a.snapshot.as_ref().is_some_and(|s| !s.playing && s.time > 0.0)),
+        "the run pauses by itself"
+    );
+    let s = h.state().snapshot.clone().unwrap();
+    let r = s.unbalanced.expect("contacts");
+    assert!(r < 1e-2, "settled: ratio {r}");
+    h.step();
+    assert!(h.query_by_label(&format!("unbalanced {r:.2e}")).is_some());
+}
+
+/// Issue 10: snapping to an existing point, held off by Alt; the cursor's coordinates show.
+#[test]
+fn snapping_catches_a_wall_corner_unless_alt_is_held() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "snap");
+    assert!(h.state().tools.snap);
+    click(&mut h, "Segment");
+    let corner = screen(&h, DVec2::new(0.1, 0.0));
+    let near = corner + vec2(3.0, -2.0);
+    let far = h.state().canvas_rect.center() + vec2(-100.0, -150.0);
+    drag(&mut h, near, far);
+    let w = h.state().doc.walls.last().unwrap().clone();
+    assert_eq!(w.a, Some(DVec2::new(0.1, 0.0)), "the end snapped to the box's corner");
+    h.hover_at(far);
+    h.step();
+    assert!(h.query_by_label_contains("x = ").is_some(), "the cursor readout");
+    // With Alt held, the press lands where it is.
+    h.input_mut().modifiers = Modifiers::ALT;
+    drag(&mut h, near, far);
+    h.input_mut().modifiers = Modifiers::NONE;
+    let w = h.state().doc.walls.last().unwrap().clone();
+    assert_near(w.a.unwrap(), world(&h, near), tiny(&h), "Alt holds snapping off");
+}
+
+/// Issue 11 in the GUI: the Measure tool places a measurement circle, drawn and recorded.
+#[test]
+fn the_measure_tool_places_a_measurement_circle() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "Measure");
+    let c = screen(&h, DVec2::new(0.05, 0.01));
+    let edge = screen(&h, DVec2::new(0.07, 0.01));
+    drag(&mut h, c, edge);
+    match h.state().doc.probes.as_slice() {
+        [ProbeSpec::Circle { center, radius }] => {
+            assert_near(*center, world(&h, c), tiny(&h), "centre");
+            assert!((radius - world(&h, c).distance(world(&h, edge))).abs() < tiny(&h));
+        }
+        other => panic!("one circle expected: {other:?}"),
+    }
+    h.state_mut().doc.settings.probe_every = 10;
+    h.state_mut().revision += 1;
+    run_to(&mut h, 0.05);
+    let rec = h.state().runner.probes().lock().unwrap().clone();
+    let last = rec.samples[0].last().unwrap();
+    assert!(last[0] > 0.0 && last[0] < 1.0, "a porosity: {}", last[0]);
+    assert!(h.state().plotted.iter().any(|p| p.title.contains("porosity")));
 }

@@ -22,6 +22,17 @@ pub enum ColourMode {
     Layer,
 }
 
+/// How the displacements since the reference are drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DisplacementMode {
+    /// Arrows from each disc's centre, scaled so the largest is a few disc sizes long, with a
+    /// scale key (a full-length line from the reference hides the flow behind a wedge).
+    #[default]
+    Arrows,
+    /// The discs coloured by the magnitude of their displacement, with a colour bar.
+    Colour,
+}
+
 /// The overlays, each a toggle.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Overlays {
@@ -35,6 +46,8 @@ pub struct Overlays {
     pub displacements: bool,
     /// Forces on the walls.
     pub wall_forces: bool,
+    /// How displacements are drawn.
+    pub displacement_mode: DisplacementMode,
 }
 
 /// Most force-chain lines drawn in one frame; above it only the strongest are drawn.
@@ -59,6 +72,14 @@ pub struct Drawn {
     pub walls: usize,
     /// Set when only the strongest chains were drawn.
     pub chains_subset: Option<(usize, usize)>,
+    /// Titles of the keys (colour bars, swatches, arrow scales) drawn, each with its unit.
+    pub keys: Vec<String>,
+    /// Notes written on the canvas (e.g. an overlay that has nothing to show, and why).
+    pub notes: Vec<String>,
+    /// Length of the longest arrow drawn (velocity or displacement), in pixels.
+    pub longest_arrow_px: f32,
+    /// Hatch marks drawn on the solid side of planes.
+    pub plane_hatches: usize,
 }
 
 /// Everything the painter needs besides the snapshot.
@@ -75,6 +96,10 @@ pub struct PaintInput<'a> {
     pub selected_disc: Option<usize>,
     /// Selected wall primitives, highlighted.
     pub selected_prims: &'a [usize],
+    /// Height of a layer band (m), for the layer key.
+    pub layer_band: f64,
+    /// Material names, by index, for the material key.
+    pub materials: &'a [String],
 }
 
 const PALETTE: [Color32; 8] = [
@@ -109,10 +134,23 @@ pub fn ramp(t: f64) -> Color32 {
     Color32::from_rgb(r as u8, g as u8, b as u8)
 }
 
+/// Largest gap (px) between a drawn disc's polygon and its circle.
+pub const ROUND_TOLERANCE_PX: f32 = 0.25;
+
+/// Sides of the polygon drawn for a disc of `r` pixels: the fewest whose gap to the circle
+/// (the sagitta `r (1 - cos(pi / n))`) stays under [`ROUND_TOLERANCE_PX`], so a disc looks
+/// round at every zoom and a small one costs few vertices (ten at 5 px).
+pub fn disc_sides(r: f32) -> u32 {
+    if r <= ROUND_TOLERANCE_PX * 2.0 {
+        return 6;
+    }
+    let n = std::f32::consts::PI / (1.0 - ROUND_TOLERANCE_PX / r).acos();
+    (n.ceil() as u32).clamp(6, 512)
+}
+
 fn add_disc(mesh: &mut Mesh, c: Pos2, r: f32, colour: Color32) {
     let base = mesh.vertices.len() as u32;
-    // Few sides for small discs: the count of vertices follows what the eye can tell.
-    let sides = (r * 0.8).clamp(4.0, 32.0) as u32;
+    let sides = disc_sides(r);
     mesh.vertices.push(Vertex {
         pos: c,
         uv: WHITE_UV,
@@ -176,7 +214,146 @@ pub fn prim_points(p: &PrimShape, visible: (DVec2, DVec2)) -> Vec<DVec2> {
     p.points(reach)
 }
 
-/// Paints `snap` on `painter` within `rect`.
+/// A quantity with its unit, readable: lengths in mm, cm or m; other units with three
+/// significant digits, in exponent form when very small or large.
+pub fn quantity(v: f64, unit: &str) -> String {
+    let a = v.abs();
+    if unit == "m" && a > 0.0 && a < 1.0 {
+        if a >= 1e-2 {
+            return format!("{:.3} cm", v * 1e2);
+        }
+        return format!("{:.3} mm", v * 1e3);
+    }
+    if a == 0.0 || (1e-2..1e4).contains(&a) {
+        format!("{v:.3} {unit}")
+    } else {
+        format!("{v:.2e} {unit}")
+    }
+}
+
+/// 1, 2 or 5 times a power of ten, at most `x`.
+fn nice_below(x: f64) -> f64 {
+    let p = 10f64.powf(x.max(1e-300).log10().floor());
+    let m = x / p;
+    p * if m >= 5.0 {
+        5.0
+    } else if m >= 2.0 {
+        2.0
+    } else {
+        1.0
+    }
+}
+
+/// Pixels per unit of a vector field drawn as arrows: the largest value `max` is drawn
+/// `2.5` of the largest radii long, but never shorter than 14 px (unreadable) nor longer than
+/// 40 px (arrows of a dense flow would cover one another).
+fn arrow_scale(max: f64, rmax_px: f64) -> f64 {
+    (2.5 * rmax_px).clamp(14.0, 40.0) / max.max(1e-300)
+}
+
+/// The keys of one frame, stacked down the canvas's right edge.
+struct Keys<'p> {
+    painter: &'p Painter,
+    at: Pos2,
+    titles: Vec<String>,
+}
+
+const KEY_WIDTH: f32 = 170.0;
+const KEY_TEXT: Color32 = Color32::from_gray(235);
+
+impl Keys<'_> {
+    fn panel(&mut self, title: &str, height: f32) -> Rect {
+        let r = Rect::from_min_size(self.at, Vec2::new(KEY_WIDTH, 18.0 + height));
+        self.painter
+            .rect_filled(r, 3.0, Color32::from_rgba_unmultiplied(10, 10, 10, 200));
+        self.painter.text(
+            r.left_top() + Vec2::new(6.0, 3.0),
+            egui::Align2::LEFT_TOP,
+            title,
+            egui::FontId::proportional(12.0),
+            KEY_TEXT,
+        );
+        self.at.y += r.height() + 6.0;
+        self.titles.push(title.to_string());
+        r.shrink2(Vec2::new(6.0, 0.0)).translate(Vec2::new(0.0, 18.0))
+    }
+
+    /// A colour bar of [`ramp`] from `lo` to `hi`.
+    fn ramp(&mut self, title: &str, lo: f64, hi: f64, unit: &str) {
+        let r = self.panel(title, 30.0);
+        let bar = Rect::from_min_size(r.left_top(), Vec2::new(r.width(), 10.0));
+        let mut mesh = Mesh::default();
+        let n = 16;
+        for k in 0..n {
+            let (t0, t1) = (k as f32 / n as f32, (k + 1) as f32 / n as f32);
+            let c = ramp(((t0 + t1) * 0.5) as f64);
+            let q = Rect::from_min_max(
+                Pos2::new(bar.left() + t0 * bar.width(), bar.top()),
+                Pos2::new(bar.left() + t1 * bar.width(), bar.bottom()),
+            );
+            mesh.add_colored_rect(q, c);
+        }
+        self.painter.add(Shape::mesh(mesh));
+        let font = egui::FontId::proportional(11.0);
+        self.painter.text(
+            bar.left_bottom() + Vec2::new(0.0, 2.0),
+            egui::Align2::LEFT_TOP,
+            quantity(lo, unit),
+            font.clone(),
+            KEY_TEXT,
+        );
+        self.painter.text(
+            bar.right_bottom() + Vec2::new(0.0, 2.0),
+            egui::Align2::RIGHT_TOP,
+            quantity(hi, unit),
+            font,
+            KEY_TEXT,
+        );
+    }
+
+    /// Colour swatches with their names.
+    fn swatches(&mut self, title: &str, entries: &[(Color32, String)]) {
+        let r = self.panel(title, 16.0 * entries.len() as f32);
+        for (k, (c, name)) in entries.iter().enumerate() {
+            let y = r.top() + 16.0 * k as f32;
+            self.painter.rect_filled(
+                Rect::from_min_size(Pos2::new(r.left(), y + 2.0), Vec2::splat(11.0)),
+                2.0,
+                *c,
+            );
+            self.painter.text(
+                Pos2::new(r.left() + 18.0, y),
+                egui::Align2::LEFT_TOP,
+                name,
+                egui::FontId::proportional(11.0),
+                KEY_TEXT,
+            );
+        }
+    }
+
+    /// An arrow of `px` pixels and the value it stands for.
+    fn arrow(&mut self, title: &str, px: f32, value: String, colour: Color32) {
+        let r = self.panel(title, 16.0);
+        let a = r.left_top() + Vec2::new(0.0, 7.0);
+        let mut mesh = Mesh::default();
+        add_arrow(&mut mesh, a, a + Vec2::new(px, 0.0), 2.0, colour);
+        self.painter.add(Shape::mesh(mesh));
+        self.painter.text(
+            a + Vec2::new(px + 8.0, 0.0),
+            egui::Align2::LEFT_CENTER,
+            value,
+            egui::FontId::proportional(11.0),
+            KEY_TEXT,
+        );
+    }
+}
+
+/// Colour of velocity arrows: light, to read on the dark canvas and over the discs.
+const VELOCITY: Color32 = Color32::from_rgb(120, 230, 255);
+/// Colour of displacement arrows.
+const DISPLACEMENT: Color32 = Color32::from_rgb(255, 140, 255);
+
+/// Paints `snap` on `painter` within `rect`, with a key for every colouring and overlay.
 pub fn paint(
     painter: &Painter,
     rect: Rect,
@@ -195,22 +372,52 @@ pub fn paint(
             && p.y + r >= visible.0.y
             && p.y - r <= visible.1.y
     };
+    let mut keys = Keys {
+        painter,
+        at: rect.right_top() + Vec2::new(-KEY_WIDTH - 8.0, 8.0),
+        titles: Vec::new(),
+    };
+    // Displacements exist only against a reference of this scene's discs.
+    let reference = (input.overlays.displacements && input.reference.len() == n && n > 0)
+        .then_some(input.reference);
+    if input.overlays.displacements && reference.is_none() {
+        drawn.notes.push(if input.reference.is_empty() {
+            "displacements: no reference set (press Set reference)".to_string()
+        } else {
+            "displacements: the reference was taken with another number of discs (press Set reference)"
+                .to_string()
+        });
+    }
+    let displacement = |i: usize| reference.map_or(DVec2::ZERO, |r| snap.pos[i] - r[i]);
+    let dmax = reference.map_or(0.0, |_| {
+        (0..n).map(|i| displacement(i).length()).fold(0.0, f64::max)
+    });
+    let by_displacement =
+        reference.is_some() && input.overlays.displacement_mode == DisplacementMode::Colour;
     // Discs.
     let (rmin, rmax) = snap
         .radius
         .iter()
         .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
-    let vmax = snap.vel.iter().map(|v| v.length()).fold(1e-12, f64::max);
+    let vmax = snap.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
     let mut mesh = Mesh::default();
     for i in 0..n {
         if !on_screen(i) {
             continue;
         }
-        let colour = match input.colour {
-            ColourMode::Material => PALETTE[snap.material[i] as usize % PALETTE.len()],
-            ColourMode::Speed => ramp(snap.vel.get(i).map_or(0.0, |v| v.length()) / vmax),
-            ColourMode::Radius => ramp((snap.radius[i] - rmin) / (rmax - rmin).max(1e-12)),
-            ColourMode::Layer => LAYERS[*input.layers.get(i).unwrap_or(&0) as usize % LAYERS.len()],
+        let colour = if by_displacement {
+            ramp(displacement(i).length() / dmax.max(1e-300))
+        } else {
+            match input.colour {
+                ColourMode::Material => PALETTE[snap.material[i] as usize % PALETTE.len()],
+                ColourMode::Speed => ramp(
+                    snap.vel.get(i).map_or(0.0, |v| v.length()) / vmax.max(1e-300),
+                ),
+                ColourMode::Radius => ramp((snap.radius[i] - rmin) / (rmax - rmin).max(1e-300)),
+                ColourMode::Layer => {
+                    LAYERS[*input.layers.get(i).unwrap_or(&0) as usize % LAYERS.len()]
+                }
+            }
         };
         add_disc(
             &mut mesh,
@@ -221,6 +428,56 @@ pub fn paint(
         drawn.discs += 1;
     }
     painter.add(Shape::mesh(mesh));
+    if n > 0 {
+        if by_displacement {
+            keys.ramp("displacement (m)", 0.0, dmax, "m");
+        } else {
+            match input.colour {
+                ColourMode::Material => {
+                    let mut used: Vec<u16> = snap.material.clone();
+                    used.sort_unstable();
+                    used.dedup();
+                    let entries: Vec<(Color32, String)> = used
+                        .iter()
+                        .take(8)
+                        .map(|&m| {
+                            (
+                                PALETTE[m as usize % PALETTE.len()],
+                                input
+                                    .materials
+                                    .get(m as usize)
+                                    .cloned()
+                                    .unwrap_or_else(|| format!("material {m}")),
+                            )
+                        })
+                        .collect();
+                    keys.swatches("material", &entries);
+                }
+                ColourMode::Speed => keys.ramp("speed (m/s)", 0.0, vmax, "m/s"),
+                ColourMode::Radius => keys.ramp("radius (m)", rmin, rmax, "m"),
+                ColourMode::Layer => {
+                    let band = input.layer_band;
+                    let entries: Vec<(Color32, String)> = (0..LAYERS.len())
+                        .map(|k| {
+                            (
+                                LAYERS[k],
+                                format!(
+                                    "band {k}, {} to {} up{}",
+                                    quantity(k as f64 * band, "m"),
+                                    quantity((k + 1) as f64 * band, "m"),
+                                    if k + 1 == LAYERS.len() { ", repeats" } else { "" }
+                                ),
+                            )
+                        })
+                        .collect();
+                    keys.swatches(
+                        &format!("layer (bands of {})", quantity(band, "m")),
+                        &entries,
+                    );
+                }
+            }
+        }
+    }
     if let Some(i) = input.selected_disc.filter(|&i| i < n) {
         painter.circle_stroke(
             view.to_screen(rect, snap.pos[i]),
@@ -245,6 +502,11 @@ pub fn paint(
         } else {
             Stroke::new(1.0, colour)
         };
+        if let PrimShape::Plane { normal, .. } = *p
+            && let [a, b] = pts[..]
+        {
+            drawn.plane_hatches += hatch(painter, rect, a, b, normal, colour);
+        }
         painter.add(Shape::line(pts, stroke));
         drawn.walls += 1;
     }
@@ -271,7 +533,7 @@ pub fn paint(
             .iter()
             .map(|l| l.fn_)
             .chain(snap.wall_links.iter().map(|l| l.fn_))
-            .fold(1e-12, f64::max);
+            .fold(0.0, f64::max);
         let mut shown: Vec<usize> = (0..snap.links.len())
             .filter(|&k| {
                 let l = &snap.links[k];
@@ -288,7 +550,7 @@ pub fn paint(
         }
         for k in shown {
             let l = &snap.links[k];
-            let t = l.fn_ / fmax;
+            let t = l.fn_ / fmax.max(1e-300);
             add_line(
                 &mut over,
                 view.to_screen(rect, snap.pos[l.i as usize]),
@@ -298,59 +560,141 @@ pub fn paint(
             );
             drawn.chains += 1;
         }
+        keys.ramp(
+            "force chains: normal force (N), width too",
+            0.0,
+            fmax,
+            "N",
+        );
     }
-    if input.overlays.velocities {
-        // The fastest disc's arrow is two of the largest radii long.
-        let unit = 2.0 * rmax / vmax;
+    let rmax_px = rmax.max(0.0) * view.scale;
+    if input.overlays.velocities && n > 0 {
+        let px_per = arrow_scale(vmax, rmax_px);
         for i in (0..n).filter(|&i| on_screen(i)) {
             let v = snap.vel[i];
-            if v.length() * unit * view.scale < 1.0 {
+            let len = (v.length() * px_per) as f32;
+            if len < 1.0 {
                 continue;
             }
-            add_arrow(
-                &mut over,
-                view.to_screen(rect, snap.pos[i]),
-                view.to_screen(rect, snap.pos[i] + v * unit),
-                1.0,
-                Color32::from_rgb(20, 60, 160),
-            );
+            let a = view.to_screen(rect, snap.pos[i]);
+            let b = a + Vec2::new(v.x as f32, -v.y as f32) / v.length() as f32 * len;
+            add_arrow(&mut over, a, b, 1.5, VELOCITY);
+            drawn.longest_arrow_px = drawn.longest_arrow_px.max(len);
             drawn.arrows += 1;
         }
+        let key = nice_below(vmax.max(1e-300));
+        keys.arrow(
+            "velocity arrows (m/s)",
+            (key * px_per) as f32,
+            quantity(key, "m/s"),
+            VELOCITY,
+        );
     }
-    if input.overlays.displacements {
-        for i in (0..n.min(input.reference.len())).filter(|&i| on_screen(i)) {
-            let (a, b) = (input.reference[i], snap.pos[i]);
-            if (b - a).length() * view.scale < 1.0 {
+    if let Some(r) = reference
+        && input.overlays.displacement_mode == DisplacementMode::Arrows
+    {
+        let px_per = arrow_scale(dmax, rmax_px);
+        for i in (0..n).filter(|&i| on_screen(i)) {
+            let d = snap.pos[i] - r[i];
+            let len = (d.length() * px_per) as f32;
+            if len < 1.0 {
                 continue;
             }
-            add_arrow(
-                &mut over,
-                view.to_screen(rect, a),
-                view.to_screen(rect, b),
-                1.0,
-                Color32::from_rgb(150, 30, 150),
-            );
+            let a = view.to_screen(rect, snap.pos[i]);
+            let b = a + Vec2::new(d.x as f32, -d.y as f32) / d.length() as f32 * len;
+            add_arrow(&mut over, a, b, 1.5, DISPLACEMENT);
+            drawn.longest_arrow_px = drawn.longest_arrow_px.max(len);
             drawn.displacements += 1;
         }
+        if dmax > 0.0 {
+            let key = nice_below(dmax);
+            keys.arrow(
+                "displacement arrows (m)",
+                (key * px_per) as f32,
+                quantity(key, "m"),
+                DISPLACEMENT,
+            );
+        } else {
+            keys.arrow(
+                "displacement arrows (m)",
+                0.0,
+                "none yet".into(),
+                DISPLACEMENT,
+            );
+        }
+    } else if by_displacement {
+        drawn.displacements = (0..n).filter(|&i| on_screen(i)).count();
     }
     if input.overlays.wall_forces {
-        let fmax = snap.wall_links.iter().map(|l| l.fn_).fold(1e-12, f64::max);
+        let fmax = snap.wall_links.iter().map(|l| l.fn_).fold(0.0, f64::max);
+        // Drawn as the push on the wall, the strongest three of the largest radii long.
+        let len_per = 3.0 * rmax / fmax.max(1e-300);
         for l in &snap.wall_links {
             if l.fn_ <= 0.0 {
                 continue;
             }
-            // Drawn as the push on the wall, up to three of the largest radii long.
-            let len = 3.0 * rmax * l.fn_ / fmax;
             add_arrow(
                 &mut over,
-                view.to_screen(rect, l.point + l.normal * len),
+                view.to_screen(rect, l.point + l.normal * len_per * l.fn_),
                 view.to_screen(rect, l.point),
                 1.5,
-                Color32::from_rgb(200, 30, 30),
+                Color32::from_rgb(255, 70, 70),
             );
             drawn.wall_forces += 1;
         }
+        let key = nice_below(fmax.max(1e-300));
+        keys.arrow(
+            "wall forces (N)",
+            (key * len_per * view.scale) as f32,
+            quantity(key, "N"),
+            Color32::from_rgb(255, 70, 70),
+        );
     }
     painter.add(Shape::mesh(over));
+    let mut y = rect.top() + 8.0;
+    for note in &drawn.notes {
+        painter.text(
+            Pos2::new(rect.left() + 8.0, y + 18.0),
+            egui::Align2::LEFT_TOP,
+            note,
+            egui::FontId::proportional(13.0),
+            Color32::LIGHT_YELLOW,
+        );
+        y += 18.0;
+    }
+    drawn.keys = keys.titles;
     drawn
+}
+
+/// Hatches the solid side of a plane drawn from `a` to `b` (screen points), whose `normal`
+/// (world, y up) points into the free side: short slanted strokes every 14 px, as on an
+/// engineering drawing. Returns how many were drawn.
+fn hatch(painter: &Painter, rect: Rect, a: Pos2, b: Pos2, normal: DVec2, colour: Color32) -> usize {
+    let d = b - a;
+    let len = d.length();
+    if len < 1.0 {
+        return 0;
+    }
+    let u = d / len;
+    // Into the solid side, on the screen (y down).
+    let solid = -Vec2::new(normal.x as f32, -normal.y as f32);
+    let tick = (solid * 0.7 + u * 0.7) * 10.0;
+    let stroke = Stroke::new(1.0, colour.gamma_multiply(0.7));
+    let clip = rect.expand(20.0);
+    // Only the stretch that crosses the canvas: a plane reaches far beyond it.
+    let along = |q: Pos2| (q - a).dot(u);
+    let corners = [clip.left_top(), clip.right_top(), clip.left_bottom(), clip.right_bottom()];
+    let lo = corners.iter().map(|&q| along(q)).fold(f32::INFINITY, f32::min).max(0.0);
+    let hi = corners.iter().map(|&q| along(q)).fold(f32::NEG_INFINITY, f32::max).min(len);
+    let mut count = 0;
+    let mut s = (lo / 14.0).ceil() * 14.0;
+    while s <= hi && count < 4000 {
+        let p = a + u * s;
+        if clip.contains(p) {
+            painter.line_segment([p, p + tick], stroke);
+            count += 1;
+        }
+        s += 14.0;
+    }
+    count
 }

@@ -15,6 +15,34 @@ pub fn empty_scene() -> Scene {
     scene
 }
 
+/// The folders of scenes shipped with the program: the source tree's `assets/` (where a
+/// built binary runs from) and an `assets/` beside the executable.
+fn shipped_dirs() -> Vec<PathBuf> {
+    let mut dirs = vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("assets")];
+    if let Some(dir) = std::env::current_exe()
+        .ok()
+        .and_then(|e| e.parent().map(Path::to_path_buf))
+    {
+        dirs.push(dir.join("assets"));
+    }
+    dirs.into_iter()
+        .filter_map(|d| d.canonicalize().ok())
+        .collect()
+}
+
+/// True when `path` is one of the program's own example scenes, which Save must not
+/// overwrite.
+pub fn is_shipped(path: &Path) -> bool {
+    let Some(p) = path
+        .canonicalize()
+        .ok()
+        .or_else(|| Some(std::env::current_dir().ok()?.join(path)))
+    else {
+        return false;
+    };
+    shipped_dirs().iter().any(|d| p.starts_with(d))
+}
+
 impl SandApp {
     /// Opens `path`; on failure the message is shown and the present document kept.
     pub fn open(&mut self, path: &Path) {
@@ -47,9 +75,10 @@ impl SandApp {
 
     /// Saves to the document's path (or asks for one): the document, or while a run is
     /// loaded, the run's present state, which reopens and continues.
+    /// A shipped example is never overwritten: Save asks for a new file, as Save As does.
     pub fn save(&mut self, save_as: bool) {
         let path = match (&self.path, save_as) {
-            (Some(p), false) => Some(p.clone()),
+            (Some(p), false) if !is_shipped(p) => Some(p.clone()),
             _ => self.ask_save_path(),
         };
         if let Some(p) = path {
@@ -59,6 +88,14 @@ impl SandApp {
 
     /// Saves to `path` (see [`SandApp::save`]).
     pub fn save_to(&mut self, path: PathBuf) {
+        if is_shipped(&path) {
+            self.report(format!(
+                "{} is one of sand's shipped examples: it is not overwritten; save under \
+                 another name (type a new path, or Save As)",
+                path.display()
+            ));
+            return;
+        }
         if self.loaded {
             let (tx, rx) = std::sync::mpsc::channel();
             self.runner.send(super::runner::Command::Capture(tx));
@@ -67,6 +104,7 @@ impl SandApp {
         }
         match self.doc.save(&path) {
             Ok(()) => {
+                self.notice = Some(format!("saved {}", path.display()));
                 self.path = Some(path);
                 self.dirty = false;
             }
@@ -83,8 +121,15 @@ impl SandApp {
             Ok(state) => {
                 let path = path.clone();
                 self.saving = None;
-                if let Err(e) = state.save(&path) {
-                    self.report(format!("saving the run failed: {e}"));
+                match state.save(&path) {
+                    Ok(()) => {
+                        self.notice = Some(format!(
+                            "saved the run's state at t = {:.6} s to {}",
+                            state.state.as_ref().map_or(0.0, |s| s.time),
+                            path.display()
+                        ))
+                    }
+                    Err(e) => self.report(format!("saving the run failed: {e}")),
                 }
             }
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
@@ -96,22 +141,38 @@ impl SandApp {
     }
 
     fn ask_save_path(&mut self) -> Option<PathBuf> {
-        if !self.typed_path.trim().is_empty() {
-            return Some(PathBuf::from(self.typed_path.trim()));
-        }
-        rfd::FileDialog::new()
-            .add_filter("sand scene", &["json"])
-            .set_file_name("scene.json")
-            .save_file()
+        self.ask_path("saving", |d| {
+            d.add_filter("sand scene", &["json"])
+                .set_file_name("scene.json")
+                .save_file()
+        })
     }
 
     fn ask_open_path(&mut self) -> Option<PathBuf> {
+        self.ask_path("opening", |d| d.add_filter("sand scene", &["json"]).pick_file())
+    }
+
+    /// The typed path, or else the one the user picks in `dialog`; with neither, says what
+    /// is missing (for `what`, e.g. "exporting the probes").
+    pub(super) fn ask_path(
+        &mut self,
+        what: &str,
+        dialog: impl FnOnce(rfd::FileDialog) -> Option<PathBuf>,
+    ) -> Option<PathBuf> {
         if !self.typed_path.trim().is_empty() {
             return Some(PathBuf::from(self.typed_path.trim()));
         }
-        rfd::FileDialog::new()
-            .add_filter("sand scene", &["json"])
-            .pick_file()
+        let picked = if self.native_dialogs {
+            dialog(rfd::FileDialog::new())
+        } else {
+            None
+        };
+        if picked.is_none() {
+            self.notice = Some(format!(
+                "{what}: no path given (type one in the path field, or pick one in the dialog)"
+            ));
+        }
+        picked
     }
 
     pub(super) fn menu_bar(&mut self, ui: &mut egui::Ui) {

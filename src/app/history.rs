@@ -2,7 +2,8 @@
 //! this is simple and exact; a hundred levels of a 20,000-disc scene cost a few hundred MB at
 //! most, and the oldest are dropped past [`DEPTH`].
 
-use crate::scene::Scene;
+use crate::scene::{DiscSpec, Scene};
+use std::collections::HashMap;
 
 /// Levels of undo kept.
 pub const DEPTH: usize = 100;
@@ -48,9 +49,83 @@ impl History {
         self.redo.last().map(|(w, _)| w.as_str())
     }
 
+    /// The scene as it was before the last edit, if any.
+    pub fn last_before(&self) -> Option<&Scene> {
+        self.undo.last().map(|(_, s)| s)
+    }
+
     /// Forgets everything (a new document).
     pub fn clear(&mut self) {
         self.undo.clear();
         self.redo.clear();
     }
+}
+
+/// For each element of `before`, its index in `after` if it is there unchanged. Each element
+/// of `after` answers for one element of `before` at most; `key` narrows the search.
+fn unchanged<T: PartialEq, K: std::hash::Hash + Eq>(
+    before: &[T],
+    after: &[T],
+    key: impl Fn(&T) -> K,
+) -> Vec<Option<usize>> {
+    let mut free: HashMap<K, Vec<usize>> = HashMap::new();
+    for (j, x) in after.iter().enumerate().rev() {
+        free.entry(key(x)).or_default().push(j);
+    }
+    before
+        .iter()
+        .map(|x| {
+            let list = free.get_mut(&key(x))?;
+            let k = list.iter().rposition(|&j| after[j] == *x)?;
+            Some(list.remove(k))
+        })
+        .collect()
+}
+
+fn disc_key(d: &DiscSpec) -> [u64; 3] {
+    [d.pos.x.to_bits(), d.pos.y.to_bits(), d.radius.to_bits()]
+}
+
+/// After `before` (a paused run's state) was edited into `after`, keeps the saved contact
+/// history (tangential springs, rolling moments) of the contacts between discs and walls
+/// the edit left exactly as they were, renumbered to their new indices, and drops that of the
+/// others: a moved, resized or removed disc's history no longer describes it. Without it, an
+/// edit while paused would silently restart every contact from zero.
+pub fn keep_history(before: &Scene, after: &mut Scene) {
+    let (Some(old), Some(_)) = (&before.state, &after.state) else {
+        return;
+    };
+    // A state the edit brought itself (a script's `sand.load`) is its own.
+    if after.state != before.state {
+        return;
+    }
+    let discs = unchanged(&before.discs, &after.discs, disc_key);
+    let walls = unchanged(&before.walls, &after.walls, |_| ());
+    let mut contacts: Vec<_> = old
+        .contacts
+        .iter()
+        .filter_map(|c| {
+            let (i, j) = (discs.get(c.i).copied()??, discs.get(c.j).copied()??);
+            // The history's sign follows the pair's order: a pair whose order flips is dropped.
+            ((i < j) == (c.i < c.j)).then(|| crate::scene::ContactSpec { i, j, ..c.clone() })
+        })
+        .collect();
+    contacts.sort_by_key(|c| (c.i, c.j));
+    let mut wall_contacts: Vec<_> = old
+        .wall_contacts
+        .iter()
+        .filter_map(|c| {
+            let disc = discs.get(c.disc).copied()??;
+            let wall = walls.get(c.wall).copied()??;
+            Some(crate::scene::WallContactSpec {
+                disc,
+                wall,
+                ..c.clone()
+            })
+        })
+        .collect();
+    wall_contacts.sort_by_key(|c| (c.disc, c.wall, c.segment));
+    let state = after.state.as_mut().expect("checked above");
+    state.contacts = contacts;
+    state.wall_contacts = wall_contacts;
 }

@@ -3,7 +3,8 @@
 
 use super::SandApp;
 use super::tools::{Selection, Tool};
-use crate::scene::{MaterialSpec, WallKind};
+use crate::scene::{MaterialSpec, WallKind, WallSpec};
+use crate::sim::DVec2;
 use egui::{DragValue, Ui};
 
 /// A number field that edits `value` in place and reports a change.
@@ -14,6 +15,78 @@ fn number(ui: &mut Ui, label: &str, value: &mut f64, speed: f64) -> bool {
             .changed()
     })
     .inner
+}
+
+/// Two number fields, x and y, for a point (m).
+fn point(ui: &mut Ui, label: &str, p: &mut DVec2) -> bool {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        let a = ui
+            .add(DragValue::new(&mut p.x).speed(1e-4).max_decimals(6).prefix("x "))
+            .changed();
+        let b = ui
+            .add(DragValue::new(&mut p.y).speed(1e-4).max_decimals(6).prefix("y "))
+            .changed();
+        a || b
+    })
+    .inner
+}
+
+/// The fields of a wall's geometry, by kind; true when one changed.
+fn geometry(ui: &mut Ui, w: &mut WallSpec) -> bool {
+    let mut changed = false;
+    match w.kind {
+        WallKind::Segment => {
+            if let Some(a) = &mut w.a {
+                changed |= point(ui, "a (m)", a);
+            }
+            if let Some(b) = &mut w.b {
+                changed |= point(ui, "b (m)", b);
+            }
+        }
+        WallKind::Polyline | WallKind::Spline => {
+            if let Some(pts) = &mut w.points {
+                let n = pts.len();
+                egui::CollapsingHeader::new(format!("{n} points (m)"))
+                    .default_open(n <= 12)
+                    .show(ui, |ui| {
+                        for (k, p) in pts.iter_mut().enumerate().take(500) {
+                            changed |= point(ui, &format!("{k}"), p);
+                        }
+                    });
+            }
+        }
+        WallKind::Arc => {
+            if let Some(c) = &mut w.center {
+                changed |= point(ui, "centre (m)", c);
+            }
+            if let Some(r) = &mut w.radius {
+                changed |= number(ui, "radius (m)", r, 1e-4);
+                *r = r.max(1e-9);
+            }
+            if let Some(a) = &mut w.start {
+                changed |= number(ui, "start angle (rad)", a, 1e-3);
+            }
+            if let Some(s) = &mut w.sweep {
+                changed |= number(ui, "sweep (rad)", s, 1e-3);
+            }
+        }
+        WallKind::Plane => {
+            if let Some(p) = &mut w.point {
+                changed |= point(ui, "point (m)", p);
+            }
+            if let Some(n) = &mut w.normal {
+                // Kept a unit vector: the field is a direction.
+                let mut angle = n.to_angle();
+                if number(ui, "normal angle (rad)", &mut angle, 1e-3) {
+                    *n = DVec2::from_angle(angle);
+                    changed = true;
+                }
+                ui.label(format!("normal ({:.4}, {:.4}), towards the free side", n.x, n.y));
+            }
+        }
+    }
+    changed
 }
 
 impl SandApp {
@@ -76,6 +149,7 @@ impl SandApp {
                     changed |= ui.text_edit_singleline(&mut name).changed();
                 });
                 spec.name = (!name.is_empty()).then_some(name);
+                changed |= geometry(ui, &mut spec);
                 changed |= self.material_combo(ui, "wall material", &mut spec.material);
                 let mut gate = spec.until.is_some();
                 if ui.checkbox(&mut gate, "removed at a time (gate)").changed() {
@@ -132,9 +206,15 @@ impl SandApp {
 
     fn tool_panel(&mut self, ui: &mut Ui) {
         ui.label(self.tool.hint());
-        let mut material = self.tools.material.clone();
-        if self.material_combo(ui, "tool material", &mut material) {
-            self.tools.material = material;
+        // Only the tools that make discs or walls have a material; it is never blank.
+        if self.tool.uses_material() {
+            let mut material = self.material_for_tools();
+            ui.horizontal(|ui| {
+                ui.label("material");
+                if self.material_combo(ui, "tool material", &mut material) {
+                    self.tools.material = material;
+                }
+            });
         }
         let t = &mut self.tools;
         match self.tool {
@@ -218,6 +298,7 @@ impl SandApp {
     fn probes_panel(&mut self, ui: &mut Ui) {
         use crate::scene::probes::ProbeSpec;
         let mut remove = None;
+        let mut edited = None;
         for (k, p) in self.doc.probes.iter().enumerate() {
             ui.horizontal(|ui| {
                 ui.label(format!("{k}: {}", p.name()));
@@ -225,6 +306,20 @@ impl SandApp {
                     remove = Some(k);
                 }
             });
+            // A measurement circle's place, exactly.
+            if let ProbeSpec::Circle { center, radius } = *p {
+                let (mut c, mut r) = (center, radius);
+                let mut changed = false;
+                changed |= number(ui, "  centre x (m)", &mut c.x, 1e-4);
+                changed |= number(ui, "  centre y (m)", &mut c.y, 1e-4);
+                changed |= number(ui, "  radius (m)", &mut r, 1e-4);
+                if changed && !self.loaded && r > 0.0 {
+                    edited = Some((k, ProbeSpec::Circle { center: c, radius: r }));
+                }
+            }
+        }
+        if let Some((k, p)) = edited {
+            self.edit("edit measurement circle", |s| s.probes[k] = p);
         }
         if let Some(k) = remove {
             self.edit("remove probe", |s| {
@@ -242,6 +337,13 @@ impl SandApp {
             }
             if ui.button("+ coordination").clicked() {
                 add = Some(ProbeSpec::Coordination);
+            }
+            if ui
+                .button("+ unbalanced force")
+                .on_hover_text("the unbalanced-force ratio over time: how near equilibrium")
+                .clicked()
+            {
+                add = Some(ProbeSpec::Unbalanced);
             }
             if ui.button("+ front").clicked() {
                 add = Some(ProbeSpec::Front {

@@ -1,7 +1,7 @@
 //! The window's layout: toolbar, status bar, canvas (with its grid and scale bar) and
 //! dialogs, and the document's preview when no run is loaded.
 
-use super::canvas::{self, ColourMode, PaintInput};
+use super::canvas::{self, ColourMode, DisplacementMode, PaintInput};
 use super::runner::{Command, Snapshot};
 use super::tools::{Selection, Tool};
 use super::{Preview, SandApp};
@@ -38,7 +38,24 @@ impl SandApp {
                 self.step(self.step_n);
             }
             ui.add(egui::DragValue::new(&mut self.step_n).range(1..=1_000_000));
-            if ui.button("Reset").clicked() {
+            if ui
+                .add_enabled(!playing, egui::Button::new("Run until ratio <"))
+                .on_hover_text(
+                    "run until the unbalanced-force ratio (mean net force over mean contact \
+                     force) is below this, then pause: the usual way to settle a sample",
+                )
+                .clicked()
+            {
+                self.run_until_ratio(self.until_ratio);
+            }
+            ui.add(
+                egui::DragValue::new(&mut self.until_ratio)
+                    .range(1e-9..=1.0)
+                    .speed(1e-4)
+                    .custom_formatter(|v, _| format!("{v:.0e}")),
+            );
+            let (label, hint) = self.reset_target();
+            if ui.button(label).on_hover_text(hint).clicked() {
                 self.reset();
             }
             ui.separator();
@@ -83,6 +100,11 @@ impl SandApp {
             ui.checkbox(&mut self.overlays.forces, "force chains");
             ui.checkbox(&mut self.overlays.velocities, "velocities");
             ui.checkbox(&mut self.overlays.displacements, "displacements");
+            if self.overlays.displacements {
+                let m = &mut self.overlays.displacement_mode;
+                ui.radio_value(m, DisplacementMode::Arrows, "as arrows");
+                ui.radio_value(m, DisplacementMode::Colour, "as colour");
+            }
             ui.checkbox(&mut self.overlays.wall_forces, "wall forces");
             if ui
                 .button("Set reference")
@@ -119,6 +141,8 @@ impl SandApp {
             {
                 self.set_layers();
             }
+            ui.checkbox(&mut self.tools.snap, "snap")
+                .on_hover_text("snap to points, walls and the grid; hold Alt to place freely");
             ui.checkbox(&mut self.show_plots, "plots");
             ui.checkbox(&mut self.console.open, "console");
         });
@@ -126,10 +150,15 @@ impl SandApp {
 
     pub(super) fn status_bar(&mut self, ui: &mut egui::Ui) {
         let s = self.shown();
-        ui.horizontal(|ui| {
+        ui.horizontal_wrapped(|ui| {
             ui.label(format!("t = {:.5} s", s.time));
             ui.separator();
-            ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            // The rate of the last batch means nothing once paused.
+            if self.playing() {
+                ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            } else {
+                ui.label("– steps/s");
+            }
             ui.separator();
             ui.label(format!("{:.0} fps", self.fps));
             ui.separator();
@@ -137,7 +166,20 @@ impl SandApp {
             ui.separator();
             ui.label(format!("{} contacts", s.links.len() + s.wall_links.len()));
             ui.separator();
-            ui.label(format!("dt = {:.3e} s", s.dt));
+            ui.label(match s.unbalanced {
+                Some(r) => format!("unbalanced {r:.2e}"),
+                None => "unbalanced: – (no contact)".to_string(),
+            })
+            .on_hover_text("unbalanced-force ratio: mean net force on the free discs over the mean contact force");
+            if let Some(x) = s.until_ratio {
+                ui.label(format!("(running until < {x:.0e})"));
+            }
+            ui.separator();
+            if s.dt > 0.0 {
+                ui.label(format!("dt = {:.3e} s", s.dt));
+            } else {
+                ui.label("dt: – (the scene does not build)");
+            }
             ui.separator();
             ui.label(if self.playing() {
                 "running"
@@ -149,10 +191,27 @@ impl SandApp {
             if let Some(p) = &self.path {
                 ui.separator();
                 ui.label(format!(
-                    "{}{}",
+                    "{}{}{}",
                     p.display(),
-                    if self.dirty { " *" } else { "" }
+                    if self.dirty { " *" } else { "" },
+                    if super::files::is_shipped(p) {
+                        " (a shipped example: Save writes a new file)"
+                    } else {
+                        ""
+                    }
                 ));
+            }
+            if let Some(p) = self.tools.hover() {
+                ui.separator();
+                ui.label(format!("x = {:.5} m, y = {:.5} m", p.x, p.y));
+                let how = self.tools.snapped.label();
+                if !how.is_empty() {
+                    ui.label(how);
+                }
+            }
+            if let Some(n) = &self.notice {
+                ui.separator();
+                ui.colored_label(egui::Color32::LIGHT_GREEN, n);
             }
         });
     }
@@ -168,6 +227,7 @@ impl SandApp {
             self.fit(rect, &snap);
             self.fitted = true;
         }
+        self.keep_framing(rect);
         self.canvas_input(ui, &response, rect);
         self.draw_grid(&painter, rect);
         let selected_prims: Vec<usize> = match self.selection {
@@ -195,6 +255,8 @@ impl SandApp {
                 reference: &self.reference,
                 selected_disc,
                 selected_prims: &selected_prims,
+                layer_band: self.layer_band,
+                materials: &self.doc.materials.keys().cloned().collect::<Vec<_>>(),
             },
         );
         if self.track_path.len() > 1 {
@@ -229,6 +291,48 @@ impl SandApp {
                 egui::FontId::proportional(13.0),
                 egui::Color32::LIGHT_RED,
             );
+        }
+    }
+
+    /// Keeps the world box the view showed when the canvas changes size (a panel opened or
+    /// closed): the same centre, the scale that fits the box. While the size holds, the box is
+    /// whatever the user panned and zoomed to.
+    fn keep_framing(&mut self, rect: egui::Rect) {
+        if rect.width() < 10.0 || rect.height() < 10.0 {
+            return;
+        }
+        match self.framing {
+            Some((old, lo, hi)) if old.size() != rect.size() => {
+                let size = (hi - lo).max(DVec2::splat(1e-12));
+                self.view.center = 0.5 * (lo + hi);
+                self.view.scale =
+                    (rect.width() as f64 / size.x).min(rect.height() as f64 / size.y);
+                self.framing = Some((rect, lo, hi));
+            }
+            Some((old, lo, hi)) if old == rect && self.view.visible(rect) == (lo, hi) => {}
+            _ => {
+                let (lo, hi) = self.view.visible(rect);
+                self.framing = Some((rect, lo, hi));
+            }
+        }
+    }
+
+    /// What Reset goes back to, and its tooltip: the document, which is the scene at t = 0
+    /// or, after an edit while paused, the edited state at the time it was paused.
+    pub fn reset_target(&self) -> (String, String) {
+        match self.doc.state.as_ref().filter(|s| s.time > 0.0) {
+            Some(st) => (
+                format!("Reset to t = {:.4} s", st.time),
+                format!(
+                    "back to the edited state at t = {:.6} s (the run was edited while paused); \
+                     open the scene again for its start",
+                    st.time
+                ),
+            ),
+            None => (
+                "Reset to t = 0".to_string(),
+                "back to the scene as edited, at t = 0".to_string(),
+            ),
         }
     }
 
@@ -290,27 +394,34 @@ impl SandApp {
         );
     }
 
-    pub(super) fn dialogs(&mut self, ui: &mut egui::Ui) {
-        if !self.messages.is_empty() {
-            let mut close = false;
-            egui::Window::new("Problems")
-                .collapsible(false)
-                .show(ui.ctx(), |ui| {
-                    for m in &self.messages {
-                        ui.label(m);
-                    }
-                    close = ui.button("Dismiss").clicked();
-                });
-            if close {
-                self.messages.clear();
-            }
+    /// The problems, in a panel under the toolbar: it covers neither the menu nor the canvas,
+    /// and its lines wrap to the window's width, whatever panels are open.
+    pub(super) fn problems(&mut self, ui: &mut egui::Ui) {
+        let mut close = false;
+        ui.horizontal(|ui| {
+            ui.colored_label(egui::Color32::LIGHT_RED, "Problems");
+            close = ui.button("Dismiss").clicked();
+        });
+        egui::ScrollArea::vertical()
+            .max_height(160.0)
+            .auto_shrink([false, true])
+            .show(ui, |ui| {
+                for m in &self.messages {
+                    ui.add(egui::Label::new(m).wrap());
+                }
+            });
+        if close {
+            self.messages.clear();
         }
+    }
+
+    pub(super) fn dialogs(&mut self, ui: &mut egui::Ui) {
         self.unsaved_prompt(ui);
     }
 }
 
 /// 1, 2 or 5 times a power of ten, near `x`.
-fn nice_step(x: f64) -> f64 {
+pub(super) fn nice_step(x: f64) -> f64 {
     let p = 10f64.powf(x.max(1e-12).log10().floor());
     let m = x / p;
     p * if m < 1.5 {
@@ -343,6 +454,7 @@ pub(super) fn make_preview(doc: &Scene, revision: u64) -> Preview {
             problem: None,
         },
         Err(e) => {
+            let problem = super::diagnose::explain(doc, &e);
             // Draw what can be drawn: the discs as written, and each wall that compiles.
             let names: Vec<&String> = doc.materials.keys().collect();
             let mut snap = Snapshot::default();
@@ -367,7 +479,7 @@ pub(super) fn make_preview(doc: &Scene, revision: u64) -> Preview {
                 revision,
                 snapshot: Arc::new(snap),
                 prim_wall,
-                problem: Some(e.to_string()),
+                problem: Some(problem),
             }
         }
     }

@@ -8,11 +8,13 @@
 
 pub mod canvas;
 pub mod console;
+mod diagnose;
 mod files;
 pub mod history;
 mod inspector;
 mod layout;
-mod plots;
+pub mod plots;
+pub mod snap;
 pub mod runner;
 pub mod tools;
 pub mod view;
@@ -90,6 +92,8 @@ pub struct SandApp {
     pub interval: u64,
     /// Steps of "Step N".
     pub step_n: u64,
+    /// The bound of "Run until ratio <".
+    pub until_ratio: f64,
     /// The canvas view.
     pub view: View,
     fitted: bool,
@@ -118,6 +122,16 @@ pub struct SandApp {
     last_series_step: Option<u64>,
     /// Messages for the user (errors), shown until dismissed.
     pub messages: Vec<String>,
+    /// The last thing done that the user should know of (a file written), in the status bar.
+    pub notice: Option<String>,
+    /// Ask for paths with the system's file dialogs; when false (no dialog service, the
+    /// tests), a missing path is reported instead.
+    pub native_dialogs: bool,
+    /// The world box the view showed while the canvas kept its size: the framing kept when a
+    /// panel opens or closes.
+    framing: Option<(egui::Rect, DVec2, DVec2)>,
+    /// What the plot panel drew in the last frame (for the tests).
+    pub plotted: Vec<plots::PlotInfo>,
     /// What the last frame drew.
     pub drawn: Drawn,
     /// Screen rectangle of the canvas in the last frame (for the tests' pointer events).
@@ -162,6 +176,7 @@ impl SandApp {
             snapshot: None,
             interval: 50,
             step_n: 100,
+            until_ratio: 1e-3,
             view: View::default(),
             fitted: false,
             tool: Tool::Select,
@@ -177,6 +192,10 @@ impl SandApp {
             series: Series::default(),
             last_series_step: None,
             messages: Vec::new(),
+            notice: None,
+            native_dialogs: true,
+            framing: None,
+            plotted: Vec::new(),
             drawn: Drawn::default(),
             canvas_rect: egui::Rect::NOTHING,
             fps: 0.0,
@@ -201,6 +220,8 @@ impl SandApp {
     }
 
     /// Replaces the document (new or opened), forgetting the run and the history.
+    /// Everything tied to the old document's discs goes with it: the layers, the tracked disc,
+    /// the displacements' reference, the recorded series and probes, the selection.
     pub fn replace_document(&mut self, scene: Scene, path: Option<PathBuf>) {
         self.doc = scene;
         self.path = path;
@@ -209,7 +230,19 @@ impl SandApp {
         self.unload();
         self.revision += 1;
         self.selection = Selection::None;
+        self.tools.cancel();
         self.fitted = false;
+        self.framing = None;
+        self.layers.clear();
+        if self.colour == ColourMode::Layer {
+            self.colour = ColourMode::Material;
+        }
+        self.reference.clear();
+        self.tracked = None;
+        self.track_path.clear();
+        if let Ok(mut rec) = self.runner.probes().lock() {
+            *rec = crate::sim::probes::Recorder::default();
+        }
     }
 
     /// Drops the loaded run: the canvas shows the document again.
@@ -226,15 +259,27 @@ impl SandApp {
 
     /// Applies an edit to the document, undoably. While a run is loaded (and paused), the
     /// run's present state becomes the document first, so the edit applies to what is shown;
-    /// its contact history is dropped, as the discs it refers to may change.
+    /// the contact history of the discs and walls the edit left alone is kept
+    /// ([`history::keep_history`]), that of the others dropped.
     pub fn edit(&mut self, what: &str, f: impl FnOnce(&mut Scene)) {
         if !self.detach_run() {
             return;
         }
-        self.history.record(what, self.doc.clone());
+        let before = self.doc.clone();
         f(&mut self.doc);
+        history::keep_history(&before, &mut self.doc);
+        self.history.record(what, before);
         self.revision += 1;
         self.dirty = true;
+    }
+
+    /// After a drag that changed the document live (a moved disc, wall or control point),
+    /// drops the contact history of what it moved (see [`SandApp::edit`]).
+    pub fn end_live_edit(&mut self) {
+        if let Some(before) = self.history.last_before().cloned() {
+            history::keep_history(&before, &mut self.doc);
+            self.revision += 1;
+        }
     }
 
     /// If a run is loaded (and paused), makes its present state the document, undoably, and
@@ -243,10 +288,8 @@ impl SandApp {
         if self.loaded {
             match self.capture(Duration::from_secs(2)) {
                 Some(mut state) => {
-                    if let Some(st) = &mut state.state {
-                        st.contacts.clear();
-                        st.wall_contacts.clear();
-                    }
+                    // The forces are evaluated anew on Play (with the history kept): an edit
+                    // may change any disc's.
                     for d in &mut state.discs {
                         d.force = None;
                         d.torque = None;
@@ -313,7 +356,8 @@ impl SandApp {
                 true
             }
             Err(e) => {
-                self.report(format!("the scene cannot run: {e}"));
+                let why = diagnose::explain(&self.doc, &e);
+                self.report(format!("the scene cannot run: {why}"));
                 false
             }
         }
@@ -329,6 +373,13 @@ impl SandApp {
     /// Pause.
     pub fn pause(&mut self) {
         self.runner.send(Command::Pause);
+    }
+
+    /// Plays until the unbalanced-force ratio is below `x`, then pauses.
+    pub fn run_until_ratio(&mut self, x: f64) {
+        if self.ensure_loaded() {
+            self.runner.send(Command::PlayUntilRatio(x));
+        }
     }
 
     /// Runs `n` steps then pauses.
@@ -479,6 +530,9 @@ impl SandApp {
         self.shortcuts(ui);
         egui::Panel::top("menu").show(ui, |ui| self.menu_bar(ui));
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        if !self.messages.is_empty() {
+            egui::Panel::top("problems").show(ui, |ui| self.problems(ui));
+        }
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
         egui::Panel::left("inspector")
             .resizable(true)

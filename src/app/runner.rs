@@ -8,7 +8,7 @@ use crate::sim::{DVec2, World};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// What the UI asks of the runner.
 pub enum Command {
@@ -24,10 +24,13 @@ pub enum Command {
     SetInterval(u64),
     /// Send the current state as a scene.
     Capture(Sender<Scene>),
-    /// Sleep this long after each step (a test hook for a deliberately slow step).
-    SlowDown(Duration),
-    /// Panic the runner thread (a test hook for a runner failure).
-    Panic,
+    /// Run until the unbalanced-force ratio ([`crate::sim::probes::unbalanced_ratio`]) falls
+    /// below this, checked after each batch, then pause (the usual way to settle a sample).
+    PlayUntilRatio(f64),
+    /// Call this on the runner thread, between two batches, with the world if one is loaded:
+    /// a way to act on the run from outside without a command for each thing (what the
+    /// tests use to hold the runner or make it fail).
+    Call(Box<dyn FnOnce(Option<&mut World>) + Send>),
     /// End the thread.
     Shutdown,
 }
@@ -81,6 +84,11 @@ pub struct Snapshot {
     pub prims: Vec<(PrimShape, bool)>,
     /// Kinetic energy (J).
     pub kinetic_energy: f64,
+    /// Unbalanced-force ratio (mean net force on the free discs over the mean contact
+    /// force), or `None` without contacts.
+    pub unbalanced: Option<f64>,
+    /// The ratio a "run until" goal waits for, while it runs.
+    pub until_ratio: Option<f64>,
     /// Steps per second of wall-clock time, over the last batch.
     pub steps_per_second: f64,
     /// True while playing.
@@ -127,6 +135,7 @@ impl Snapshot {
                 .map(|(p, a)| (p.shape, *a))
                 .collect(),
             kinetic_energy: d.kinetic_energy(),
+            unbalanced: crate::sim::probes::unbalanced_ratio(world),
             ..Self::default()
         }
     }
@@ -154,7 +163,7 @@ struct Loop {
     playing: bool,
     budget: Option<u64>,
     interval: u64,
-    slow: Duration,
+    until_ratio: Option<f64>,
     slot: Slot,
     notify: Box<dyn Fn() + Send>,
     error: Option<String>,
@@ -168,6 +177,7 @@ impl Loop {
             s.playing = self.playing;
             s.error = self.error.clone();
             s.steps_per_second = self.rate;
+            s.until_ratio = self.until_ratio;
             *self.slot.lock().expect("snapshot slot") = Some(Arc::new(s));
         }
         (self.notify)();
@@ -179,11 +189,24 @@ impl Loop {
             Command::Play => {
                 self.playing = self.world.is_some() && self.error.is_none();
                 self.budget = None;
+                self.until_ratio = None;
             }
-            Command::Pause => self.playing = false,
+            Command::Pause => {
+                self.playing = false;
+                self.until_ratio = None;
+                // The rate of the last batch says nothing of a paused run.
+                self.rate = 0.0;
+            }
             Command::Step(n) => {
                 self.playing = self.world.is_some() && self.error.is_none();
                 self.budget = Some(n);
+                self.until_ratio = None;
+            }
+            Command::PlayUntilRatio(x) => {
+                self.playing = self.world.is_some() && self.error.is_none();
+                self.budget = None;
+                self.until_ratio = Some(x);
+                self.stop_if_settled();
             }
             Command::Load(w, s) => {
                 // The scene was built, so its probes are valid.
@@ -196,6 +219,7 @@ impl Loop {
                 self.playing = false;
                 self.error = None;
                 self.rate = 0.0;
+                self.until_ratio = None;
             }
             Command::SetInterval(k) => self.interval = k.clamp(10, 500),
             Command::Capture(reply) => {
@@ -203,8 +227,7 @@ impl Loop {
                     let _ = reply.send(state::capture(s, w));
                 }
             }
-            Command::SlowDown(d) => self.slow = d,
-            Command::Panic => panic!("the runner was asked to panic (test hook)"),
+            Command::Call(f) => f(self.world.as_mut().map(|(w, _)| w)),
             Command::Shutdown => return false,
         }
         self.publish();
@@ -226,7 +249,7 @@ impl Loop {
             .expect("probe recorder")
             .probes
             .is_empty();
-        if !probing && self.slow.is_zero() {
+        if !probing {
             // Nothing to do between the steps: one stretch ([`World::advance`]).
             let before = w.steps;
             let result = w.advance(n);
@@ -244,15 +267,10 @@ impl Loop {
                     break;
                 }
                 done += 1;
-                if probing {
-                    let mut rec = self.probes.lock().expect("probe recorder");
-                    rec.after_step(w);
-                    if w.steps % self.probe_every == 0 {
-                        rec.sample(w);
-                    }
-                }
-                if !self.slow.is_zero() {
-                    std::thread::sleep(self.slow);
+                let mut rec = self.probes.lock().expect("probe recorder");
+                rec.after_step(w);
+                if w.steps % self.probe_every == 0 {
+                    rec.sample(w);
                 }
             }
         }
@@ -264,7 +282,21 @@ impl Loop {
                 self.budget = None;
             }
         }
+        self.stop_if_settled();
+        if !self.playing {
+            self.rate = 0.0;
+        }
         self.publish();
+    }
+
+    /// Ends a "run until ratio < x" goal once the ratio is below it.
+    fn stop_if_settled(&mut self) {
+        if let (Some(x), Some((w, _))) = (self.until_ratio, &self.world)
+            && crate::sim::probes::unbalanced_ratio(w).is_some_and(|r| r < x)
+        {
+            self.playing = false;
+            self.until_ratio = None;
+        }
     }
 
     fn run(mut self, rx: Receiver<Command>) {
@@ -306,7 +338,7 @@ impl Runner {
             playing: false,
             budget: None,
             interval: 50,
-            slow: Duration::ZERO,
+            until_ratio: None,
             slot: slot.clone(),
             notify: Box::new(notify),
             error: None,

@@ -28,11 +28,13 @@ pub enum Tool {
     /// Place a probe: drag along the bed for a depth profile, or (velocity mode) drag up a
     /// station for a velocity profile.
     Probe,
+    /// Place a measurement circle: drag from its centre out to its radius.
+    Measure,
 }
 
 impl Tool {
     /// Every tool, in toolbar order.
-    pub const ALL: [Tool; 9] = [
+    pub const ALL: [Tool; 10] = [
         Tool::Select,
         Tool::Disc,
         Tool::Fill,
@@ -42,6 +44,7 @@ impl Tool {
         Tool::Plane,
         Tool::Spline,
         Tool::Probe,
+        Tool::Measure,
     ];
 
     /// Toolbar label.
@@ -56,6 +59,7 @@ impl Tool {
             Tool::Plane => "Plane",
             Tool::Spline => "Spline",
             Tool::Probe => "Probe",
+            Tool::Measure => "Measure",
         }
     }
 
@@ -77,7 +81,24 @@ impl Tool {
             Tool::Probe => {
                 "drag along the bed: a flow-depth profile; with velocity mode, drag up a station: a velocity profile"
             }
+            Tool::Measure => {
+                "drag from the centre out to the radius: a measurement circle (porosity, coordination, stress, velocity)"
+            }
         }
+    }
+
+    /// True for the tools that make discs or walls of the tool material.
+    pub fn uses_material(self) -> bool {
+        matches!(
+            self,
+            Tool::Disc
+                | Tool::Fill
+                | Tool::Segment
+                | Tool::Polyline
+                | Tool::Arc
+                | Tool::Plane
+                | Tool::Spline
+        )
     }
 }
 
@@ -125,6 +146,14 @@ pub struct ToolSettings {
     pub spline_tolerance: f64,
     /// The probe tool places velocity stations instead of depth lines.
     pub velocity_probe: bool,
+    /// Snap the drawing tools to points, walls and the grid (held off while Alt is down).
+    pub snap: bool,
+    /// What the last point placed or hovered was snapped to.
+    pub snapped: super::snap::Snapped,
+    /// Snapping applies to this frame's gesture (on, and Alt not held).
+    snap_active: bool,
+    /// Spacing of the grid snapped to (m): a fifth of the drawn grid's.
+    grid: f64,
     points: Vec<DVec2>,
     drag: Option<Drag>,
     hover: Option<DVec2>,
@@ -143,6 +172,10 @@ impl Default for ToolSettings {
             clamped: false,
             spline_tolerance: 2e-4,
             velocity_probe: false,
+            snap: false,
+            snapped: super::snap::Snapped::Free,
+            snap_active: false,
+            grid: 0.0,
             points: Vec::new(),
             drag: None,
             hover: None,
@@ -160,6 +193,11 @@ impl ToolSettings {
     /// Points clicked so far of the shape in progress.
     pub fn points(&self) -> &[DVec2] {
         &self.points
+    }
+
+    /// The world point under the cursor (snapped, when snapping), if it is on the canvas.
+    pub fn hover(&self) -> Option<DVec2> {
+        self.hover
     }
 }
 
@@ -203,7 +241,9 @@ pub fn fill_discs(s: &ToolSettings, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
 }
 
 impl SandApp {
-    fn material_for_tools(&mut self) -> String {
+    /// The tools' material: the one chosen, or the document's first when it has no such
+    /// material (a new document, a material removed).
+    pub fn material_for_tools(&mut self) -> String {
         if !self.doc.materials.contains_key(&self.tools.material) {
             self.tools.material = self
                 .doc
@@ -307,7 +347,15 @@ impl SandApp {
             self.view.pan(response.drag_delta());
             return;
         }
-        self.tools.hover = pointer.map(|p| self.view.to_world(rect, p));
+        let (lo, hi) = self.view.visible(rect);
+        self.tools.grid = super::layout::nice_step((hi.x - lo.x) / 10.0) / 5.0;
+        self.tools.snap_active = self.tools.snap && !ui.input(|i| i.modifiers.alt);
+        self.tools.snapped = super::snap::Snapped::Free;
+        let hover = pointer.map(|p| self.view.to_world(rect, p));
+        self.tools.hover = match hover {
+            Some(p) if self.tool != Tool::Select => Some(self.snapped(p, None)),
+            h => h,
+        };
         let view = self.view;
         let world = |p: Pos2| view.to_world(rect, p);
         let reach = 6.0 / self.view.scale;
@@ -315,13 +363,19 @@ impl SandApp {
         if response.drag_started_by(egui::PointerButton::Primary)
             && let Some(p0) = response.interact_pointer_pos()
         {
-            let start = world(p0 - response.drag_delta());
+            let mut start = world(p0 - response.drag_delta());
+            if self.tool != Tool::Select {
+                start = self.snapped(start, None);
+            }
             self.tools.drag = Some(match self.tool {
                 Tool::Select if running || self.loaded => Drag::Pan,
                 Tool::Select => self.select_drag(start, reach),
-                Tool::Disc | Tool::Fill | Tool::Segment | Tool::Plane | Tool::Probe => {
-                    Drag::Shape { start }
-                }
+                Tool::Disc
+                | Tool::Fill
+                | Tool::Segment
+                | Tool::Plane
+                | Tool::Probe
+                | Tool::Measure => Drag::Shape { start },
                 _ => Drag::Pan,
             });
         }
@@ -332,8 +386,9 @@ impl SandApp {
             match drag {
                 Drag::Pan => self.view.pan(response.drag_delta()),
                 Drag::MoveDisc { index, offset } => {
+                    let to = self.snapped(here + offset, None);
                     if let Some(d) = self.doc.discs.get_mut(index) {
-                        d.pos = here + offset;
+                        d.pos = to;
                         self.revision += 1;
                     }
                 }
@@ -345,10 +400,11 @@ impl SandApp {
                     self.tools.drag = Some(Drag::MoveWall { index, last: here });
                 }
                 Drag::MovePoint { wall, point } => {
+                    let to = self.snapped(here, Some((wall, point)));
                     if let Some(pts) = self.doc.walls.get_mut(wall).and_then(|w| w.points.as_mut())
                         && let Some(q) = pts.get_mut(point)
                     {
-                        *q = here;
+                        *q = to;
                         self.revision += 1;
                     }
                 }
@@ -357,8 +413,16 @@ impl SandApp {
         }
         if response.drag_stopped_by(egui::PointerButton::Primary) {
             let drag = self.tools.drag.take();
-            if let (Some(Drag::Shape { start }), Some(p)) = (drag, pointer) {
-                self.finish_drag(start, world(p));
+            match (drag, pointer) {
+                (Some(Drag::Shape { start }), Some(p)) => {
+                    let end = self.snapped(world(p), None);
+                    self.finish_drag(start, end)
+                }
+                (
+                    Some(Drag::MoveDisc { .. } | Drag::MoveWall { .. } | Drag::MovePoint { .. }),
+                    _,
+                ) => self.end_live_edit(),
+                _ => {}
             }
             return;
         }
@@ -399,7 +463,31 @@ impl SandApp {
         Drag::Pan
     }
 
+    /// `p` snapped to a point, a wall or the grid when snapping is on for this gesture (see
+    /// [`super::snap`]); `skip` is a control point being dragged.
+    pub fn snapped(&mut self, p: DVec2, skip: Option<(usize, usize)>) -> DVec2 {
+        if !self.tools.snap_active {
+            return p;
+        }
+        let shown = self.shown();
+        let (q, how) = super::snap::snap(
+            p,
+            &self.doc,
+            &shown.prims,
+            self.tools.grid,
+            self.view.scale,
+            skip,
+        );
+        self.tools.snapped = how;
+        q
+    }
+
     fn click(&mut self, p: DVec2, reach: f64) {
+        let p = if self.tool == Tool::Select {
+            p
+        } else {
+            self.snapped(p, None)
+        };
         let material = self.material_for_tools();
         match self.tool {
             Tool::Select => {
@@ -501,6 +589,14 @@ impl SandApp {
                 };
                 self.edit("add probe", |s| s.probes.push(p));
             }
+            Tool::Measure if start != end => {
+                use crate::scene::probes::ProbeSpec;
+                let p = ProbeSpec::Circle {
+                    center: start,
+                    radius: start.distance(end),
+                };
+                self.edit("add measurement circle", |s| s.probes.push(p));
+            }
             Tool::Plane if start != end => {
                 let mut w = wall(WallKind::Plane, &material);
                 w.point = Some(start);
@@ -574,6 +670,20 @@ impl SandApp {
                     DVec2::new(at, top),
                     Color32::from_rgb(230, 90, 220),
                 ),
+                ProbeSpec::Circle { center, radius } => {
+                let c = self.view.to_screen(rect, center);
+                let r = (radius * self.view.scale) as f32;
+                let colour = Color32::from_rgb(255, 220, 80);
+                painter.circle_stroke(c, r, Stroke::new(2.0, colour));
+                painter.text(
+                    c + egui::vec2(0.0, -r - 4.0),
+                    egui::Align2::CENTER_BOTTOM,
+                    format!("circle {}", self.doc.probes.iter().position(|q| q == p).unwrap_or(0)),
+                    egui::FontId::proportional(12.0),
+                    colour,
+                );
+                continue;
+            }
                 _ => continue,
             };
             painter.line_segment(
@@ -603,7 +713,7 @@ impl SandApp {
                         egui::StrokeKind::Middle,
                     );
                 }
-                Tool::Disc => {
+                Tool::Disc | Tool::Measure => {
                     painter.circle_stroke(a, a.distance(b), stroke);
                 }
                 _ => {

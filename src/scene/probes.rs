@@ -70,6 +70,16 @@ pub enum ProbeSpec {
         #[serde(default = "default_direction")]
         direction: DVec2,
     },
+    /// A measurement circle: porosity, coordination number, mean stress (Love-Weber) and mean
+    /// velocity of the discs inside.
+    Circle {
+        /// Centre (m).
+        center: DVec2,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// The unbalanced-force ratio (mean net force over mean contact force).
+    Unbalanced,
 }
 
 impl ProbeSpec {
@@ -83,6 +93,8 @@ impl ProbeSpec {
             ProbeSpec::Coordination => "coordination",
             ProbeSpec::WallForce { .. } => "wall_force",
             ProbeSpec::Front { .. } => "front",
+            ProbeSpec::Circle { .. } => "circle",
+            ProbeSpec::Unbalanced => "unbalanced",
         }
     }
 }
@@ -182,6 +194,16 @@ pub fn probes(scene: &Scene, discs: usize) -> Result<Vec<Probe>, SceneError> {
                     direction: direction.normalize(),
                 }
             }
+            ProbeSpec::Circle { center, radius } => {
+                if !(center.is_finite() && radius.is_finite() && radius > 0.0) {
+                    return Err(SceneError::invalid(
+                        at("radius"),
+                        format!("needs a finite centre and a positive radius, got {radius}"),
+                    ));
+                }
+                Probe::Circle { center, radius }
+            }
+            ProbeSpec::Unbalanced => Probe::Unbalanced,
         });
     }
     Ok(out)

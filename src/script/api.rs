@@ -475,5 +475,56 @@ pub fn register(lua: &Lua, raw: &Table, ctx: &Rc<Ctx>) -> mlua::Result<()> {
         let _ = v;
         validate_scene(lua, c)
     });
+    f!("circle", |lua, c, v| circle(c, v));
+    f!("measure", |lua, c, v| measure(lua, c, v));
     Ok(())
+}
+
+/// The centre and radius of a circle argument of `func`.
+fn circle_args(func: &str, v: Value) -> mlua::Result<(DVec2, f64)> {
+    let a = Args::new(
+        func,
+        v,
+        &["x", "y", "radius"],
+        "{x=0.1, y=0.05, radius=0.02}",
+    )?;
+    let (c, r) = (
+        DVec2::new(a.req_num("x")?, a.req_num("y")?),
+        a.req_num("radius")?,
+    );
+    if !(c.is_finite() && r.is_finite() && r > 0.0) {
+        return Err(api_err(format!(
+            "{func}: needs a finite centre and a positive radius, got radius {r}"
+        )));
+    }
+    Ok((c, r))
+}
+
+/// `sand.circle{x, y, radius}`: adds a measurement circle (a probe) to the scene; returns
+/// its probe number (1-based).
+fn circle(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
+    let (center, radius) = circle_args("sand.circle", v)?;
+    let mut s = ctx.scene.borrow_mut();
+    s.probes
+        .push(crate::scene::probes::ProbeSpec::Circle { center, radius });
+    Ok(s.probes.len())
+}
+
+/// `sand.measure{x, y, radius}`: what a measurement circle reads of the scene's present state
+/// (after `sand.run`, its end): porosity, coordination, sxx, syy, sxy, pressure (Pa), vx, vy
+/// (m/s), discs; and the unbalanced-force ratio of the whole scene, `unbalanced_ratio`.
+fn measure(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
+    const F: &str = "sand.measure";
+    let (center, radius) = circle_args(F, v)?;
+    let world = crate::scene::build(&ctx.scene.borrow())
+        .map_err(|e| api_err(format!("{F}: the scene does not build: {e}")))?;
+    let m = crate::sim::probes::measure_circle(&world, center, radius);
+    let t = lua.create_table()?;
+    for (name, value) in crate::sim::probes::CIRCLE_COLUMNS.iter().zip(m.row()) {
+        t.set(*name, value)?;
+    }
+    if let Some(r) = crate::sim::probes::unbalanced_ratio(&world) {
+        t.set("unbalanced_ratio", r)?;
+    }
+    Ok(t)
 }

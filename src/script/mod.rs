@@ -20,6 +20,7 @@ mod lattice;
 mod runner;
 mod sandbox;
 mod settings;
+mod show;
 mod walls;
 
 pub use api::{all_discs, bounds_of, empty_scene};
@@ -258,7 +259,7 @@ impl ScriptHost {
             lua.create_function(move |_, args: Variadic<Value>| {
                 let parts = args
                     .iter()
-                    .map(|v| v.to_string())
+                    .map(show::show)
                     .collect::<mlua::Result<Vec<String>>>()?;
                 c.print(parts.join("\t"));
                 Ok(())

@@ -4,7 +4,7 @@
 
 use super::Ctx;
 use super::args::{Args, api_err, type_of};
-use crate::run::{Goal, run as run_world};
+use crate::run::{Goal, run_until as run_world};
 use crate::scene::validate::validate;
 use crate::scene::{Scene, SceneError, build, state};
 use crate::sim::SimError;
@@ -32,10 +32,18 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
     let a = Args::new(
         F,
         v,
-        &["time", "steps", "to"],
-        "sand.run{time=0.5} or sand.run{steps=1000}",
+        &["time", "steps", "to", "until_ratio"],
+        "sand.run{time=0.5}, sand.run{steps=1000} or sand.run{until_ratio=1e-4, time=5}",
     )?;
     let (time, steps, until) = (a.num("time")?, a.uint("steps")?, a.num("to")?);
+    let ratio = a.num("until_ratio")?;
+    if let Some(x) = ratio
+        && !(x.is_finite() && x > 0.0)
+    {
+        return Err(api_err(format!(
+            "{F}: `until_ratio` must be a positive number, got {x}"
+        )));
+    }
     let scene = ctx.scene.borrow().clone();
     let mut world = build(&scene).map_err(|e| match e {
         SceneError::Sim(SimError::Diverged(d)) => {
@@ -61,10 +69,14 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
     let n = goal.steps_from(&world);
     let start = Instant::now();
     let guard = &ctx.guard;
+    let settled = |w: &crate::sim::World| {
+        ratio.is_some_and(|x| crate::sim::probes::unbalanced_ratio(w).is_some_and(|r| r < x))
+    };
     let result = run_world::<RunEnd>(
         &mut world,
         n,
         STOP_EVERY,
+        settled,
         |_, _| {
             if guard.stop_requested() {
                 Err(RunEnd::Stopped)
@@ -102,6 +114,12 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
     t.set("contacts", summary.contacts)?;
     t.set("kinetic_energy", summary.kinetic_energy)?;
     t.set("dt", world.settings.dt)?;
+    if let Some(r) = crate::sim::probes::unbalanced_ratio(&world) {
+        t.set("unbalanced_ratio", r)?;
+    }
+    if ratio.is_some() {
+        t.set("settled", settled(&world))?;
+    }
     Ok(t)
 }
 

@@ -57,6 +57,16 @@ pub enum Probe {
         /// Unit direction of the flow.
         direction: DVec2,
     },
+    /// A measurement circle (PFC's): porosity, coordination number, mean stress tensor and
+    /// mean velocity of the discs inside (see [`measure_circle`]).
+    Circle {
+        /// Centre (m).
+        center: DVec2,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// The unbalanced-force ratio ([`unbalanced_ratio`]): how far from equilibrium.
+    Unbalanced,
 }
 
 impl Probe {
@@ -70,6 +80,8 @@ impl Probe {
             Probe::Coordination => "coordination",
             Probe::WallForce { .. } => "wall_force",
             Probe::Front { .. } => "front",
+            Probe::Circle { .. } => "circle",
+            Probe::Unbalanced => "unbalanced",
         }
     }
 
@@ -87,6 +99,8 @@ impl Probe {
                 .map(String::from)
                 .to_vec(),
             Probe::Front { .. } => vec!["front".into()],
+            Probe::Circle { .. } => CIRCLE_COLUMNS.map(String::from).to_vec(),
+            Probe::Unbalanced => vec!["ratio".into()],
         }
     }
 
@@ -246,6 +260,157 @@ impl Recorder {
                     .fold(f64::NEG_INFINITY, f64::max);
                 vec![front]
             }
+            Probe::Circle { center, radius } => measure_circle(w, center, radius).row().to_vec(),
+            Probe::Unbalanced => vec![unbalanced_ratio(w).unwrap_or(f64::NAN)],
         }
     }
+}
+
+/// Columns of a measurement circle's sample, in the order of [`CircleMeasure::row`].
+pub const CIRCLE_COLUMNS: [&str; 9] = [
+    "porosity",
+    "coordination",
+    "sxx",
+    "syy",
+    "sxy",
+    "pressure",
+    "vx",
+    "vy",
+    "discs",
+];
+
+/// What a measurement circle reads of the discs whose centres lie in it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CircleMeasure {
+    /// Void fraction of the circle: one less the area of the discs inside it (each disc's
+    /// exact intersection with the circle) over the circle's area.
+    pub porosity: f64,
+    /// Contacts per disc (centre inside), each disc-disc contact counting once for each of
+    /// its discs inside and each wall contact once; NaN without a disc.
+    pub coordination: f64,
+    /// Mean stress (Pa, i.e. N/m over the unit thickness), tension positive, Love-Weber:
+    /// `sigma = (1/A) sum_p sum_c (x_c - x_p) (x) f_c`, over the discs `p` whose centre is in
+    /// the circle of area `A` and their contacts `c` at `x_c`, `f_c` the force on `p`; the
+    /// symmetric part (`[xx, yy, xy]`). A disc-disc contact with both discs inside adds its
+    /// branch vector times its force.
+    pub stress: [f64; 3],
+    /// Mean velocity of the discs inside (m/s), NaN without a disc.
+    pub velocity: DVec2,
+    /// Discs whose centre is inside.
+    pub discs: usize,
+}
+
+impl CircleMeasure {
+    /// The values as [`CIRCLE_COLUMNS`] names them; `pressure` is `-(sxx + syy) / 2`,
+    /// positive in compression.
+    pub fn row(&self) -> [f64; 9] {
+        let [xx, yy, xy] = self.stress;
+        [
+            self.porosity,
+            self.coordination,
+            xx,
+            yy,
+            xy,
+            -0.5 * (xx + yy),
+            self.velocity.x,
+            self.velocity.y,
+            self.discs as f64,
+        ]
+    }
+}
+
+/// Area of the intersection of a disc of radius `r` and a circle of radius `big`, their
+/// centres `d` apart (the lens of two circles).
+pub fn lens_area(d: f64, r: f64, big: f64) -> f64 {
+    if d >= r + big {
+        return 0.0;
+    }
+    if d <= (big - r).abs() {
+        let m = r.min(big);
+        return std::f64::consts::PI * m * m;
+    }
+    let a = ((d * d + r * r - big * big) / (2.0 * d * r)).clamp(-1.0, 1.0);
+    let b = ((d * d + big * big - r * r) / (2.0 * d * big)).clamp(-1.0, 1.0);
+    let k = (-d + r + big) * (d + r - big) * (d - r + big) * (d + r + big);
+    r * r * a.acos() + big * big * b.acos() - 0.5 * k.max(0.0).sqrt()
+}
+
+/// The force of contact `c` on its disc `c.i`: the normal force along the normal (from `j`
+/// to `i`) and the tangential force along the normal's perpendicular.
+fn contact_force(c: &super::contact::Contact) -> DVec2 {
+    c.normal * c.fn_ + c.normal.perp() * c.ft
+}
+
+/// Measures the circle of centre `center` and radius `radius` (see [`CircleMeasure`]).
+pub fn measure_circle(w: &World, center: DVec2, radius: f64) -> CircleMeasure {
+    let d = &w.discs;
+    let area = std::f64::consts::PI * radius * radius;
+    let inside = |i: usize| d.pos[i].distance_squared(center) <= radius * radius;
+    let (mut solid, mut n, mut vel) = (0.0, 0usize, DVec2::ZERO);
+    for i in 0..d.len() {
+        solid += lens_area(d.pos[i].distance(center), d.radius[i], radius);
+        if inside(i) {
+            n += 1;
+            vel += d.vel[i];
+        }
+    }
+    let (mut ends, mut s) = (0usize, [0.0f64; 4]);
+    let mut add = |arm: DVec2, f: DVec2| {
+        s[0] += arm.x * f.x;
+        s[1] += arm.y * f.y;
+        s[2] += arm.x * f.y;
+        s[3] += arm.y * f.x;
+    };
+    for c in w.disc_contacts() {
+        let (i, j) = (c.i as usize, c.j as usize);
+        let f = contact_force(c);
+        if inside(i) {
+            ends += 1;
+            add(c.point - d.pos[i], f);
+        }
+        if inside(j) {
+            ends += 1;
+            add(c.point - d.pos[j], -f);
+        }
+    }
+    for c in &w.wall_contacts {
+        let i = c.i as usize;
+        if inside(i) {
+            ends += 1;
+            add(c.point - d.pos[i], contact_force(c));
+        }
+    }
+    let per_disc = |x: f64| if n > 0 { x / n as f64 } else { f64::NAN };
+    CircleMeasure {
+        porosity: 1.0 - solid / area,
+        coordination: per_disc(ends as f64),
+        stress: [s[0] / area, s[1] / area, 0.5 * (s[2] + s[3]) / area],
+        velocity: DVec2::new(per_disc(vel.x), per_disc(vel.y)),
+        discs: n,
+    }
+}
+
+/// The unbalanced-force ratio: the mean magnitude of the net force on the free discs (what
+/// the last evaluation left unbalanced: contacts, gravity and damping) over the mean
+/// magnitude of the contact forces (disc-disc and disc-wall). It tends to zero as a sample
+/// settles (PFC's usual criterion is 1e-5 to 1e-3); `None` when there is no contact or no
+/// free disc, where the ratio means nothing.
+pub fn unbalanced_ratio(w: &World) -> Option<f64> {
+    let d = &w.discs;
+    let (mut net, mut free) = (0.0, 0usize);
+    for i in 0..d.len() {
+        if !d.is_fixed(i) {
+            net += d.force[i].length();
+            free += 1;
+        }
+    }
+    let (mut total, mut count) = (0.0, 0usize);
+    for c in w.disc_contacts().iter().chain(&w.wall_contacts) {
+        total += contact_force(c).length();
+        count += 1;
+    }
+    if free == 0 || count == 0 || total <= 0.0 {
+        return None;
+    }
+    Some((net / free as f64) / (total / count as f64))
 }
