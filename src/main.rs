@@ -34,6 +34,9 @@ struct Cli {
     /// GUI: pause the run when its time reaches this (s).
     #[arg(long, value_name = "T")]
     pause_at: Option<f64>,
+    /// GUI: show the displacements from the scene's start (arrows to scale).
+    #[arg(long)]
+    displacements: bool,
     /// Threads for the simulation (default: one per core). Results are the same to the bit
     /// whatever the number.
     #[arg(long, global = true, value_name = "N")]
@@ -314,7 +317,10 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         let ratio = sand::sim::probes::unbalanced_ratio(&world)
             .map_or("none (no contact)".to_string(), |r| format!("{r:.3e}"));
         if settled(&world) {
-            println!("settled: unbalanced-force ratio {ratio} < {x:e} at t = {:.6} s", world.time);
+            println!(
+                "settled: unbalanced-force ratio {ratio} < {x:e} at t = {:.6} s",
+                world.time
+            );
         } else {
             println!(
                 "not settled: unbalanced-force ratio {ratio}, not below {x:e}, at the end of the run \
@@ -395,6 +401,7 @@ fn script(args: &ScriptArgs) -> Result<(), Failure> {
             scene: args.out.clone().unwrap_or_else(|| args.script.clone()),
             time: args.time,
             steps: args.steps,
+            until_ratio: None,
             final_state: args.final_state.clone(),
             every: None,
             out: None,
@@ -413,10 +420,14 @@ fn gui(
     play: bool,
     forces: bool,
     pause_at: Option<f64>,
+    displacements: bool,
 ) -> Result<(), Failure> {
     let mut app = SandApp::with_default_scene();
     if let Some(p) = scene {
         app.open(p);
+    }
+    if displacements {
+        app.set_reference();
     }
     app.overlays.forces = forces;
     app.pause_at = pause_at;
@@ -442,7 +453,13 @@ fn main() -> ExitCode {
         }
     }
     let outcome = match cli.command {
-        None => gui(cli.scene.as_deref(), cli.play, cli.forces, cli.pause_at),
+        None => gui(
+            cli.scene.as_deref(),
+            cli.play,
+            cli.forces,
+            cli.pause_at,
+            cli.displacements,
+        ),
         Some(Command::Bench(args)) => bench(&args),
         Some(Command::Run(args)) => {
             load(&args.scene).and_then(|s| run_scene(&s, &args.scene.display().to_string(), &args))

@@ -563,10 +563,12 @@ fn frames_never_wait_on_a_held_runner() {
     assert!(h.state().loaded);
     let (release, held) = std::sync::mpsc::channel::<()>();
     let (entered_tx, entered) = std::sync::mpsc::channel::<f64>();
-    assert!(h.state().runner.send(Command::Call(Box::new(move |w| {
-        let _ = entered_tx.send(w.map_or(f64::NAN, |w| w.time));
-        let _ = held.recv();
-    }))));
+    assert!(h.state().runner.send(Command::Call(Box::new(
+        move |w: Option<&mut sand::sim::World>| {
+            let _ = entered_tx.send(w.map_or(f64::NAN, |w| w.time));
+            let _ = held.recv();
+        }
+    ))));
     // The runner takes the command between two batches; from then on it is held.
     let t_held = entered
         .recv_timeout(Duration::from_secs(30))
@@ -598,9 +600,9 @@ fn a_runner_panic_is_reported_and_play_works_again() {
         wait_until(&mut h, Duration::from_secs(5), |a| time(a) > 0.0),
         "the run starts"
     );
-    assert!(h.state().runner.send(Command::Call(Box::new(|_| {
-        panic!("the runner was asked to panic (test)")
-    }))));
+    assert!(h.state().runner.send(Command::Call(Box::new(
+        |_: Option<&mut sand::sim::World>| { panic!("the runner was asked to panic (test)") }
+    ))));
     assert!(
         wait_until(&mut h, Duration::from_secs(5), |a| a
             .messages
@@ -854,20 +856,29 @@ fn new_document_forgets_the_old_scenes_layers_tracking_and_reference() {
     let p = h.state().snapshot.clone().unwrap().pos[5];
     let at = screen(&h, p);
     click_at(&mut h, at);
-    assert_eq!(h.state().tracked, Some(5), "a click on a disc of the run tracks it");
+    assert_eq!(
+        h.state().tracked,
+        Some(5),
+        "a click on a disc of the run tracks it"
+    );
     assert!(!h.state().layers.is_empty() && !h.state().reference.is_empty());
-    assert!(h.query_by_label("tracking disc 5").is_some());
+    h.step();
+    assert!(h.state().plotted.iter().any(|p| p.title == "disc 5: speed"));
     menu(&mut h, "File", "New");
     let a = h.state();
     assert!(a.layers.is_empty(), "the layers go with the old scene");
-    assert_ne!(a.colour, ColourMode::Layer, "no colouring by layers that are gone");
+    assert_ne!(
+        a.colour,
+        ColourMode::Layer,
+        "no colouring by layers that are gone"
+    );
     assert!(a.reference.is_empty(), "the displacements' reference goes");
     assert_eq!(a.tracked, None, "no disc is tracked in the new scene");
     assert!(a.track_path.is_empty() && a.series.time.is_empty());
     assert_eq!(a.selection, Selection::None);
     assert!(a.runner.probes().lock().unwrap().times.is_empty());
     h.step();
-    assert!(h.query_by_label("tracking disc 5").is_none());
+    assert!(!h.state().plotted.iter().any(|p| p.title.contains("disc 5")));
     // Fill the new scene: its discs are drawn in their material, with no ring.
     click(&mut h, "Fill");
     let c = h.state().canvas_rect.center();
@@ -897,19 +908,34 @@ fn displacements_say_when_there_is_no_reference_and_are_drawn_to_scale() {
     run_to(&mut h, 0.12);
     let d = h.state().drawn.clone();
     assert!(d.displacements > 0, "displacements drawn");
-    assert!(d.notes.is_empty(), "no note once a reference is set: {:?}", d.notes);
+    assert!(
+        d.notes.is_empty(),
+        "no note once a reference is set: {:?}",
+        d.notes
+    );
     // The falling disc moved ~6 cm, hundreds of pixels: its arrow is still short.
     assert!(
         d.longest_arrow_px >= 14.0 && d.longest_arrow_px <= 40.5,
         "arrows scaled to a readable length: {} px",
         d.longest_arrow_px
     );
-    assert!(d.keys.iter().any(|k| k == "displacement arrows (m)"), "{:?}", d.keys);
+    assert!(
+        d.keys.iter().any(|k| k == "displacement arrows (m)"),
+        "{:?}",
+        d.keys
+    );
     click(&mut h, "as colour");
     h.step();
     let d = h.state().drawn.clone();
-    assert!(d.keys.iter().any(|k| k == "displacement (m)"), "{:?}", d.keys);
-    assert!(d.displacements > 0 && d.longest_arrow_px == 0.0, "colour, not arrows");
+    assert!(
+        d.keys.iter().any(|k| k == "displacement (m)"),
+        "{:?}",
+        d.keys
+    );
+    assert!(
+        d.displacements > 0 && d.longest_arrow_px == 0.0,
+        "colour, not arrows"
+    );
 }
 
 /// Defect 3: every colouring and every overlay has a key, with its unit.
@@ -931,7 +957,9 @@ fn every_colouring_and_overlay_has_a_key_with_its_unit() {
     click(&mut h, "Set layers");
     h.step();
     assert!(
-        keys(&h).iter().any(|k| k.starts_with("layer (bands of 2.000 cm)")),
+        keys(&h)
+            .iter()
+            .any(|k| k.starts_with("layer (bands of 2.000 cm)")),
         "{:?}",
         keys(&h)
     );
@@ -975,7 +1003,10 @@ fn probe_export_says_what_it_did_in_the_status_bar() {
     assert!(notice.starts_with("wrote 1 probe series"), "{notice}");
     assert!(h.state().messages.is_empty(), "{:?}", h.state().messages);
     h.step();
-    assert!(h.query_by_label(&notice).is_some(), "the status bar shows it");
+    assert!(
+        h.query_by_label(&notice).is_some(),
+        "the status bar shows it"
+    );
     assert!(h.query_by_label("Problems").is_none());
     assert!(std::fs::read_dir(&dir).unwrap().count() >= 1);
     let _ = std::fs::remove_dir_all(&dir);
@@ -990,19 +1021,33 @@ fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
     run_to(&mut h, 0.08);
     let s = h.state().snapshot.clone().unwrap();
     let (links, wall_links) = (s.links.len(), s.wall_links.len());
-    assert!(links > 10 && wall_links > 5, "a settled lattice: {links}, {wall_links}");
+    assert!(
+        links > 10 && wall_links > 5,
+        "a settled lattice: {links}, {wall_links}"
+    );
     assert!(h.query_by_label("Reset to t = 0").is_some());
     click(&mut h, "Disc");
     let at = screen(&h, DVec2::new(0.015, 0.09));
     click_at(&mut h, at);
-    let doc = &h.state().doc;
-    assert_eq!(doc.discs.len(), s.pos.len() + 1, "the disc is added to the run's state");
-    let st = doc.state.as_ref().expect("the run's state");
+    let doc = h.state().doc.clone();
+    assert_eq!(
+        doc.discs.len(),
+        s.pos.len() + 1,
+        "the disc is added to the run's state"
+    );
+    let st = doc.state.clone().expect("the run's state");
     assert_eq!(st.contacts.len(), links, "the disc-disc history is kept");
-    assert_eq!(st.wall_contacts.len(), wall_links, "the disc-wall history is kept");
+    assert_eq!(
+        st.wall_contacts.len(),
+        wall_links,
+        "the disc-wall history is kept"
+    );
     h.step();
     let label = format!("Reset to t = {:.4} s", st.time);
-    assert!(h.query_by_label(&label).is_some(), "Reset names its target: {label}");
+    assert!(
+        h.query_by_label(&label).is_some(),
+        "Reset names its target: {label}"
+    );
     // The state saves with its contacts, and plays on.
     let path = temp_dir().join("edited_paused.json");
     h.state_mut().save_to(path.clone());
@@ -1065,7 +1110,10 @@ fn an_initial_overlap_names_the_wall_and_its_segment() {
         label.rect()
     );
     assert!(h.query_by_label("dt = 0.000e0 s").is_none());
-    assert!(h.query_by_label("dt: – (the scene does not build)").is_some());
+    assert!(
+        h.query_by_label("dt: – (the scene does not build)")
+            .is_some()
+    );
 }
 
 /// Defect 6: a plane shows its solid side.
@@ -1079,15 +1127,19 @@ fn a_plane_is_hatched_on_its_solid_side() {
     scene.walls.push(plane);
     let mut h = harness(scene);
     h.step();
-    assert!(h.state().drawn.plane_hatches > 10, "{}", h.state().drawn.plane_hatches);
+    assert!(
+        h.state().drawn.plane_hatches > 10,
+        "{}",
+        h.state().drawn.plane_hatches
+    );
 }
 
 /// Defect 7: a shipped example is never overwritten by Save.
 #[test]
 fn a_shipped_example_is_never_overwritten() {
     let _serial = serial();
-    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets/scenes/column_collapse.json");
+    let example =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/column_collapse.json");
     let bytes = std::fs::read(&example).unwrap();
     let mut h = harness(small_scene());
     open_typed(&mut h, &example.display().to_string());
@@ -1105,7 +1157,10 @@ fn a_shipped_example_is_never_overwritten() {
     }
     assert!(after == bytes, "Save overwrote the shipped example");
     assert!(
-        h.state().messages.iter().any(|m| m.contains("shipped example")),
+        h.state()
+            .messages
+            .iter()
+            .any(|m| m.contains("shipped example")),
         "{:?}",
         h.state().messages
     );
@@ -1115,7 +1170,10 @@ fn a_shipped_example_is_never_overwritten() {
         "{} * (a shipped example: Save writes a new file)",
         example.display()
     );
-    assert!(h.query_by_label(&status).is_some(), "the status bar says it");
+    assert!(
+        h.query_by_label(&status).is_some(),
+        "the status bar says it"
+    );
 }
 
 /// Defect 8: plots name both axes with units, profiles stand height up, the tracked plots
@@ -1178,9 +1236,33 @@ fn plots_name_their_axes_and_the_canvas_keeps_its_framing() {
         .find(|p| p.title.contains("flow depth profile"))
         .unwrap();
     assert_eq!(depth.y_label, "flow depth (m)");
-    let energy = plotted.iter().find(|p| p.title.ends_with(": energy")).unwrap();
-    assert_eq!(energy.curves.len(), 4, "its legend row names the four curves");
-    assert!(!plotted.iter().any(|p| p.title.contains("disc")), "no tracked plot yet");
+    let energy = plotted
+        .iter()
+        .find(|p| p.title.ends_with(": energy"))
+        .unwrap();
+    assert_eq!(
+        energy.curves.len(),
+        4,
+        "its legend row names the four curves"
+    );
+    assert!(
+        !plotted.iter().any(|p| p.title.contains("disc")),
+        "no tracked plot yet"
+    );
+    // Opening the console narrows the canvas: what was in view stays in view.
+    let rect = h.state().canvas_rect;
+    let before = h.state().view.visible(rect);
+    click(&mut h, "console");
+    h.run_steps(3);
+    assert!(h.state().canvas_rect.width() < rect.width() - 100.0);
+    let after = h.state().view.visible(h.state().canvas_rect);
+    assert!(
+        after.0.x <= before.0.x + eps
+            && after.0.y <= before.0.y + eps
+            && after.1.x >= before.1.x - eps
+            && after.1.y >= before.1.y - eps,
+        "with the console open, what was in view stays in view: {before:?} then {after:?}"
+    );
 }
 
 /// Defect 9: the rate of steps is not shown while paused.
@@ -1211,7 +1293,10 @@ fn the_console_prints_tables_by_their_contents() {
         "{:?}",
         h.state().console.lines
     );
-    console_line(&mut h, "local t = {} for k = 1, 100000 do t[k] = k end print(t)");
+    console_line(
+        &mut h,
+        "local t = {} for k = 1, 100000 do t[k] = k end print(t)",
+    );
     assert!(
         wait_until(&mut h, Duration::from_secs(10), |a| a
             .console
@@ -1263,7 +1348,9 @@ fn run_until_ratio_settles_then_pauses() {
     click(&mut h, "Run until ratio <");
     assert!(
         wait_until(&mut h, Duration::from_secs(60), |a| a.loaded
-            && a.snapshot.as_ref().is_some_and(|s| !s.playing && s.time > 0.0)),
+            && a.snapshot
+                .as_ref()
+                .is_some_and(|s| !s.playing && s.time > 0.0)),
         "the run pauses by itself"
     );
     let s = h.state().snapshot.clone().unwrap();
@@ -1286,16 +1373,29 @@ fn snapping_catches_a_wall_corner_unless_alt_is_held() {
     let far = h.state().canvas_rect.center() + vec2(-100.0, -150.0);
     drag(&mut h, near, far);
     let w = h.state().doc.walls.last().unwrap().clone();
-    assert_eq!(w.a, Some(DVec2::new(0.1, 0.0)), "the end snapped to the box's corner");
+    assert_eq!(
+        w.a,
+        Some(DVec2::new(0.1, 0.0)),
+        "the end snapped to the box's corner"
+    );
     h.hover_at(far);
     h.step();
-    assert!(h.query_by_label_contains("x = ").is_some(), "the cursor readout");
+    assert!(
+        h.query_by_label_contains("x = ").is_some(),
+        "the cursor readout"
+    );
     // With Alt held, the press lands where it is.
-    h.input_mut().modifiers = Modifiers::ALT;
+    h.event(Event::ModifiersChanged(Modifiers::ALT));
     drag(&mut h, near, far);
-    h.input_mut().modifiers = Modifiers::NONE;
+    h.event(Event::ModifiersChanged(Modifiers::NONE));
+    h.step();
     let w = h.state().doc.walls.last().unwrap().clone();
-    assert_near(w.a.unwrap(), world(&h, near), tiny(&h), "Alt holds snapping off");
+    assert_near(
+        w.a.unwrap(),
+        world(&h, near),
+        tiny(&h),
+        "Alt holds snapping off",
+    );
 }
 
 /// Issue 11 in the GUI: the Measure tool places a measurement circle, drawn and recorded.
@@ -1320,5 +1420,10 @@ fn the_measure_tool_places_a_measurement_circle() {
     let rec = h.state().runner.probes().lock().unwrap().clone();
     let last = rec.samples[0].last().unwrap();
     assert!(last[0] > 0.0 && last[0] < 1.0, "a porosity: {}", last[0]);
-    assert!(h.state().plotted.iter().any(|p| p.title.contains("porosity")));
+    assert!(
+        h.state()
+            .plotted
+            .iter()
+            .any(|p| p.title.contains("porosity"))
+    );
 }

@@ -30,7 +30,11 @@ fn lens_area_closed_forms() {
     assert_eq!(lens_area(1.3, r, 1.0), 0.0, "tangent outside");
     let want = r * r * (2.0 * PI / 3.0 - 3f64.sqrt() / 2.0);
     // Rounding of a few operations on numbers of order r^2.
-    assert!((lens_area(r, r, r) - want).abs() < 1e-15, "{}", lens_area(r, r, r));
+    assert!(
+        (lens_area(r, r, r) - want).abs() < 1e-15,
+        "{}",
+        lens_area(r, r, r)
+    );
     // Half of a small disc whose centre lies on a huge circle: about half its area.
     let half = lens_area(1000.0, 1e-3, 1000.0);
     assert!((half / (0.5 * PI * 1e-6) - 1.0).abs() < 1e-5, "{half}");
@@ -78,11 +82,11 @@ fn a_regular_lattice_has_the_porosity_and_coordination_of_its_closed_form() {
         }
     }
     assert!(
-        (mean - want).abs() < 1e-4,
+        (mean - want).abs() < 2e-5,
         "mean porosity {mean}, closed form {want}"
     );
     assert!(
-        worst_single > 4e-3,
+        worst_single > 5e-4,
         "a single circle deviates (so the average is what is tested): {worst_single}"
     );
     // Overlapping by 1e-4 of the spacing, each disc touches its four neighbours and no
@@ -129,7 +133,11 @@ fn the_stress_of_a_pile_at_rest_balances_its_weight() {
     )
     .unwrap();
     let ratio = unbalanced_ratio(&world).unwrap();
-    assert!(ratio < 1e-5, "settled within {} steps: {ratio}", summary.steps);
+    assert!(
+        ratio < 1e-5,
+        "settled within {} steps: {ratio}",
+        summary.steps
+    );
     // Without damping, the discs' net forces are exactly contacts and weight.
     world.settings.damping = sand::sim::Damping::None;
     world.step().unwrap();
@@ -143,6 +151,10 @@ fn the_stress_of_a_pile_at_rest_balances_its_weight() {
         .map(|p| d.pos[p].y.abs() * d.force[p].y.abs())
         .sum();
     let got = m.stress[1] * area;
+    eprintln!(
+        "pile: {} steps, ratio {ratio:.2e}; A sigma_yy {got:.6e}, -sum m g y {:.6e}, bound {bound:.2e}",
+        summary.steps, -weight_moment
+    );
     // Rounding: sums of ~100 terms of order the weight's moment.
     let rounding = 1e-12 * weight_moment;
     assert!(
@@ -150,7 +162,10 @@ fn the_stress_of_a_pile_at_rest_balances_its_weight() {
         "A sigma_yy = {got:e}, -sum m g y = {:e}, unbalanced bound {bound:e}",
         -weight_moment
     );
-    assert!(bound < 1e-3 * weight_moment, "the bound is tight: {bound:e}");
+    assert!(
+        bound < 1e-3 * weight_moment,
+        "the bound is tight: {bound:e}"
+    );
     // Compression: the pressure is positive.
     assert!(m.row()[5] > 0.0);
 }
@@ -182,8 +197,15 @@ fn sand_run_until_ratio_stops_when_settled() {
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
-    assert!(stdout.contains("settled: unbalanced-force ratio"), "{stdout}");
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("settled: unbalanced-force ratio"),
+        "{stdout}"
+    );
     // It stopped well before the 20 s bound.
     let time: f64 = stdout
         .lines()
@@ -206,6 +228,10 @@ fn sand_run_until_ratio_stops_when_settled() {
              print(m.discs, m.coordination > 0, m.porosity > 0.9)",
         )
         .unwrap();
-    assert_eq!(lines, ["true\ttrue\ttrue", "1", "6\ttrue\ttrue"], "{lines:?}");
+    assert_eq!(
+        lines,
+        ["true\ttrue\ttrue", "1", "6\ttrue\ttrue"],
+        "{lines:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Renders the default scene mid-run (paused at t = 0.35 s, the flow on the slope) with force
-# chains on, in a real window under Xvfb, saves a PNG and checks that it is not blank.
+# chains, the displacements since the start (arrows to scale) and a measurement circle on the
+# slope, each overlay with its key, in a real window under Xvfb; saves a PNG and checks that it
+# is not blank.
 # Usage: tests/screenshot.sh [OUT.png]. Installs what it needs (Debian packages) when run as root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,12 +25,17 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 cargo build --release --quiet
+# The default scene with a measurement circle where the flow passes.
+tour=target/tour.json
+printf '%s\n' 'sand.load("assets/scenes/debris_spline.json")' \
+    'sand.circle{x = 0.25, y = 0.215, radius = 0.04}' > target/tour.lua
+target/release/sand script target/tour.lua --out "$tour" >/dev/null
 export XDG_RUNTIME_DIR
 XDG_RUNTIME_DIR=$(mktemp -d)
 log=$(mktemp)
 rm -f "$out"
 xvfb-run -a -s "-screen 0 1280x800x24" bash -c '
-    target/release/sand --play --forces --pause-at 0.35 > "$1" 2>&1 &
+    target/release/sand "$3" --play --forces --displacements --pause-at 0.35 > "$1" 2>&1 &
     pid=$!
     for _ in $(seq 1 600); do
         grep -q "paused at" "$1" && break
@@ -38,7 +45,7 @@ xvfb-run -a -s "-screen 0 1280x800x24" bash -c '
     sleep 3
     import -window root "$2"
     kill $pid 2>/dev/null || true
-' _ "$log" "$out"
+' _ "$log" "$out" "$tour"
 
 grep -q "paused at" "$log" || { echo "screenshot: the run never reached t = 0.35 s"; cat "$log"; exit 1; }
 [ -s "$out" ] || { echo "screenshot: no image"; exit 1; }

@@ -275,7 +275,8 @@ impl Keys<'_> {
         );
         self.at.y += r.height() + 6.0;
         self.titles.push(title.to_string());
-        r.shrink2(Vec2::new(6.0, 0.0)).translate(Vec2::new(0.0, 18.0))
+        r.shrink2(Vec2::new(6.0, 0.0))
+            .translate(Vec2::new(0.0, 18.0))
     }
 
     /// A colour bar of [`ramp`] from `lo` to `hi`.
@@ -410,9 +411,9 @@ pub fn paint(
         } else {
             match input.colour {
                 ColourMode::Material => PALETTE[snap.material[i] as usize % PALETTE.len()],
-                ColourMode::Speed => ramp(
-                    snap.vel.get(i).map_or(0.0, |v| v.length()) / vmax.max(1e-300),
-                ),
+                ColourMode::Speed => {
+                    ramp(snap.vel.get(i).map_or(0.0, |v| v.length()) / vmax.max(1e-300))
+                }
                 ColourMode::Radius => ramp((snap.radius[i] - rmin) / (rmax - rmin).max(1e-300)),
                 ColourMode::Layer => {
                     LAYERS[*input.layers.get(i).unwrap_or(&0) as usize % LAYERS.len()]
@@ -465,7 +466,11 @@ pub fn paint(
                                     "band {k}, {} to {} up{}",
                                     quantity(k as f64 * band, "m"),
                                     quantity((k + 1) as f64 * band, "m"),
-                                    if k + 1 == LAYERS.len() { ", repeats" } else { "" }
+                                    if k + 1 == LAYERS.len() {
+                                        ", repeats"
+                                    } else {
+                                        ""
+                                    }
                                 ),
                             )
                         })
@@ -560,12 +565,7 @@ pub fn paint(
             );
             drawn.chains += 1;
         }
-        keys.ramp(
-            "force chains: normal force (N), width too",
-            0.0,
-            fmax,
-            "N",
-        );
+        keys.ramp("force chains: normal force (N), width too", 0.0, fmax, "N");
     }
     let rmax_px = rmax.max(0.0) * view.scale;
     if input.overlays.velocities && n > 0 {
@@ -683,9 +683,22 @@ fn hatch(painter: &Painter, rect: Rect, a: Pos2, b: Pos2, normal: DVec2, colour:
     let clip = rect.expand(20.0);
     // Only the stretch that crosses the canvas: a plane reaches far beyond it.
     let along = |q: Pos2| (q - a).dot(u);
-    let corners = [clip.left_top(), clip.right_top(), clip.left_bottom(), clip.right_bottom()];
-    let lo = corners.iter().map(|&q| along(q)).fold(f32::INFINITY, f32::min).max(0.0);
-    let hi = corners.iter().map(|&q| along(q)).fold(f32::NEG_INFINITY, f32::max).min(len);
+    let corners = [
+        clip.left_top(),
+        clip.right_top(),
+        clip.left_bottom(),
+        clip.right_bottom(),
+    ];
+    let lo = corners
+        .iter()
+        .map(|&q| along(q))
+        .fold(f32::INFINITY, f32::min)
+        .max(0.0);
+    let hi = corners
+        .iter()
+        .map(|&q| along(q))
+        .fold(f32::NEG_INFINITY, f32::max)
+        .min(len);
     let mut count = 0;
     let mut s = (lo / 14.0).ceil() * 14.0;
     while s <= hi && count < 4000 {

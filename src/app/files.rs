@@ -149,7 +149,9 @@ impl SandApp {
     }
 
     fn ask_open_path(&mut self) -> Option<PathBuf> {
-        self.ask_path("opening", |d| d.add_filter("sand scene", &["json"]).pick_file())
+        self.ask_path("opening", |d| {
+            d.add_filter("sand scene", &["json"]).pick_file()
+        })
     }
 
     /// The typed path, or else the one the user picks in `dialog`; with neither, says what

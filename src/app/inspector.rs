@@ -22,10 +22,20 @@ fn point(ui: &mut Ui, label: &str, p: &mut DVec2) -> bool {
     ui.horizontal(|ui| {
         ui.label(label);
         let a = ui
-            .add(DragValue::new(&mut p.x).speed(1e-4).max_decimals(6).prefix("x "))
+            .add(
+                DragValue::new(&mut p.x)
+                    .speed(1e-4)
+                    .max_decimals(6)
+                    .prefix("x "),
+            )
             .changed();
         let b = ui
-            .add(DragValue::new(&mut p.y).speed(1e-4).max_decimals(6).prefix("y "))
+            .add(
+                DragValue::new(&mut p.y)
+                    .speed(1e-4)
+                    .max_decimals(6)
+                    .prefix("y "),
+            )
             .changed();
         a || b
     })
@@ -82,7 +92,10 @@ fn geometry(ui: &mut Ui, w: &mut WallSpec) -> bool {
                     *n = DVec2::from_angle(angle);
                     changed = true;
                 }
-                ui.label(format!("normal ({:.4}, {:.4}), towards the free side", n.x, n.y));
+                ui.label(format!(
+                    "normal ({:.4}, {:.4}), towards the free side",
+                    n.x, n.y
+                ));
             }
         }
     }
@@ -314,7 +327,13 @@ impl SandApp {
                 changed |= number(ui, "  centre y (m)", &mut c.y, 1e-4);
                 changed |= number(ui, "  radius (m)", &mut r, 1e-4);
                 if changed && !self.loaded && r > 0.0 {
-                    edited = Some((k, ProbeSpec::Circle { center: c, radius: r }));
+                    edited = Some((
+                        k,
+                        ProbeSpec::Circle {
+                            center: c,
+                            radius: r,
+                        },
+                    ));
                 }
             }
         }

@@ -305,8 +305,7 @@ impl SandApp {
             Some((old, lo, hi)) if old.size() != rect.size() => {
                 let size = (hi - lo).max(DVec2::splat(1e-12));
                 self.view.center = 0.5 * (lo + hi);
-                self.view.scale =
-                    (rect.width() as f64 / size.x).min(rect.height() as f64 / size.y);
+                self.view.scale = (rect.width() as f64 / size.x).min(rect.height() as f64 / size.y);
                 self.framing = Some((rect, lo, hi));
             }
             Some((old, lo, hi)) if old == rect && self.view.visible(rect) == (lo, hi) => {}

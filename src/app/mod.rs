@@ -14,8 +14,8 @@ pub mod history;
 mod inspector;
 mod layout;
 pub mod plots;
-pub mod snap;
 pub mod runner;
+pub mod snap;
 pub mod tools;
 pub mod view;
 

@@ -66,7 +66,7 @@ impl Figure {
         self
     }
 
-    fn show(self, ui: &mut egui::Ui, id: impl std::hash::Hash) -> PlotInfo {
+    fn show(self, ui: &mut egui::Ui, id: impl std::hash::Hash + std::fmt::Debug) -> PlotInfo {
         ui.vertical(|ui| {
             ui.set_width(PLOT_WIDTH);
             ui.label(egui::RichText::new(&self.info.title).strong());
@@ -131,7 +131,11 @@ fn groups(p: &Probe) -> Vec<(&'static str, Vec<usize>, &'static str)> {
                 vec![1],
                 "coordination number (contacts per disc)",
             ),
-            ("mean stress", vec![2, 3, 4, 5], "stress, tension positive (Pa)"),
+            (
+                "mean stress",
+                vec![2, 3, 4, 5],
+                "stress, tension positive (Pa)",
+            ),
             ("mean velocity", vec![6, 7], "velocity (m/s)"),
         ],
         Probe::Unbalanced => vec![("unbalanced-force ratio", vec![0], "ratio (-)")],
@@ -144,7 +148,10 @@ fn probe_figures(rec: &Recorder, k: usize) -> Vec<Figure> {
     let p = &rec.probes[k];
     let name = p.name();
     let last = rec.samples[k].last().cloned().unwrap_or_default();
-    let when = rec.times.last().map_or(String::new(), |t| format!(", t = {t:.3} s"));
+    let when = rec
+        .times
+        .last()
+        .map_or(String::new(), |t| format!(", t = {t:.3} s"));
     match (p, p.bin_centres()) {
         (Probe::Depth { .. }, Some(centres)) => {
             let pts = centres
@@ -184,9 +191,8 @@ fn probe_figures(rec: &Recorder, k: usize) -> Vec<Figure> {
             groups(p)
                 .into_iter()
                 .map(|(title, cols, y)| {
-                    cols.iter().fold(
-                        Figure::new(format!("{k}: {title}"), "t (s)", y),
-                        |f, &c| {
+                    cols.iter()
+                        .fold(Figure::new(format!("{k}: {title}"), "t (s)", y), |f, &c| {
                             let pts = rec
                                 .times
                                 .iter()
@@ -195,8 +201,7 @@ fn probe_figures(rec: &Recorder, k: usize) -> Vec<Figure> {
                                 .map(|(t, row)| [*t, row[c]])
                                 .collect();
                             f.curve(columns.get(c).cloned().unwrap_or_default(), pts)
-                        },
-                    )
+                        })
                 })
                 .collect()
         }

@@ -671,19 +671,22 @@ impl SandApp {
                     Color32::from_rgb(230, 90, 220),
                 ),
                 ProbeSpec::Circle { center, radius } => {
-                let c = self.view.to_screen(rect, center);
-                let r = (radius * self.view.scale) as f32;
-                let colour = Color32::from_rgb(255, 220, 80);
-                painter.circle_stroke(c, r, Stroke::new(2.0, colour));
-                painter.text(
-                    c + egui::vec2(0.0, -r - 4.0),
-                    egui::Align2::CENTER_BOTTOM,
-                    format!("circle {}", self.doc.probes.iter().position(|q| q == p).unwrap_or(0)),
-                    egui::FontId::proportional(12.0),
-                    colour,
-                );
-                continue;
-            }
+                    let c = self.view.to_screen(rect, center);
+                    let r = (radius * self.view.scale) as f32;
+                    let colour = Color32::from_rgb(255, 220, 80);
+                    painter.circle_stroke(c, r, Stroke::new(2.0, colour));
+                    painter.text(
+                        c + egui::vec2(0.0, -r - 4.0),
+                        egui::Align2::CENTER_BOTTOM,
+                        format!(
+                            "circle {}",
+                            self.doc.probes.iter().position(|q| q == p).unwrap_or(0)
+                        ),
+                        egui::FontId::proportional(12.0),
+                        colour,
+                    );
+                    continue;
+                }
                 _ => continue,
             };
             painter.line_segment(

@@ -320,7 +320,10 @@ impl CircleMeasure {
 }
 
 /// Area of the intersection of a disc of radius `r` and a circle of radius `big`, their
-/// centres `d` apart (the lens of two circles).
+/// centres `d` apart (the lens of two circles): the sum of the two circular segments cut by
+/// the common chord, each `rho^2 theta - x h` for the chord at distance `x` from the centre and
+/// of half length `h`, `theta = atan2(h, x)` (an arc cosine loses the angle's digits when the
+/// chord is short, as for a small disc on a large circle).
 pub fn lens_area(d: f64, r: f64, big: f64) -> f64 {
     if d >= r + big {
         return 0.0;
@@ -329,10 +332,11 @@ pub fn lens_area(d: f64, r: f64, big: f64) -> f64 {
         let m = r.min(big);
         return std::f64::consts::PI * m * m;
     }
-    let a = ((d * d + r * r - big * big) / (2.0 * d * r)).clamp(-1.0, 1.0);
-    let b = ((d * d + big * big - r * r) / (2.0 * d * big)).clamp(-1.0, 1.0);
     let k = (-d + r + big) * (d + r - big) * (d - r + big) * (d + r + big);
-    r * r * a.acos() + big * big * b.acos() - 0.5 * k.max(0.0).sqrt()
+    let h = 0.5 * k.max(0.0).sqrt() / d;
+    let segment = |rho: f64, x: f64| rho * rho * h.atan2(x) - x * h;
+    segment(r, (d * d + r * r - big * big) / (2.0 * d))
+        + segment(big, (d * d + big * big - r * r) / (2.0 * d))
 }
 
 /// The force of contact `c` on its disc `c.i`: the normal force along the normal (from `j`
