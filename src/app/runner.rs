@@ -10,6 +10,9 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Instant;
 
+/// A function run on the runner thread with the loaded world (see [`Command::Call`]).
+pub type RunnerCall = Box<dyn FnOnce(Option<&mut World>) + Send>;
+
 /// What the UI asks of the runner.
 pub enum Command {
     /// Run continuously.
@@ -30,7 +33,7 @@ pub enum Command {
     /// Call this on the runner thread, between two batches, with the world if one is loaded:
     /// a way to act on the run from outside without a command for each thing (what the
     /// tests use to hold the runner or make it fail).
-    Call(Box<dyn FnOnce(Option<&mut World>) + Send>),
+    Call(RunnerCall),
     /// End the thread.
     Shutdown,
 }
