@@ -959,12 +959,12 @@ fn every_colouring_and_overlay_has_a_key_with_its_unit() {
     assert!(
         keys(&h)
             .iter()
-            .any(|k| k.starts_with("layer (bands of 2.000 cm)")),
+            .any(|k| k.starts_with("layer (bands of 2 cm)")),
         "{:?}",
         keys(&h)
     );
     for (overlay, key) in [
-        ("force chains", "force chains: normal force (N), width too"),
+        ("force chains", "force chains: normal force (N)"),
         ("velocities", "velocity arrows (m/s)"),
         ("wall forces", "wall forces (N)"),
     ] {
@@ -1425,5 +1425,59 @@ fn the_measure_tool_places_a_measurement_circle() {
             .plotted
             .iter()
             .any(|p| p.title.contains("porosity"))
+    );
+}
+
+/// Issue 10: the inspector edits a selected wall's coordinates exactly, undoably.
+#[test]
+fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
+    let _serial = serial();
+    let mut scene = small_scene();
+    let mut seg = sand::scene::WallSpec::new(WallKind::Segment, "sand");
+    seg.a = Some(DVec2::new(0.0123, 0.07));
+    seg.b = Some(DVec2::new(0.0877, 0.07));
+    scene.walls.push(seg);
+    let mut h = harness(scene);
+    let mid = screen(&h, DVec2::new(0.05, 0.07));
+    click_at(&mut h, mid);
+    assert_eq!(h.state().selection, Selection::Wall(1));
+    h.step();
+    let field = |h: &Harness<'_, SandApp>, v: f64| {
+        let nodes: Vec<_> = h
+            .get_all_by(|n| n.numeric_value() == Some(v))
+            .map(|n| n.rect())
+            .collect();
+        nodes
+    };
+    assert_eq!(field(&h, 0.0123).len(), 1, "the field of a.x");
+    h.get_by(|n| n.numeric_value() == Some(0.0123))
+        .set_value_accesskit(0.0234);
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().doc.walls[1].a,
+        Some(DVec2::new(0.0234, 0.07)),
+        "a.x typed"
+    );
+    h.get_by(|n| n.numeric_value() == Some(0.0877))
+        .set_value_accesskit(0.09);
+    h.step();
+    h.step();
+    assert_eq!(
+        h.state().doc.walls[1].b,
+        Some(DVec2::new(0.09, 0.07)),
+        "b.x typed"
+    );
+    undo_key(&mut h);
+    assert_eq!(
+        h.state().doc.walls[1].b,
+        Some(DVec2::new(0.0877, 0.07)),
+        "undone"
+    );
+    undo_key(&mut h);
+    assert_eq!(
+        h.state().doc.walls[1].a,
+        Some(DVec2::new(0.0123, 0.07)),
+        "undone"
     );
 }

@@ -25,17 +25,19 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 
 cargo build --release --quiet
+sand=${CARGO_TARGET_DIR:-target}/release/sand
 # The default scene with a measurement circle where the flow passes.
-tour=target/tour.json
+work=$(mktemp -d)
+tour=$work/tour.json
 printf '%s\n' 'sand.load("assets/scenes/debris_spline.json")' \
-    'sand.circle{x = 0.25, y = 0.215, radius = 0.04}' > target/tour.lua
-target/release/sand script target/tour.lua --out "$tour" >/dev/null
+    'sand.circle{x = 0.25, y = 0.215, radius = 0.04}' > "$work/tour.lua"
+"$sand" script "$work/tour.lua" --out "$tour" >/dev/null
 export XDG_RUNTIME_DIR
 XDG_RUNTIME_DIR=$(mktemp -d)
 log=$(mktemp)
 rm -f "$out"
 xvfb-run -a -s "-screen 0 1280x800x24" bash -c '
-    target/release/sand "$3" --play --forces --displacements --pause-at 0.35 > "$1" 2>&1 &
+    "$4" "$3" --play --forces --displacements --pause-at 0.35 > "$1" 2>&1 &
     pid=$!
     for _ in $(seq 1 600); do
         grep -q "paused at" "$1" && break
@@ -45,7 +47,7 @@ xvfb-run -a -s "-screen 0 1280x800x24" bash -c '
     sleep 3
     import -window root "$2"
     kill $pid 2>/dev/null || true
-' _ "$log" "$out" "$tour"
+' _ "$log" "$out" "$tour" "$sand"
 
 grep -q "paused at" "$log" || { echo "screenshot: the run never reached t = 0.35 s"; cat "$log"; exit 1; }
 [ -s "$out" ] || { echo "screenshot: no image"; exit 1; }

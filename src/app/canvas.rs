@@ -217,17 +217,52 @@ pub fn prim_points(p: &PrimShape, visible: (DVec2, DVec2)) -> Vec<DVec2> {
 /// A quantity with its unit, readable: lengths in mm, cm or m; other units with three
 /// significant digits, in exponent form when very small or large.
 pub fn quantity(v: f64, unit: &str) -> String {
+    // Three decimals, without the trailing zeros.
+    let short = |x: f64| {
+        let s = format!("{x:.3}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        if s == "-0" {
+            "0".to_string()
+        } else {
+            s.to_string()
+        }
+    };
     let a = v.abs();
     if unit == "m" && a > 0.0 && a < 1.0 {
         if a >= 1e-2 {
-            return format!("{:.3} cm", v * 1e2);
+            return format!("{} cm", short(v * 1e2));
         }
-        return format!("{:.3} mm", v * 1e3);
+        return format!("{} mm", short(v * 1e3));
     }
     if a == 0.0 || (1e-2..1e4).contains(&a) {
-        format!("{v:.3} {unit}")
+        format!("{} {unit}", short(v))
     } else {
         format!("{v:.2e} {unit}")
+    }
+}
+
+/// Thins a field of arrows to one per square of `cell` pixels (the first disc, by index, to
+/// fall in it), so that arrows a few discs long do not cover one another and the flow.
+struct Thinning {
+    cell: f32,
+    taken: std::collections::HashSet<(i32, i32)>,
+}
+
+impl Thinning {
+    fn new(cell: f32) -> Self {
+        Self {
+            cell: cell.max(1.0),
+            taken: std::collections::HashSet::new(),
+        }
+    }
+
+    /// True for the first arrow from the square of `p`.
+    fn take(&mut self, p: Pos2) -> bool {
+        let key = (
+            (p.x / self.cell).floor() as i32,
+            (p.y / self.cell).floor() as i32,
+        );
+        self.taken.insert(key)
     }
 }
 
@@ -258,7 +293,7 @@ struct Keys<'p> {
     titles: Vec<String>,
 }
 
-const KEY_WIDTH: f32 = 170.0;
+const KEY_WIDTH: f32 = 210.0;
 const KEY_TEXT: Color32 = Color32::from_gray(235);
 
 impl Keys<'_> {
@@ -565,18 +600,19 @@ pub fn paint(
             );
             drawn.chains += 1;
         }
-        keys.ramp("force chains: normal force (N), width too", 0.0, fmax, "N");
+        keys.ramp("force chains: normal force (N)", 0.0, fmax, "N");
     }
     let rmax_px = rmax.max(0.0) * view.scale;
     if input.overlays.velocities && n > 0 {
         let px_per = arrow_scale(vmax, rmax_px);
+        let mut thin = Thinning::new((vmax * px_per) as f32);
         for i in (0..n).filter(|&i| on_screen(i)) {
             let v = snap.vel[i];
             let len = (v.length() * px_per) as f32;
-            if len < 1.0 {
+            let a = view.to_screen(rect, snap.pos[i]);
+            if len < 1.0 || !thin.take(a) {
                 continue;
             }
-            let a = view.to_screen(rect, snap.pos[i]);
             let b = a + Vec2::new(v.x as f32, -v.y as f32) / v.length() as f32 * len;
             add_arrow(&mut over, a, b, 1.5, VELOCITY);
             drawn.longest_arrow_px = drawn.longest_arrow_px.max(len);
@@ -594,13 +630,14 @@ pub fn paint(
         && input.overlays.displacement_mode == DisplacementMode::Arrows
     {
         let px_per = arrow_scale(dmax, rmax_px);
+        let mut thin = Thinning::new((dmax * px_per) as f32);
         for i in (0..n).filter(|&i| on_screen(i)) {
             let d = snap.pos[i] - r[i];
             let len = (d.length() * px_per) as f32;
-            if len < 1.0 {
+            let a = view.to_screen(rect, snap.pos[i]);
+            if len < 1.0 || !thin.take(a) {
                 continue;
             }
-            let a = view.to_screen(rect, snap.pos[i]);
             let b = a + Vec2::new(d.x as f32, -d.y as f32) / d.length() as f32 * len;
             add_arrow(&mut over, a, b, 1.5, DISPLACEMENT);
             drawn.longest_arrow_px = drawn.longest_arrow_px.max(len);

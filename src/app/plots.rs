@@ -114,11 +114,7 @@ fn groups(p: &Probe) -> Vec<(&'static str, Vec<usize>, &'static str)> {
             ("velocity", vec![2, 3], "velocity (m/s)"),
         ],
         Probe::Energy => vec![("energy", vec![0, 1, 2, 3], "energy (J)")],
-        Probe::Coordination => vec![(
-            "coordination",
-            vec![0],
-            "coordination number (contacts per disc)",
-        )],
+        Probe::Coordination => vec![("coordination number", vec![0], "contacts (per disc)")],
         Probe::WallForce { .. } => vec![
             ("force on the wall", vec![0, 1], "force (N)"),
             ("impulse on the wall", vec![2, 3], "impulse (N s)"),
@@ -126,15 +122,11 @@ fn groups(p: &Probe) -> Vec<(&'static str, Vec<usize>, &'static str)> {
         Probe::Front { .. } => vec![("run-out front", vec![0], "front along the flow (m)")],
         Probe::Circle { .. } => vec![
             ("porosity", vec![0], "porosity (-)"),
+            ("coordination number", vec![1], "contacts (per disc)"),
             (
-                "coordination",
-                vec![1],
-                "coordination number (contacts per disc)",
-            ),
-            (
-                "mean stress",
+                "mean stress, tension positive",
                 vec![2, 3, 4, 5],
-                "stress, tension positive (Pa)",
+                "stress (Pa)",
             ),
             ("mean velocity", vec![6, 7], "velocity (m/s)"),
         ],
