@@ -132,6 +132,8 @@ pub struct SandApp {
     framing: Option<(egui::Rect, DVec2, DVec2)>,
     /// What the plot panel drew in the last frame (for the tests).
     pub plotted: Vec<plots::PlotInfo>,
+    /// The probes' record as last read from the runner.
+    probe_copy: Option<crate::sim::probes::Recorder>,
     /// What the last frame drew.
     pub drawn: Drawn,
     /// Screen rectangle of the canvas in the last frame (for the tests' pointer events).
@@ -196,6 +198,7 @@ impl SandApp {
             native_dialogs: true,
             framing: None,
             plotted: Vec::new(),
+            probe_copy: None,
             drawn: Drawn::default(),
             canvas_rect: egui::Rect::NOTHING,
             fps: 0.0,

@@ -202,14 +202,16 @@ fn probe_figures(rec: &Recorder, k: usize) -> Vec<Figure> {
 
 impl SandApp {
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
-        let recorder = if self.loaded {
-            self.runner.probes().lock().ok().map(|r| r.clone())
-        } else {
-            None
-        };
-        let rec = recorder.filter(|r| !r.probes.is_empty());
+        // Never wait on the runner: when it is appending, the last copy is drawn.
+        if !self.loaded {
+            self.probe_copy = None;
+        } else if let Ok(r) = self.runner.probes().try_lock() {
+            self.probe_copy = Some(r.clone());
+        }
+        let copy = self.probe_copy.take();
+        let rec = copy.as_ref().filter(|r| !r.probes.is_empty());
         ui.horizontal(|ui| {
-            match &rec {
+            match rec {
                 Some(r) => ui.label(format!(
                     "{} probes, {} samples",
                     r.probes.len(),
@@ -225,7 +227,7 @@ impl SandApp {
                 .add_enabled(rec.is_some(), egui::Button::new("Export probes (CSV)"))
                 .on_hover_text("into the folder typed in the path field, or one you pick")
                 .clicked()
-                && let Some(r) = &rec
+                && let Some(r) = rec
             {
                 self.export_probes(r);
             }
@@ -245,7 +247,7 @@ impl SandApp {
                     .curve("height", series(&s.time, &s.tracked_height)),
             );
         }
-        if let Some(r) = &rec {
+        if let Some(r) = rec {
             for k in 0..r.probes.len() {
                 figures.extend(probe_figures(r, k));
             }
@@ -274,6 +276,7 @@ impl SandApp {
                 });
             });
         self.plotted = plotted;
+        self.probe_copy = copy;
     }
 
     /// Writes the probes' series as CSV into the typed path (a folder) or a folder the user

@@ -147,8 +147,9 @@ impl Snapshot {
 /// The latest snapshot, replaced by each new one (latest wins).
 pub type Slot = Arc<Mutex<Option<Arc<Snapshot>>>>;
 
-/// The probes of the loaded run and what they recorded; the runner appends a sample every
-/// `probe_every` steps, holding the lock only for that, and the UI reads it to plot.
+/// The probes of the loaded run and what they recorded; the runner records into a recorder of
+/// its own and appends the new samples here once per batch (one short lock a batch, none a
+/// step); the UI reads it, without waiting, to plot.
 pub type Probes = Arc<Mutex<Recorder>>;
 
 /// The UI's handle on the runner thread.
@@ -162,6 +163,8 @@ pub struct Runner {
 struct Loop {
     world: Option<(World, Scene)>,
     probes: Probes,
+    /// The runner's own recorder: the wall impulses and the samples not yet published.
+    local: Recorder,
     probe_every: u64,
     playing: bool,
     budget: Option<u64>,
@@ -214,6 +217,7 @@ impl Loop {
             Command::Load(w, s) => {
                 // The scene was built, so its probes are valid.
                 let list = probes::probes(&s, w.discs.len()).unwrap_or_default();
+                self.local = Recorder::new(list.clone());
                 let mut rec = Recorder::new(list);
                 rec.sample(&w);
                 *self.probes.lock().expect("probe recorder") = rec;
@@ -246,12 +250,7 @@ impl Loop {
         let n = self.budget.map_or(self.interval, |b| b.min(self.interval));
         let start = Instant::now();
         let mut done = 0;
-        let probing = !self
-            .probes
-            .lock()
-            .expect("probe recorder")
-            .probes
-            .is_empty();
+        let probing = !self.local.probes.is_empty();
         if !probing {
             // Nothing to do between the steps: one stretch ([`World::advance`]).
             let before = w.steps;
@@ -270,10 +269,16 @@ impl Loop {
                     break;
                 }
                 done += 1;
-                let mut rec = self.probes.lock().expect("probe recorder");
-                rec.after_step(w);
+                self.local.after_step(w);
                 if w.steps % self.probe_every == 0 {
-                    rec.sample(w);
+                    self.local.sample(w);
+                }
+            }
+            if !self.local.times.is_empty() {
+                let mut shared = self.probes.lock().expect("probe recorder");
+                shared.times.append(&mut self.local.times);
+                for (to, from) in shared.samples.iter_mut().zip(&mut self.local.samples) {
+                    to.append(from);
                 }
             }
         }
@@ -337,6 +342,7 @@ impl Runner {
         let state = Loop {
             world: None,
             probes: probes.clone(),
+            local: Recorder::default(),
             probe_every: 100,
             playing: false,
             budget: None,
