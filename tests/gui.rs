@@ -1442,14 +1442,11 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     click_at(&mut h, mid);
     assert_eq!(h.state().selection, Selection::Wall(1));
     h.step();
-    let field = |h: &Harness<'_, SandApp>, v: f64| {
-        let nodes: Vec<_> = h
-            .get_all_by(|n| n.numeric_value() == Some(v))
-            .map(|n| n.rect())
-            .collect();
-        nodes
-    };
-    assert_eq!(field(&h, 0.0123).len(), 1, "the field of a.x");
+    assert_eq!(
+        h.get_all_by(|n| n.numeric_value() == Some(0.0123)).count(),
+        1,
+        "one field shows a.x"
+    );
     h.get_by(|n| n.numeric_value() == Some(0.0123))
         .set_value_accesskit(0.0234);
     h.step();
