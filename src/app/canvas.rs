@@ -470,9 +470,16 @@ pub fn paint(
         } else {
             match input.colour {
                 ColourMode::Material => {
-                    let mut used: Vec<u16> = snap.material.clone();
-                    used.sort_unstable();
-                    used.dedup();
+                    // The materials present, in one pass (not a sort of every disc's).
+                    let mut seen = vec![false; input.materials.len().max(1)];
+                    for &m in &snap.material {
+                        if let Some(s) = seen.get_mut(m as usize) {
+                            *s = true;
+                        }
+                    }
+                    let used: Vec<u16> = (0..seen.len() as u16)
+                        .filter(|&m| seen[m as usize])
+                        .collect();
                     let entries: Vec<(Color32, String)> = used
                         .iter()
                         .take(8)
