@@ -500,27 +500,33 @@ pub fn paint(
                 ColourMode::Radius => keys.ramp("radius (m)", rmin, rmax, "m"),
                 ColourMode::Layer => {
                     let band = input.layer_band;
+                    let repeats = |k: usize| {
+                        if k + 1 == LAYERS.len() {
+                            ", repeats"
+                        } else {
+                            ""
+                        }
+                    };
                     let entries: Vec<(Color32, String)> = (0..LAYERS.len())
                         .map(|k| {
-                            (
-                                LAYERS[k],
+                            let name = if band > 0.0 {
                                 format!(
-                                    "band {k}, {} to {} up{}",
+                                    "band {k}, {} to {} up",
                                     quantity(k as f64 * band, "m"),
-                                    quantity((k + 1) as f64 * band, "m"),
-                                    if k + 1 == LAYERS.len() {
-                                        ", repeats"
-                                    } else {
-                                        ""
-                                    }
-                                ),
-                            )
+                                    quantity((k + 1) as f64 * band, "m")
+                                )
+                            } else {
+                                format!("layer {k}")
+                            };
+                            (LAYERS[k], format!("{name}{}", repeats(k)))
                         })
                         .collect();
-                    keys.swatches(
-                        &format!("layer (bands of {})", quantity(band, "m")),
-                        &entries,
-                    );
+                    let title = if band > 0.0 {
+                        format!("layer (bands of {})", quantity(band, "m"))
+                    } else {
+                        "layer (as numbered in the file)".to_string()
+                    };
+                    keys.swatches(&title, &entries);
                 }
             }
         }
