@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
 use sand::io::{FrameFormat, Frames, series};
-use sand::run::{Goal, run};
+use sand::run::{Goal, run_until};
 use sand::scene::{Scene, SceneError, WallKind, build, probes, spline, state};
 use sand::sim::SimError;
 use sand::sim::probes::Recorder;
@@ -34,6 +34,9 @@ struct Cli {
     /// GUI: pause the run when its time reaches this (s).
     #[arg(long, value_name = "T")]
     pause_at: Option<f64>,
+    /// GUI: show the displacements from the scene's start (arrows to scale).
+    #[arg(long)]
+    displacements: bool,
     /// GUI: replay a LAMMPS dump series (an export folder or dump files) instead of a run.
     #[arg(long, value_name = "DUMPS")]
     replay: Vec<PathBuf>,
@@ -274,6 +277,10 @@ struct RunArgs {
     /// Run this many steps.
     #[arg(long)]
     steps: Option<u64>,
+    /// Stop early once the unbalanced-force ratio (mean net force over mean contact force)
+    /// is below this (looked at every 256 steps); --time or --steps bound the run.
+    #[arg(long, value_name = "X")]
+    until_ratio: Option<f64>,
     /// Write the end state as a scene, which reopens and continues.
     #[arg(long = "final", value_name = "OUT.json")]
     final_state: Option<PathBuf>,
@@ -399,10 +406,22 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         r.sample(&world);
     }
     let probe_every = scene.settings.probe_every;
-    let result: Result<_, Failure> = run(
+    if let Some(x) = args.until_ratio
+        && !(x.is_finite() && x > 0.0)
+    {
+        return Err(Failure::BadInput(anyhow::anyhow!(
+            "--until-ratio must be a positive number, got {x}"
+        )));
+    }
+    let settled = |w: &sand::sim::World| {
+        args.until_ratio
+            .is_some_and(|x| sand::sim::probes::unbalanced_ratio(w).is_some_and(|r| r < x))
+    };
+    let result: Result<_, Failure> = run_until(
         &mut world,
         steps,
         1,
+        settled,
         |w, k| {
             if let Some(r) = &mut recorder {
                 r.after_step(w);
@@ -422,6 +441,22 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     );
     bar.finish_and_clear();
     let summary = result?;
+    if let Some(x) = args.until_ratio {
+        let ratio = sand::sim::probes::unbalanced_ratio(&world)
+            .map_or("none (no contact)".to_string(), |r| format!("{r:.3e}"));
+        if settled(&world) {
+            println!(
+                "settled: unbalanced-force ratio {ratio} < {x:e} at t = {:.6} s",
+                world.time
+            );
+        } else {
+            println!(
+                "not settled: unbalanced-force ratio {ratio}, not below {x:e}, at the end of the run \
+                 (t = {:.6} s)",
+                world.time
+            );
+        }
+    }
     if let Some(out) = &args.final_state {
         state::capture(scene, &world)
             .save(out)
@@ -494,6 +529,7 @@ fn script(args: &ScriptArgs) -> Result<(), Failure> {
             scene: args.out.clone().unwrap_or_else(|| args.script.clone()),
             time: args.time,
             steps: args.steps,
+            until_ratio: None,
             final_state: args.final_state.clone(),
             every: None,
             out: None,
@@ -512,6 +548,7 @@ fn gui(
     play: bool,
     forces: bool,
     pause_at: Option<f64>,
+    displacements: bool,
     replay: &[PathBuf],
 ) -> Result<(), Failure> {
     let mut app = SandApp::with_default_scene();
@@ -522,6 +559,9 @@ fn gui(
     }
     if let Some(p) = scene {
         app.open(p);
+    }
+    if displacements {
+        app.set_reference();
     }
     app.overlays.forces = forces;
     app.pause_at = pause_at;
@@ -552,6 +592,7 @@ fn main() -> ExitCode {
             cli.play,
             cli.forces,
             cli.pause_at,
+            cli.displacements,
             &cli.replay,
         ),
         Some(Command::Bench(args)) => bench(&args),

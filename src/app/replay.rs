@@ -261,6 +261,9 @@ impl ReplayPanel {
             reference: &self.reference,
             selected_disc: None,
             selected_prims: &[],
+            // The dump's layers are its own numbers, not bands of a height.
+            layer_band: 0.0,
+            materials: &[],
         };
         let painter = ui.painter_at(rect);
         self.drawn = canvas::paint(&painter, rect, &self.view, &snap, &input);
