@@ -8,10 +8,12 @@
 //! - [`scene`]: the user's document (JSON): load, validate, save, and build a [`sim::World`].
 //! - [`io`]: exports of a run (CSV frames).
 //! - [`run`]: the headless run loop.
+//! - [`files`]: bounded reads and atomic writes of the user's files.
 //! - [`script`]: the Lua API (`sand.*`) over the scene, sandboxed.
 
 pub mod app;
 pub mod bench;
+pub mod files;
 pub mod io;
 pub mod run;
 pub mod scene;

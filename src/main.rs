@@ -211,7 +211,33 @@ fn load(path: &Path) -> Result<Scene, Failure> {
     Ok(scene)
 }
 
+/// Refuses, before anything runs, the values of `--time`, `--every` and outputs that cannot be
+/// written (`--final` onto what is not a regular file, into a missing or read-only folder;
+/// `--out` that cannot be made a folder): a run of 20,000 steps must not end in "cannot write".
+fn check_run_args(args: &RunArgs) -> Result<(), Failure> {
+    let bad = |m: String| Err(Failure::BadInput(anyhow::anyhow!(m)));
+    if let Some(t) = args.time
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return bad(format!(
+            "--time must be a finite simulated time of at least 0 s, got {t}"
+        ));
+    }
+    if args.every == Some(0) {
+        return bad("--every must be at least 1 (a frame every K steps)".to_string());
+    }
+    if let Some(out) = &args.final_state {
+        sand::files::check_writable(out)
+            .or_else(|e| bad(format!("--final {}: {e}", out.display())))?;
+    }
+    if let Some(dir) = &args.out {
+        sand::files::check_folder(dir).or_else(|e| bad(format!("--out {}: {e}", dir.display())))?;
+    }
+    Ok(())
+}
+
 fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
+    check_run_args(args)?;
     let mut world = build(scene).map_err(|e| match e {
         SceneError::Sim(SimError::Diverged(d)) => Failure::Diverged(anyhow::anyhow!("{name}: {d}")),
         e => Failure::BadInput(anyhow::anyhow!("{name}: {e}")),
@@ -315,20 +341,61 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Largest `--time-limit` (s): a thousand years, far below what a deadline can hold.
+const MAX_TIME_LIMIT_S: f64 = 3.2e10;
+
+/// Smallest `--memory-limit` (MiB).
+const MIN_MEMORY_LIMIT_MIB: usize = 2;
+
 /// Runs a script, writes and runs the scene it built.
 fn script(args: &ScriptArgs) -> Result<(), Failure> {
     use sand::script::{ErrorKind, Limits, ScriptHost, empty_scene};
     let name = args.script.display().to_string();
-    let code = std::fs::read_to_string(&args.script)
-        .map_err(|e| Failure::BadInput(anyhow::anyhow!("{name}: {e}")))?;
-    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
-        return Err(Failure::BadInput(anyhow::anyhow!(
-            "--time-limit must be a positive number of seconds"
+    let bad = |m: String| Failure::BadInput(anyhow::anyhow!(m));
+    // A time a Duration cannot hold (above 1.8e19 s) is refused, not a panic.
+    let time = std::time::Duration::try_from_secs_f64(args.time_limit)
+        .ok()
+        .filter(|t| !t.is_zero())
+        .ok_or_else(|| {
+            bad(format!(
+                "--time-limit must be a positive number of seconds (at most {:e}), got {}",
+                MAX_TIME_LIMIT_S, args.time_limit
+            ))
+        })?;
+    if args.time_limit > MAX_TIME_LIMIT_S {
+        return Err(bad(format!(
+            "--time-limit must be at most {MAX_TIME_LIMIT_S:e} s (a thousand years), got {:e}",
+            args.time_limit
         )));
     }
+    if args.memory_limit < MIN_MEMORY_LIMIT_MIB {
+        return Err(bad(format!(
+            "--memory-limit must be at least {MIN_MEMORY_LIMIT_MIB} MiB (the Lua state and the \
+             sand module need about 1 MiB), got {}",
+            args.memory_limit
+        )));
+    }
+    let run_args = RunArgs {
+        scene: args.out.clone().unwrap_or_else(|| args.script.clone()),
+        time: args.time,
+        steps: args.steps,
+        final_state: args.final_state.clone(),
+        every: None,
+        out: None,
+        format: Format::Csv,
+        contacts: false,
+        quiet: args.quiet,
+    };
+    check_run_args(&run_args)?;
+    if let Some(out) = &args.out {
+        sand::files::check_writable(out)
+            .map_err(|e| bad(format!("--out {}: {e}", out.display())))?;
+    }
+    let code = sand::files::read_text(&args.script, sand::files::MAX_INPUT_BYTES)
+        .map_err(|e| bad(format!("{name}: {e}")))?;
     let limits = Limits {
         memory_bytes: args.memory_limit.saturating_mul(1 << 20),
-        time: Some(std::time::Duration::from_secs_f64(args.time_limit)),
+        time: Some(time),
         ..Limits::default()
     };
     let mut host = ScriptHost::new(empty_scene(), limits)
@@ -362,17 +429,6 @@ fn script(args: &ScriptArgs) -> Result<(), Failure> {
         println!("wrote {}", out.display());
     }
     if args.run {
-        let run_args = RunArgs {
-            scene: args.out.clone().unwrap_or_else(|| args.script.clone()),
-            time: args.time,
-            steps: args.steps,
-            final_state: args.final_state.clone(),
-            every: None,
-            out: None,
-            format: Format::Csv,
-            contacts: false,
-            quiet: args.quiet,
-        };
         run_scene(&scene, &name, &run_args)?;
     }
     Ok(())

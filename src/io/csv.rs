@@ -29,10 +29,6 @@ pub fn frame_path(dir: &Path, k: usize) -> PathBuf {
 /// Writes frame `k` of `world` into `dir`, through a temporary file and a rename.
 pub fn save_frame(world: &World, dir: &Path, k: usize) -> std::io::Result<PathBuf> {
     let path = frame_path(dir, k);
-    let tmp = path.with_extension("csv.tmp");
-    let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-    write_frame(world, &mut f)?;
-    f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-    std::fs::rename(&tmp, &path)?;
+    crate::files::write_atomic_with(&path, |f| write_frame(world, f))?;
     Ok(path)
 }

@@ -5,7 +5,6 @@
 
 use crate::sim::World;
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 fn array(
@@ -173,11 +172,7 @@ pub struct VtkSeries {
 }
 
 fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
-    let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp)?;
-    f.write_all(text.as_bytes())?;
-    f.sync_all()?;
-    std::fs::rename(tmp, path)
+    crate::files::write_atomic(path, text.as_bytes())
 }
 
 impl VtkSeries {

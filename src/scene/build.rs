@@ -1,6 +1,7 @@
 //! Scene -> World: materials to indices, generators expanded, walls compiled, the time step
 //! chosen, initial overlaps refused, and a saved state's history restored.
 
+use super::error::num;
 use super::validate::validate;
 use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
 use crate::sim::detect::{Candidates, DetectInput, Nbs};
@@ -30,16 +31,13 @@ pub const STILL_SCENE_DT: f64 = 1e-4;
 fn check_derived(scene: &Scene, discs: &Discs, pairs: &PairTable) -> Result<(), SceneError> {
     for i in 0..discs.len() {
         if !(discs.mass[i].is_finite() && discs.mass[i] > 0.0 && discs.inertia(i).is_finite()) {
-            let at = if i < scene.discs.len() {
-                format!("discs[{i}]")
-            } else {
-                format!("generated disc {i}")
-            };
             return Err(SceneError::invalid(
-                at,
+                disc_name(scene, i, ""),
                 format!(
                     "radius {} and density {} give a mass of {} kg: out of range",
-                    discs.radius[i], discs.density[i], discs.mass[i]
+                    num(discs.radius[i]),
+                    num(discs.density[i]),
+                    num(discs.mass[i])
                 ),
             ));
         }
@@ -60,6 +58,27 @@ fn check_derived(scene: &Scene, discs: &Discs, pairs: &PairTable) -> Result<(), 
         }
     }
     Ok(())
+}
+
+/// The element that makes disc `i` of the built world, with `field` after it: `discs[3].vel`,
+/// or `generators[1].vel (its disc 7, disc 12 of the scene)`.
+pub fn disc_name(scene: &Scene, i: usize, field: &str) -> String {
+    let dot = if field.is_empty() { "" } else { "." };
+    if i < scene.discs.len() {
+        return format!("discs[{i}]{dot}{field}");
+    }
+    let mut first = scene.discs.len();
+    for (k, g) in scene.generators.iter().enumerate() {
+        let n = g.n.saturating_mul(g.m);
+        if i - first < n {
+            return format!(
+                "generators[{k}]{dot}{field} (its disc {}, disc {i} of the scene)",
+                i - first
+            );
+        }
+        first += n;
+    }
+    format!("disc {i}{dot}{field}")
 }
 
 /// Index of each material name (materials are kept in name order).
@@ -190,7 +209,7 @@ pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
         },
         WallKind::Plane => Shape::Plane {
             point: w.point.unwrap_or_default(),
-            normal: w.normal.unwrap_or(DVec2::Y).normalize(),
+            normal: super::validate::unit_normal(w.normal.unwrap_or(DVec2::Y)).unwrap_or(DVec2::Y),
         },
     };
     Ok(Wall {
@@ -208,9 +227,112 @@ pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
     })
 }
 
+/// Discs whose centres share a square of side a quarter of the smallest diameter (the
+/// diagonal is 0.71 of the smallest radius): every such pair overlaps by more than 1.29 of the
+/// smaller radius, above any bound a scene may set (`max_overlap` <= 1). Returns the first
+/// `LISTED_PAIRS` of them (by disc index) and their count, in time `N log N` and memory `N`
+/// whatever the crowding: 20,000 discs on one point are 2e8 pairs, which the contact
+/// detection would list one by one.
+fn crowded(discs: &Discs) -> (Vec<[usize; 2]>, u128) {
+    let rmin = discs.radius.iter().copied().fold(f64::INFINITY, f64::min);
+    let side = 0.5 * rmin;
+    // Cells counted from the lowest corner: 20,000 discs at x = -1e308 are in cell 0, not at
+    // -4e310, which is no float.
+    let lo = discs
+        .pos
+        .iter()
+        .fold(DVec2::splat(f64::INFINITY), |lo, p| lo.min(*p));
+    let mut keys: Vec<(f64, f64, usize)> = (0..discs.len())
+        .filter_map(|i| {
+            let p = (discs.pos[i] - lo) / side;
+            let (x, y) = (p.x.floor(), p.y.floor());
+            // A centre too far out for its cell to be a float is left to the detection.
+            (x.is_finite() && y.is_finite()).then_some((y, x, i))
+        })
+        .collect();
+    keys.sort_unstable_by(|a, b| {
+        a.0.total_cmp(&b.0)
+            .then(a.1.total_cmp(&b.1))
+            .then(a.2.cmp(&b.2))
+    });
+    let mut first: Vec<[usize; 2]> = Vec::new();
+    let mut count: u128 = 0;
+    let mut k = 0;
+    while k < keys.len() {
+        let mut e = k + 1;
+        while e < keys.len() && keys[e].0 == keys[k].0 && keys[e].1 == keys[k].1 {
+            e += 1;
+        }
+        let m = (e - k) as u128;
+        count += m * (m - 1) / 2;
+        // Within the cell, the smallest pairs are those of its first discs.
+        'cell: for a in k..e {
+            for b in a + 1..e {
+                first.push([keys[a].2, keys[b].2]);
+                if b - a >= LISTED_PAIRS {
+                    break 'cell;
+                }
+            }
+        }
+        if first.len() > 4 * LISTED_PAIRS {
+            first.sort_unstable();
+            first.truncate(LISTED_PAIRS);
+        }
+        k = e;
+    }
+    first.sort_unstable();
+    first.truncate(LISTED_PAIRS);
+    (first, count)
+}
+
 /// Refuses discs that overlap each other or a wall by more than `fraction` of the (smaller)
-/// radius, listing the pairs.
+/// radius, listing the first pairs and saying how many more; discs crowded onto one place are
+/// found first ([`crowded`]), before the detection, whose candidates are then bounded.
 fn check_overlaps(
+    discs: &Discs,
+    walls: &[Wall],
+    time: f64,
+    fraction: f64,
+) -> Result<(), SceneError> {
+    check_crowding(discs, fraction)?;
+    detected_overlaps(discs, walls, time, fraction)
+}
+
+/// Refuses discs crowded onto one place ([`crowded`]): checked for a saved state too, whose
+/// overlaps are not, since the first detection of the run would list every pair of them.
+fn check_crowding(discs: &Discs, fraction: f64) -> Result<(), SceneError> {
+    let (first, count) = crowded(discs);
+    if count > 0 {
+        let listed: Vec<String> = first
+            .iter()
+            .map(|&[i, j]| {
+                let r = discs.radius[i].min(discs.radius[j]);
+                let overlap =
+                    discs.radius[i] + discs.radius[j] - discs.pos[i].distance(discs.pos[j]);
+                format!("discs {i} and {j} by {:.1}%", 100.0 * overlap / r)
+            })
+            .collect();
+        let more = count - listed.len() as u128;
+        let mut message = format!(
+            "overlap above {:.1}% of the smaller radius at the start: {}",
+            100.0 * fraction,
+            listed.join("; ")
+        );
+        if more > 0 {
+            message.push_str(&format!("; and at least {more} more pairs"));
+        }
+        message.push_str(&format!(
+            " ({count} pairs of discs crowded onto squares of side a quarter of the smallest \
+             diameter)"
+        ));
+        return Err(SceneError::invalid("discs", message));
+    }
+    Ok(())
+}
+
+/// The overlaps found by the contact detection, once crowding is ruled out (its candidates
+/// are then as many as the discs times a constant of the packing).
+fn detected_overlaps(
     discs: &Discs,
     walls: &[Wall],
     time: f64,
@@ -238,30 +360,44 @@ fn check_overlaps(
         &mut cand,
     );
     cand.sort();
+    // Counted in full, listed up to LISTED_PAIRS: a packing with every contact too deep has as
+    // many pairs as discs, and a message of them all would not be read.
     let mut bad = Vec::new();
+    let mut total = 0usize;
+    let mut note = |line: String| {
+        total += 1;
+        if bad.len() < LISTED_PAIRS {
+            bad.push(line);
+        }
+    };
     for &[i, j] in &cand.discs {
         let (i, j) = (i as usize, j as usize);
         let r = discs.radius[i].min(discs.radius[j]);
         let overlap = discs.radius[i] + discs.radius[j] - discs.pos[i].distance(discs.pos[j]);
         if overlap > fraction * r {
-            bad.push(format!("discs {i} and {j} by {:.1}%", 100.0 * overlap / r));
+            note(format!("discs {i} and {j} by {:.1}%", 100.0 * overlap / r));
         }
     }
+    // A disc against two segments of one wall is one pair (candidates are sorted by disc,
+    // then primitive, and a wall's primitives follow one another).
+    let mut last = None;
     for &[i, p] in &cand.walls {
         let i = i as usize;
         let r = discs.radius[i];
         let overlap = r - prims[p as usize].shape.foot(discs.pos[i]).distance;
         let w = prims[p as usize].wall;
-        let line = format!("disc {i} and wall {w} by {:.1}%", 100.0 * overlap / r);
-        if overlap > fraction * r && !bad.contains(&line) {
-            bad.push(line);
+        if overlap > fraction * r && last != Some((i, w)) {
+            last = Some((i, w));
+            note(format!(
+                "disc {i} and wall {w} by {:.1}%",
+                100.0 * overlap / r
+            ));
         }
     }
-    if bad.is_empty() {
+    if total == 0 {
         return Ok(());
     }
-    let more = bad.len().saturating_sub(LISTED_PAIRS);
-    bad.truncate(LISTED_PAIRS);
+    let more = total - bad.len();
     let mut message = format!(
         "overlap above {:.1}% of the smaller radius at the start: {}",
         100.0 * fraction,
@@ -298,19 +434,14 @@ fn check_step_motion(
         r_min = r_min.min(r);
         let speed = discs.vel[i].length();
         if speed * dt > fraction * r {
-            let at = if i < scene.discs.len() {
-                format!("discs[{i}].vel")
-            } else {
-                format!("generated disc {i}: vel")
-            };
             return Err(SceneError::invalid(
-                at,
+                disc_name(scene, i, "vel"),
                 format!(
-                    "speed {speed:.4e} m/s moves the disc {:.3} of its radius in one step of \
+                    "speed {speed:.4e} m/s moves the disc {} of its radius in one step of \
                      {dt:.4e} s (bound settings.max_step_motion = {fraction}): it could pass \
-                     through a wall unseen; use a step of at most {:.4e} s",
-                    speed * dt / r,
-                    fraction * r / speed
+                     through a wall unseen; {}",
+                    short(speed * dt / r),
+                    advice(fraction * r / speed, dt, "the speed")
                 ),
             ));
         }
@@ -324,17 +455,37 @@ fn check_step_motion(
             return Err(SceneError::invalid(
                 format!("walls[{k}].motion"),
                 format!(
-                    "points of the wall move at up to {speed:.4e} m/s: {:.3} of the smallest \
+                    "points of the wall move at up to {speed:.4e} m/s: {} of the smallest \
                      disc radius ({r_min:.4e} m) in one step of {dt:.4e} s (bound \
                      settings.max_step_motion = {fraction}): the wall could pass through a \
-                     disc unseen; use a step of at most {:.4e} s",
-                    speed * dt / r_min,
-                    fraction * r_min / speed
+                     disc unseen; {}",
+                    short(speed * dt / r_min),
+                    advice(fraction * r_min / speed, dt, "the wall's speed")
                 ),
             ));
         }
     }
     Ok(())
+}
+
+/// A ratio to three decimals, or in scientific notation when that would hide it.
+fn short(x: f64) -> String {
+    if (1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.3}")
+    } else {
+        num(x)
+    }
+}
+
+/// What to tell the user whose step `dt` is above `bound`: the step that would do, or, when no
+/// step of use would (below a millionth of the one the scene has, or out of the range of
+/// floats), to change `what`.
+fn advice(bound: f64, dt: f64, what: &str) -> String {
+    if bound.is_normal() && bound >= 1e-6 * dt {
+        format!("use a step of at most {bound:.4e} s")
+    } else {
+        format!("no useful step would do ({} s): lower {what}", num(bound))
+    }
 }
 
 /// Builds the world of a scene, after validating it.
@@ -367,6 +518,8 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
     let state = scene.state.clone().unwrap_or_default();
     if scene.state.is_none() {
         check_overlaps(&discs, &walls, 0.0, s.max_initial_overlap)?;
+    } else {
+        check_crowding(&discs, s.max_initial_overlap)?;
     }
     let settings = Settings {
         gravity: scene.gravity,

@@ -15,12 +15,14 @@ pub enum SceneError {
         message: String,
     },
     /// Malformed JSON, an unknown field or wall type, a wrong type.
-    #[error("line {line}, column {column}: {message}")]
+    #[error("line {line}, column {column}{}: {message}", at_suffix(at))]
     Parse {
         /// Line (1-based).
         line: usize,
         /// Column (1-based).
         column: usize,
+        /// The element and field the error is in (`discs[3].pos`); empty at the top level.
+        at: String,
         /// The parser's message.
         message: String,
     },
@@ -35,6 +37,28 @@ pub enum SceneError {
     /// The core refused the scene (a time step above the critical one).
     #[error("{0}")]
     Sim(#[from] SimError),
+}
+
+fn at_suffix(at: &str) -> String {
+    if at.is_empty() {
+        String::new()
+    } else {
+        format!(" ({at})")
+    }
+}
+
+/// A number for a message: as Rust prints it when of moderate size, in scientific notation
+/// (`1.0e300`, `1.1e-311`) when very large or small, so that a message stays one line.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a == 0.0 || (1e-4..1e6).contains(&a) {
+        return format!("{x}");
+    }
+    let s = format!("{x:e}");
+    match s.split_once('e') {
+        Some((m, e)) if !m.contains('.') => format!("{m}.0e{e}"),
+        _ => s,
+    }
 }
 
 impl SceneError {

@@ -8,6 +8,7 @@
 
 pub mod build;
 pub mod error;
+mod locate;
 pub mod probes;
 pub mod spline;
 pub mod state;
@@ -644,7 +645,8 @@ impl Scene {
             .expect("the empty scene parses")
     }
 
-    /// Parses a scene from JSON text; syntax and type errors carry line and column.
+    /// Parses a scene from JSON text; syntax and type errors carry line and column, and the
+    /// element they are in (`discs[3].pos`).
     pub fn from_json(text: &str) -> Result<Self, SceneError> {
         serde_json::from_str(text).map_err(|e| {
             // A file of another version fails on its new fields first: say why instead.
@@ -666,17 +668,25 @@ impl Scene {
                 Some((m, _)) => m.to_string(),
                 None => message,
             };
+            let at = locate::path_at(text, e.line(), e.column());
             SceneError::Parse {
                 line: e.line(),
                 column: e.column().max(1),
-                message,
+                at,
+                message: locate::plain_message(&message),
             }
         })
     }
 
-    /// Reads and parses a scene file (not validated: see [`validate::validate`]).
+    /// Reads and parses a scene file (not validated: see [`validate::validate`]). Only a
+    /// regular file of at most [`crate::files::MAX_INPUT_BYTES`] is read.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+        Self::load_bounded(path, crate::files::MAX_INPUT_BYTES)
+    }
+
+    /// [`Self::load`] with another size bound (bytes): a script's memory limit.
+    pub fn load_bounded(path: &Path, max_bytes: u64) -> Result<Self, SceneError> {
+        let text = crate::files::read_text(path, max_bytes).map_err(|e| SceneError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
@@ -689,16 +699,12 @@ impl Scene {
     }
 
     /// Writes the scene to `path` through a temporary file and a rename, so that a crash never
-    /// leaves half a file.
+    /// leaves half a file; no temporary file survives a failure, and only a regular file (or a
+    /// new name) is replaced (see [`crate::files::write_atomic`]).
     pub fn save(&self, path: &Path) -> Result<(), SceneError> {
-        let io = |e: std::io::Error| SceneError::Io {
+        crate::files::write_atomic(path, self.to_json().as_bytes()).map_err(|e| SceneError::Io {
             path: path.display().to_string(),
             message: e.to_string(),
-        };
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = std::path::PathBuf::from(tmp);
-        std::fs::write(&tmp, self.to_json()).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        })
     }
 }

@@ -2,14 +2,35 @@
 //! Each error names the element and the field (`walls[2].radius`).
 
 use super::DampingSpec;
+use super::error::num;
 use super::{
     DiscSpec, GeneratorSpec, MaterialSpec, Scene, SceneError, VERSION, WallKind, WallSpec,
 };
 use glam::DVec2;
 use std::f64::consts::TAU;
 
-/// Largest number of discs one generator may make (a typo of `n: 1e9` must not eat the memory).
+/// Largest number of discs a scene may hold, listed and generated together (a typo of
+/// `n: 1e9` must not eat the memory): checked before anything is allocated.
 pub const MAX_GENERATED: usize = 20_000_000;
+
+/// The unit vector along `n`, for any finite non-zero `n`: scaled by its largest component
+/// first, so that neither `[0, 1e308]` (whose length overflows) nor `[0, 1e-200]` (whose
+/// square underflows) is lost.
+pub fn unit_normal(n: DVec2) -> Option<DVec2> {
+    let m = n.x.abs().max(n.y.abs());
+    if !(m > 0.0 && m.is_finite()) {
+        return None;
+    }
+    let s = n / m;
+    Some(s / s.length())
+}
+
+/// Number of discs the scene builds into, saturating (generators' `n * m` may overflow).
+pub fn disc_total(scene: &Scene) -> usize {
+    scene.generators.iter().fold(scene.discs.len(), |t, g| {
+        t.saturating_add(g.n.saturating_mul(g.m))
+    })
+}
 
 type Check = Result<(), SceneError>;
 
@@ -19,7 +40,7 @@ fn finite(at: &str, x: f64) -> Check {
     } else {
         Err(SceneError::invalid(
             at,
-            format!("must be a finite number, got {x}"),
+            format!("must be a finite number, got {}", num(x)),
         ))
     }
 }
@@ -31,7 +52,7 @@ fn positive(at: &str, x: f64) -> Check {
     } else {
         Err(SceneError::invalid(
             at,
-            format!("must be positive, got {x}"),
+            format!("must be positive, got {}", num(x)),
         ))
     }
 }
@@ -43,7 +64,7 @@ fn non_negative(at: &str, x: f64) -> Check {
     } else {
         Err(SceneError::invalid(
             at,
-            format!("must not be negative, got {x}"),
+            format!("must not be negative, got {}", num(x)),
         ))
     }
 }
@@ -54,7 +75,7 @@ fn point(at: &str, p: DVec2) -> Check {
     } else {
         Err(SceneError::invalid(
             at,
-            format!("must be finite, got [{}, {}]", p.x, p.y),
+            format!("must be finite, got [{}, {}]", num(p.x), num(p.y)),
         ))
     }
 }
@@ -66,7 +87,7 @@ fn restitution(at: &str, e: f64) -> Check {
     } else {
         Err(SceneError::invalid(
             at,
-            format!("must be in (0, 1], got {e}"),
+            format!("must be in (0, 1], got {}", num(e)),
         ))
     }
 }
@@ -137,7 +158,7 @@ fn generator(scene: &Scene, at: &str, g: &GeneratorSpec) -> Check {
     if rmin > rmax {
         return Err(SceneError::invalid(
             format!("{at}.radius"),
-            format!("Rmin {rmin} is above Rmax {rmax}"),
+            format!("Rmin {} is above Rmax {}", num(rmin), num(rmax)),
         ));
     }
     if let Some([dmin, dmax]) = g.density {
@@ -146,7 +167,7 @@ fn generator(scene: &Scene, at: &str, g: &GeneratorSpec) -> Check {
         if dmin > dmax {
             return Err(SceneError::invalid(
                 format!("{at}.density"),
-                format!("minimum {dmin} is above maximum {dmax}"),
+                format!("minimum {} is above maximum {}", num(dmin), num(dmax)),
             ));
         }
     }
@@ -257,7 +278,7 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
             if sweep > TAU * (1.0 + 1e-12) {
                 return Err(SceneError::invalid(
                     format!("{at}.sweep"),
-                    format!("must be at most 2 pi, got {sweep}"),
+                    format!("must be at most 2 pi, got {}", num(sweep)),
                 ));
             }
         }
@@ -268,7 +289,7 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
             point(&format!("{at}.point"), *require(at, "point", &w.point)?)?;
             let n = *require(at, "normal", &w.normal)?;
             point(&format!("{at}.normal"), n)?;
-            if n.length() == 0.0 {
+            if unit_normal(n).is_none() {
                 return Err(SceneError::invalid(format!("{at}.normal"), "is zero"));
             }
         }
@@ -283,7 +304,7 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
     {
         return Err(SceneError::invalid(
             format!("{at}.until"),
-            format!("{until} is not after from = {from}"),
+            format!("{} is not after from = {}", num(until), num(from)),
         ));
     }
     if let Some(m) = &w.motion {
@@ -296,7 +317,7 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
             if u <= m.from {
                 return Err(SceneError::invalid(
                     format!("{at}.motion.until"),
-                    format!("{u} is not after motion.from = {}", m.from),
+                    format!("{} is not after motion.from = {}", num(u), num(m.from)),
                 ));
             }
         }
@@ -323,7 +344,7 @@ pub fn validate(scene: &Scene) -> Check {
             "settings.dt_safety",
             format!(
                 "{} is above 1: the step would exceed the critical one",
-                s.dt_safety
+                num(s.dt_safety)
             ),
         ));
     }
@@ -334,13 +355,35 @@ pub fn validate(scene: &Scene) -> Check {
         positive("settings.max_speed", v)?;
     }
     non_negative("settings.max_initial_overlap", s.max_initial_overlap)?;
+    // Beyond a radius, a disc's centre is inside the other and the contact normal means
+    // nothing; it also bounds how many discs can crowd round one (the memory of the neighbour
+    // list and of the check of initial overlaps).
+    if s.max_overlap > 1.0 {
+        return Err(SceneError::invalid(
+            "settings.max_overlap",
+            format!(
+                "must be at most 1 (a whole radius), got {}",
+                num(s.max_overlap)
+            ),
+        ));
+    }
+    if s.max_initial_overlap > s.max_overlap {
+        return Err(SceneError::invalid(
+            "settings.max_initial_overlap",
+            format!(
+                "{} is above settings.max_overlap = {}: the run would stop at its first step",
+                num(s.max_initial_overlap),
+                num(s.max_overlap)
+            ),
+        ));
+    }
     match s.damping {
         Some(DampingSpec::Local { alpha }) => {
             non_negative("settings.damping.alpha", alpha)?;
             if alpha >= 1.0 {
                 return Err(SceneError::invalid(
                     "settings.damping.alpha",
-                    format!("must be below 1, got {alpha}"),
+                    format!("must be below 1, got {}", num(alpha)),
                 ));
             }
         }
@@ -391,14 +434,28 @@ pub fn validate(scene: &Scene) -> Check {
     for (k, g) in scene.generators.iter().enumerate() {
         generator(scene, &format!("generators[{k}]"), g)?;
     }
+    let total = disc_total(scene);
+    if total > MAX_GENERATED {
+        return Err(SceneError::invalid(
+            if scene.generators.is_empty() {
+                "discs"
+            } else {
+                "generators"
+            },
+            format!(
+                "the scene would hold {total} discs ({} listed and {} generators), above the \
+                 limit of {MAX_GENERATED}",
+                scene.discs.len(),
+                scene.generators.len()
+            ),
+        ));
+    }
     if s.probe_every == 0 {
         return Err(SceneError::invalid(
             "settings.probe_every",
             "must be at least 1",
         ));
     }
-    let total: usize =
-        scene.discs.len() + scene.generators.iter().map(|g| g.n * g.m).sum::<usize>();
     super::probes::probes(scene, total)?;
     if let Some(st) = &scene.state {
         finite("state.time", st.time)?;

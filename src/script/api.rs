@@ -96,7 +96,7 @@ pub fn all_discs(scene: &Scene) -> Vec<DiscSpec> {
 
 /// Number of discs the scene builds into.
 pub fn disc_count(scene: &Scene) -> usize {
-    scene.discs.len() + scene.generators.iter().map(|g| g.n * g.m).sum::<usize>()
+    crate::scene::validate::disc_total(scene)
 }
 
 /// Refuses `more` discs beyond the limit.
@@ -436,15 +436,54 @@ fn validate_scene(lua: &Lua, ctx: &Ctx) -> mlua::Result<(bool, Value)> {
     }
 }
 
+/// The one argument of a `sand` function called with `args`: refuses a second one (a call
+/// such as `sand.disc({...}, 5)` would have it dropped).
+pub fn one_arg(func: &str, args: mlua::MultiValue) -> mlua::Result<Value> {
+    let mut it = args.into_iter();
+    let first = it.next().unwrap_or(Value::Nil);
+    if let Some(extra) = it.next() {
+        return Err(api_err(format!(
+            "{func}: takes one argument, got a second ({})",
+            type_of(&extra)
+        )));
+    }
+    Ok(first)
+}
+
+/// Refuses any argument to a `sand` function that takes none.
+pub fn no_args(func: &str, args: &mlua::MultiValue) -> mlua::Result<()> {
+    match args.iter().next() {
+        None => Ok(()),
+        Some(v) => Err(api_err(format!(
+            "{func}: takes no arguments, got {}",
+            type_of(v)
+        ))),
+    }
+}
+
 /// Registers the scene functions into `raw` (wrapped into `sand` by the caller).
 pub fn register(lua: &Lua, raw: &Table, ctx: &Rc<Ctx>) -> mlua::Result<()> {
+    // `$v` is the one argument; `none` marks a function that takes no argument.
     macro_rules! f {
         ($name:literal, |$lua:ident, $ctx:ident, $v:ident| $body:expr) => {{
             let $ctx = ctx.clone();
             raw.set(
                 $name,
-                lua.create_function(move |$lua, $v: Value| {
+                lua.create_function(move |$lua, args: mlua::MultiValue| {
                     let _ = &$lua;
+                    let $v = one_arg(concat!("sand.", $name), args)?;
+                    let $ctx: &Ctx = &$ctx;
+                    $body
+                })?,
+            )?;
+        }};
+        ($name:literal, none, |$lua:ident, $ctx:ident| $body:expr) => {{
+            let $ctx = ctx.clone();
+            raw.set(
+                $name,
+                lua.create_function(move |$lua, args: mlua::MultiValue| {
+                    let _ = &$lua;
+                    no_args(concat!("sand.", $name), &args)?;
                     let $ctx: &Ctx = &$ctx;
                     $body
                 })?,
@@ -453,10 +492,7 @@ pub fn register(lua: &Lua, raw: &Table, ctx: &Rc<Ctx>) -> mlua::Result<()> {
     }
     f!("material", |lua, c, v| material(c, v));
     f!("pair", |lua, c, v| pair(c, v));
-    f!("materials", |lua, c, v| {
-        let _ = v;
-        materials(lua, c)
-    });
+    f!("materials", none, |lua, c| materials(lua, c));
     f!("disc", |lua, c, v| disc(c, v));
     f!("segment", |lua, c, v| walls::segment(c, v));
     f!("polyline", |lua, c, v| walls::polyline(c, v));
@@ -465,15 +501,9 @@ pub fn register(lua: &Lua, raw: &Table, ctx: &Rc<Ctx>) -> mlua::Result<()> {
     f!("spline", |lua, c, v| walls::spline(c, v));
     f!("settings", |lua, c, v| settings::settings(lua, c, v));
     f!("count", |lua, c, v| count(c, v));
-    f!("discs", |lua, c, v| {
-        let _ = v;
-        discs(lua, c)
-    });
+    f!("discs", none, |lua, c| discs(lua, c));
     f!("bounds", |lua, c, v| bounds(lua, c, v));
     f!("clear", |lua, c, v| clear(c, v));
-    f!("validate", |lua, c, v| {
-        let _ = v;
-        validate_scene(lua, c)
-    });
+    f!("validate", none, |lua, c| validate_scene(lua, c));
     Ok(())
 }

@@ -62,6 +62,27 @@ pub fn point(func: &str, field: &str, v: &Value) -> mlua::Result<DVec2> {
     let Value::Table(t) = v else {
         return Err(bad());
     };
+    // Exactly two values, `{x, y}` or `{x = .., y = ..}`: a third (a 3D point, a list of
+    // points passed by mistake) is refused, not dropped. At most three keys are looked at.
+    let mut keys = 0;
+    let mut positional = true;
+    for pair in t.pairs::<Value, Value>() {
+        let (k, _) = pair?;
+        keys += 1;
+        positional &= matches!(k, Value::Integer(1 | 2));
+        let named = matches!(&k, Value::String(s) if matches!(s.as_bytes().as_ref(), b"x" | b"y"));
+        if keys > 2 || !(positional || named) {
+            let n = t.raw_len();
+            return Err(api_err(format!(
+                "{func}: `{field}` must be a point {{x, y}} of two numbers, got a table with {}",
+                if n > 2 {
+                    format!("{n} elements")
+                } else {
+                    "other keys".to_string()
+                }
+            )));
+        }
+    }
     let (x, y): (Value, Value) = match t.raw_get::<Value>(1)? {
         Value::Nil => (t.raw_get("x")?, t.raw_get("y")?),
         x => (x, t.raw_get(2)?),
@@ -237,6 +258,19 @@ impl Args {
         match self.value(field)? {
             Value::Function(f) => Ok(Some(f)),
             _ => Ok(None),
+        }
+    }
+
+    /// An optional field that must be a function when given.
+    pub fn rule(&self, field: &str) -> mlua::Result<Option<Function>> {
+        match self.value(field)? {
+            Value::Nil => Ok(None),
+            Value::Function(f) => Ok(Some(f)),
+            v => Err(api_err(format!(
+                "{}: `{field}` must be a function, got {}",
+                self.func,
+                type_of(&v)
+            ))),
         }
     }
 }

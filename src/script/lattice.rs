@@ -140,7 +140,7 @@ pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         Value::Function(f) => PerDisc::Rule(f),
         _ => PerDisc::Fixed(a.uint("layer")?.unwrap_or(0)),
     };
-    let keep = a.function("keep")?;
+    let keep = a.rule("keep")?;
     let seed = a.uint("seed")?.unwrap_or(0);
     let vel = DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0));
 

@@ -16,6 +16,7 @@
 
 mod api;
 mod args;
+mod footprint;
 mod lattice;
 mod runner;
 mod sandbox;
@@ -170,6 +171,23 @@ fn strip_traceback(s: &str) -> &str {
     s.split("\nstack traceback:").next().unwrap_or(s).trim_end()
 }
 
+/// Refuses a chunk with a to-be-closed variable (see `sandbox.rs`), naming its line.
+fn refuse_close(name: &str, code: &str) -> Result<(), ScriptError> {
+    if !sandbox::has_close_attribute(code) {
+        return Ok(());
+    }
+    let line = code
+        .lines()
+        .position(sandbox::has_close_attribute)
+        .map(|k| k + 1);
+    Err(ScriptError {
+        kind: ErrorKind::Syntax,
+        chunk: name.to_string(),
+        line,
+        message: sandbox::CLOSE_REFUSED.to_string(),
+    })
+}
+
 /// A receiver of printed lines, as they are printed.
 pub type PrintSink = Box<dyn FnMut(&str)>;
 
@@ -189,9 +207,36 @@ pub(crate) struct Ctx {
     output: RefCell<Output>,
     /// The message of a divergence in `sand.run` during this chunk, to tell it apart.
     diverged: RefCell<Option<String>>,
+    /// The scene's bytes, counted against the memory limit with the Lua state's.
+    footprint: RefCell<footprint::Footprint>,
 }
 
 impl Ctx {
+    /// Counts the scene's bytes after a `sand` call and gives the Lua state what is left of
+    /// the memory limit; the message of the tripped guard when nothing is.
+    fn account(&self, lua: &Lua) -> Option<String> {
+        let mut f = self.footprint.borrow_mut();
+        f.update(&self.scene.borrow());
+        self.give_lua(lua, f.charged())
+    }
+
+    /// Counts the whole scene (it may have been replaced) and sets the Lua state's limit.
+    fn recount(&self, lua: &Lua) -> Option<String> {
+        let mut f = self.footprint.borrow_mut();
+        f.recount(&self.scene.borrow());
+        self.give_lua(lua, f.charged())
+    }
+
+    fn give_lua(&self, lua: &Lua, scene_bytes: usize) -> Option<String> {
+        let limit = self.limits.memory_bytes;
+        let left = limit.saturating_sub(scene_bytes);
+        if left < lua.used_memory() || left == 0 {
+            return Some(self.guard.memory_error());
+        }
+        lua.set_memory_limit(left).ok()?;
+        None
+    }
+
     fn print(&self, line: String) {
         let mut out = self.output.borrow_mut();
         if let Some(sink) = &mut out.sink {
@@ -224,10 +269,12 @@ impl ScriptHost {
                 dropped: 0,
             }),
             diverged: RefCell::new(None),
+            footprint: RefCell::new(footprint::Footprint::default()),
         });
         Self::register(&lua, &ctx, wrap).map_err(ScriptError::host)?;
         lua.set_memory_limit(limits.memory_bytes)
             .map_err(ScriptError::host)?;
+        ctx.footprint.borrow_mut().given(&ctx.scene.borrow());
         Ok(Self { lua, ctx })
     }
 
@@ -237,7 +284,9 @@ impl ScriptHost {
         let c = ctx.clone();
         raw.set(
             "lattice",
-            lua.create_function(move |_, v: Value| lattice::lattice(&c, v))?,
+            lua.create_function(move |_, v: mlua::MultiValue| {
+                lattice::lattice(&c, api::one_arg("sand.lattice", v)?)
+            })?,
         )?;
         runner::register(lua, &raw, ctx)?;
         let message = lua.create_function(|_, e: Value| {
@@ -250,7 +299,9 @@ impl ScriptHost {
                 v => (v.to_string().unwrap_or_default(), true),
             })
         })?;
-        let sand: mlua::Table = wrap.call((raw, message))?;
+        let c = ctx.clone();
+        let account = lua.create_function(move |lua, ()| Ok(c.account(lua)))?;
+        let sand: mlua::Table = wrap.call((raw, message, account))?;
         lua.globals().set("sand", sand)?;
         let c = ctx.clone();
         lua.globals().set(
@@ -280,6 +331,7 @@ impl ScriptHost {
     /// Runs `code` as a chunk named `name` (errors read `name:line: message`); returns the lines
     /// it printed. After an error, the lines printed before it are in [`Self::take_output`].
     pub fn run_chunk(&mut self, name: &str, code: &str) -> Result<Vec<String>, ScriptError> {
+        refuse_close(name, code)?;
         self.start();
         let lua = &self.lua;
         let result = catch_unwind(AssertUnwindSafe(|| {
@@ -294,6 +346,7 @@ impl ScriptHost {
     /// Like [`Self::run_chunk`], for a console line: an expression is evaluated and its values
     /// printed (`sand.count()` prints the count), as Lua's own interpreter does.
     pub fn eval(&mut self, name: &str, code: &str) -> Result<Vec<String>, ScriptError> {
+        refuse_close(name, code)?;
         let expr = format!("return {code}");
         if self.lua.load(&expr).into_function().is_err() {
             return self.run_chunk(name, code);
@@ -318,6 +371,12 @@ impl ScriptHost {
         // What a stopped memory bomb left behind is garbage now: free it before the next chunk.
         if self.lua.used_memory() > self.ctx.limits.memory_bytes / 4 {
             let _ = self.lua.gc_collect();
+        }
+        // The scene may have been replaced (`set_scene`); a scene already over the limit trips
+        // the guard at the first `sand` call.
+        let _ = self.ctx.recount(&self.lua);
+        if self.ctx.guard.trip().is_some() {
+            self.ctx.guard.reset();
         }
     }
 
@@ -426,6 +485,10 @@ impl ScriptHost {
     /// Replaces the scene the script edits (the console after the user edited the canvas).
     pub fn set_scene(&mut self, scene: Scene) {
         *self.ctx.scene.borrow_mut() = scene;
+        self.ctx
+            .footprint
+            .borrow_mut()
+            .given(&self.ctx.scene.borrow());
     }
 
     /// Set it (from any thread) to stop the running chunk, or a `sand.run` in it, at the next

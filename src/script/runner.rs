@@ -3,6 +3,7 @@
 //! file system.
 
 use super::Ctx;
+use super::api::one_arg;
 use super::args::{Args, api_err, type_of};
 use crate::run::{Goal, run as run_world};
 use crate::scene::validate::validate;
@@ -130,7 +131,9 @@ fn save(ctx: &Ctx, v: Value) -> mlua::Result<()> {
 
 fn load(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
     let path = path_arg(ctx, "sand.load", &v)?;
-    let scene = Scene::load(Path::new(&path)).map_err(|e| match e {
+    // The file is read into the host's memory, which the script's limit covers too.
+    let max = ctx.limits.memory_bytes as u64;
+    let scene = Scene::load_bounded(Path::new(&path), max).map_err(|e| match e {
         SceneError::Io { .. } => api_err(format!("sand.load: {e}")),
         e => api_err(format!("sand.load: {path}: {e}")),
     })?;
@@ -151,11 +154,17 @@ pub fn register(lua: &Lua, raw: &Table, ctx: &std::rc::Rc<Ctx>) -> mlua::Result<
     let c = ctx.clone();
     raw.set(
         "run",
-        lua.create_function(move |lua, v: Value| run(lua, &c, v))?,
+        lua.create_function(move |lua, v: mlua::MultiValue| run(lua, &c, one_arg("sand.run", v)?))?,
     )?;
     let c = ctx.clone();
-    raw.set("save", lua.create_function(move |_, v: Value| save(&c, v))?)?;
+    raw.set(
+        "save",
+        lua.create_function(move |_, v: mlua::MultiValue| save(&c, one_arg("sand.save", v)?))?,
+    )?;
     let c = ctx.clone();
-    raw.set("load", lua.create_function(move |_, v: Value| load(&c, v))?)?;
+    raw.set(
+        "load",
+        lua.create_function(move |_, v: mlua::MultiValue| load(&c, one_arg("sand.load", v)?))?,
+    )?;
     Ok(())
 }

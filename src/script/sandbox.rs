@@ -70,14 +70,15 @@ impl Guard {
     pub fn reset(&self) {
         self.stop.store(false, Ordering::SeqCst);
         self.tripped.replace(None);
+        // A limit too far for an Instant (1e19 s) is no limit: it would never pass.
         self.deadline
-            .set(self.limits.time.map(|t| Instant::now() + t));
+            .set(self.limits.time.and_then(|t| Instant::now().checked_add(t)));
     }
 
     /// Moves the deadline later by `d`: the time spent in the simulation is not the script's.
     pub fn extend(&self, d: Duration) {
         if let Some(t) = self.deadline.get() {
-            self.deadline.set(Some(t + d));
+            self.deadline.set(t.checked_add(d));
         }
     }
 
@@ -159,14 +160,35 @@ fn is_memory_error(v: &Value) -> bool {
 /// there and wraps the functions that could dodge the guard. Every function it uses is kept in a
 /// local first, so a script that reassigns globals cannot disarm it.
 const PRELUDE: &str = r#"
-local tripped, pattern_limit, move_limit = ...
-local type, select, error, tostring, rawget = type, select, error, tostring, rawget
-local math_type = math.type
+local tripped, place, pattern_limit, move_limit, move_chunk, sort_hooked, CLOSE_ATTRIBUTE,
+  CLOSE_REFUSED = ...
+local type, select, error, tostring, rawget, rawequal =
+  type, select, error, tostring, rawget, rawequal
+local math_type, math_min = math.type, math.min
 local raw_pcall, raw_xpcall, raw_load, raw_setmetatable = pcall, xpcall, load, setmetatable
 local co_resume, co_close = coroutine.resume, coroutine.close
 local s_find, s_match, s_gmatch, s_gsub, s_rep = string.find, string.match, string.gmatch,
   string.gsub, string.rep
-local t_move = table.move
+local t_move, t_sort, t_pack, t_unpack, t_concat = table.move, table.sort, table.pack,
+  table.unpack, table.concat
+
+-- A standard function, called so that its error names the script's line (the caller of the
+-- wrapper), not this file's, and a tripped guard stays tripped.
+local function guarded(f)
+  return function(...)
+    local r = t_pack(raw_pcall(f, ...))
+    if r[1] then return t_unpack(r, 2, r.n) end
+    local e = r[2]
+    local m = tripped(e)
+    if m then error(m, 0) end
+    if type(e) == "string" then
+      e = s_gsub(e, "^sandbox:%d+: ", "")
+      -- Already located in the script (an error of a comparator, say): kept.
+      if not s_find(e, "^[^\n]-:%d+: ") then e = place() .. e end
+    end
+    error(e, 0)
+  end
+end
 
 local function check(ok, ...)
   if not ok then
@@ -176,11 +198,35 @@ local function check(ok, ...)
   return ok, ...
 end
 pcall = function(f, ...) return check(raw_pcall(f, ...)) end
-xpcall = function(f, h, ...) return check(raw_xpcall(f, h, ...)) end
+-- The handler of an error raised by the guard's hook runs inside the hook, where hooks are
+-- off: a loop there would never be stopped. Once the guard has tripped, the handler is not
+-- called; the error goes on as it is.
+xpcall = function(f, h, ...)
+  local function handler(m)
+    if tripped(m) then return m end
+    return h(m)
+  end
+  return check(raw_xpcall(f, handler, ...))
+end
 coroutine.resume = function(co, ...) return check(co_resume(co, ...)) end
 coroutine.close = function(co) return check(co_close(co)) end
 
+-- To-be-closed variables: a closing method run on the way out of the error the guard raises
+-- runs with hooks off, where no limit can stop it. Refused in loaded text, as in scripts.
 load = function(chunk, name, mode, ...)
+  if type(chunk) == "function" then
+    local parts = {}
+    while true do
+      local piece = chunk()
+      if piece == nil or piece == "" then break end
+      if type(piece) ~= "string" then return nil, "reader function must return a string" end
+      parts[#parts + 1] = piece
+    end
+    chunk = t_concat(parts)
+  end
+  if type(chunk) == "string" and s_find(chunk, CLOSE_ATTRIBUTE) then
+    return nil, CLOSE_REFUSED
+  end
   local f, e
   if select('#', ...) > 0 then
     f, e = raw_load(chunk, name, "t", (...))
@@ -220,6 +266,12 @@ local function pattern_cost(fname, s, p, plain)
       cost = cost * (n + k) / k
       if cost > pattern_limit then break end
     end
+    -- Each optional item doubles the ways a match can be tried: ('a?'):rep(40) .. ('a'):rep(40)
+    -- backtracks 2^40 times.
+    for _ in s_gmatch(p, "%?") do
+      cost = cost * 2
+      if cost > pattern_limit then break end
+    end
     for _ in s_gmatch(p, "%%b") do cost = cost * n end
   end
   if cost > pattern_limit then
@@ -227,21 +279,24 @@ local function pattern_cost(fname, s, p, plain)
       .. " bytes (a limit of scripts)", 3)
   end
 end
+local g_find, g_match, g_gmatch, g_gsub, g_rep =
+  guarded(s_find), guarded(s_match), guarded(s_gmatch), guarded(s_gsub), guarded(s_rep)
+local g_move, g_sort = guarded(t_move), guarded(t_sort)
 string.find = function(s, p, init, plain)
   pattern_cost("string.find", s, p, plain)
-  return s_find(s, p, init, plain)
+  return g_find(s, p, init, plain)
 end
 string.match = function(s, p, init)
   pattern_cost("string.match", s, p)
-  return s_match(s, p, init)
+  return g_match(s, p, init)
 end
 string.gmatch = function(s, p, init)
   pattern_cost("string.gmatch", s, p)
-  return s_gmatch(s, p, init)
+  return g_gmatch(s, p, init)
 end
 string.gsub = function(s, p, r, n)
   pattern_cost("string.gsub", s, p)
-  return s_gsub(s, p, r, n)
+  return g_gsub(s, p, r, n)
 end
 -- string.rep("", 1e15) loops 1e15 times in C.
 string.rep = function(s, n, sep)
@@ -249,14 +304,40 @@ string.rep = function(s, n, sep)
       and type(n) == "number" and n > 0 and math_type(n) ~= nil then
     return ""
   end
-  return s_rep(s, n, sep)
+  return g_rep(s, n, sep)
 end
--- table.move({}, 1, 1e15, 1) loops in C.
+-- table.move({}, 1, 1e15, 1) loops in C, out of the hook's reach: refused above move_limit,
+-- and moved in chunks of move_chunk with a look at the guard between them.
 table.move = function(a1, f, e, t, a2)
-  if type(f) == "number" and type(e) == "number" and (e + 0.0) - f > move_limit then
-    error("table.move: more than " .. move_limit .. " elements (a limit of scripts)", 2)
+  if math_type(f) == "integer" and math_type(e) == "integer" and math_type(t) == "integer"
+      and e >= f then
+    if (e + 0.0) - f > move_limit then
+      error("table.move: more than " .. move_limit .. " elements (a limit of scripts)", 2)
+    end
+    local dest = a2
+    if dest == nil then dest = a1 end
+    -- Overlapping moves forward within one table go from the end, as table.move does.
+    local backward = t > f and t <= e and rawequal(a1, dest)
+    local n = e - f + 1
+    local done = 0
+    while done < n do
+      local len = math_min(move_chunk, n - done)
+      local from = backward and (e - done - len + 1) or (f + done)
+      g_move(a1, from, from + len - 1, t + (from - f), dest)
+      done = done + len
+      local m = tripped(nil)
+      if m then error(m, 0) end
+    end
+    return dest
   end
-  return t_move(a1, f, e, t, a2)
+  return g_move(a1, f, e, t, a2)
+end
+-- table.sort compares in C with `<`: a large array gets a Lua comparator, so that the hook
+-- (which counts Lua instructions) sees the sort and the time limit holds.
+local function less(a, b) return a < b end
+table.sort = function(t, comp)
+  if comp == nil and type(t) == "table" and #t > sort_hooked then comp = less end
+  return g_sort(t, comp)
 end
 string.dump = nil
 dofile, loadfile, require, module, package = nil, nil, nil, nil, nil
@@ -266,12 +347,17 @@ math.randomseed(0)
 -- The `sand` functions, wrapped so that their errors are plain strings that name the caller's
 -- line (Rust errors of arguments) or keep their own (errors of rules, already located).
 local pack, unpack, pairs = table.pack, table.unpack, pairs
-return function(raw, message)
+return function(raw, message, account)
   local sand = {}
   for name, f in pairs(raw) do
     sand[name] = function(...)
       local r = pack(raw_pcall(f, ...))
-      if r[1] then return unpack(r, 2, r.n) end
+      if r[1] then
+        -- What the call added to the scene counts against the memory limit.
+        local m = account()
+        if m then error(m, 0) end
+        return unpack(r, 2, r.n)
+      end
       local e = r[2]
       local m = tripped(e)
       if m then error(m, 0) end
@@ -284,10 +370,58 @@ return function(raw, message)
 end
 "#;
 
+/// The Lua pattern of a to-be-closed variable's attribute, `<close>`.
+const CLOSE_ATTRIBUTE: &str = "<%s*close%s*>";
+/// Why a chunk with one is refused.
+pub const CLOSE_REFUSED: &str = "to-be-closed variables (`<close>`) are not allowed in scripts: \
+     their closing method would run out of the time limit's reach";
+
+/// True when `code` declares a to-be-closed variable (or mentions `<close>` in a string or a
+/// comment, which is refused too: the check does not parse).
+pub fn has_close_attribute(code: &str) -> bool {
+    let mut rest = code;
+    while let Some(k) = rest.find('<') {
+        let after = rest[k + 1..].trim_start();
+        if let Some(tail) = after.strip_prefix("close")
+            && tail.trim_start().starts_with('>')
+        {
+            return true;
+        }
+        rest = &rest[k + 1..];
+    }
+    false
+}
+
 /// Largest estimated number of steps of a pattern match.
 const PATTERN_LIMIT: f64 = 2e9;
 /// Largest `table.move`.
 const MOVE_LIMIT: f64 = 1e8;
+/// Elements a `table.move` moves between two looks at the guard (a few milliseconds).
+const MOVE_CHUNK: i64 = 100_000;
+/// Length above which `table.sort` without a comparator is given a Lua one (for the hook).
+const SORT_HOOKED: i64 = 10_000;
+
+/// The chunk and line of the innermost Lua function on the stack that is the script's, not this
+/// file's wrappers (a limit tripped inside `table.sort`'s comparator or `table.move`'s loop is
+/// reported at the script's call of it).
+fn user_place(lua: &Lua) -> (Option<String>, Option<usize>) {
+    for level in 0..200 {
+        let Some(place) = lua.inspect_stack(level, |d| {
+            let src = d.source();
+            (
+                src.short_src.as_ref().map(|s| s.to_string()),
+                d.current_line(),
+            )
+        }) else {
+            break;
+        };
+        match place {
+            (Some(chunk), Some(line)) if chunk != "sandbox" => return (Some(chunk), Some(line)),
+            _ => {}
+        }
+    }
+    (None, None)
+}
 
 /// A fresh sandboxed state with its guard installed, and the function that wraps the raw `sand`
 /// functions (`wrap(raw, message) -> sand`). The memory limit is set by the caller, last.
@@ -297,25 +431,45 @@ pub fn new_state(limits: Limits) -> mlua::Result<(Lua, Rc<Guard>, mlua::Function
     let lua = Lua::new_with(libs, LuaOptions::new().catch_rust_panics(false))?;
     let guard = Rc::new(Guard::new(limits));
     let g = guard.clone();
-    let tripped = lua.create_function(move |_, err: Value| {
+    let tripped = lua.create_function(move |lua, err: Value| {
         if let Some(t) = g.trip() {
             return Ok(Some(t.message));
         }
         if is_memory_error(&err) {
             return Ok(Some(g.memory_error()));
         }
-        Ok(g.check(None, None))
+        if g.trip().is_none() && !g.stop_requested() {
+            match g.deadline.get() {
+                Some(d) if Instant::now() >= d => {}
+                _ => return Ok(None),
+            }
+        }
+        let (chunk, line) = user_place(lua);
+        Ok(g.check(chunk, line))
     })?;
-    let wrap: mlua::Function =
-        lua.load(PRELUDE)
-            .set_name("=sandbox")
-            .call((tripped, PATTERN_LIMIT, MOVE_LIMIT))?;
+    // `chunk:line: ` of the script's innermost function on the stack ("" if none).
+    let place = lua.create_function(|lua, ()| {
+        Ok(match user_place(lua) {
+            (Some(chunk), Some(line)) => format!("{chunk}:{line}: "),
+            _ => String::new(),
+        })
+    })?;
+    let wrap: mlua::Function = lua.load(PRELUDE).set_name("=sandbox").call((
+        tripped,
+        place,
+        PATTERN_LIMIT,
+        MOVE_LIMIT,
+        MOVE_CHUNK,
+        SORT_HOOKED,
+        CLOSE_ATTRIBUTE,
+        CLOSE_REFUSED,
+    ))?;
     let g = guard.clone();
     // A global hook: coroutines created by the script inherit it (a per-thread hook would be
     // dropped in them).
     lua.set_global_hook(
         HookTriggers::new().every_nth_instruction(HOOK_EVERY),
-        move |_, debug| {
+        move |lua, debug| {
             if g.trip().is_none() && !g.stop_requested() {
                 match g.deadline.get() {
                     Some(d) if Instant::now() >= d => {}
@@ -323,8 +477,10 @@ pub fn new_state(limits: Limits) -> mlua::Result<(Lua, Rc<Guard>, mlua::Function
                 }
             }
             let src = debug.source();
-            let chunk = src.short_src.as_ref().map(|s| s.to_string());
-            let line = debug.current_line();
+            let (chunk, line) = match src.short_src.as_deref() {
+                Some("sandbox") | None => user_place(lua),
+                Some(c) => (Some(c.to_string()), debug.current_line()),
+            };
             let message = g.check(chunk.clone(), line).unwrap_or_default();
             Err(mlua::Error::runtime(match (chunk, line) {
                 (Some(c), Some(l)) => format!("{c}:{l}: {message}"),

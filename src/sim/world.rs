@@ -418,6 +418,15 @@ impl World {
             if let Some(i) = drifted.fault {
                 return Err(self.motion_error(i));
             }
+            // The drift moved each disc by its half-step velocity times dt. Where the largest
+            // move passes `max_step_motion` of the largest radius, some disc broke the bound of
+            // its own: stop here, before the detection lists every pair within that reach (a
+            // pile under a gravity of 1e10 would list them all, gigabytes, in its first step).
+            if drifted.drift2.sqrt() * s.dt > s.max_step_motion * self.scratch.max_radius
+                && let Some(i) = (0..d.len()).find(|&i| integrate::fault(d, i, &bounds).is_some())
+            {
+                return Err(self.motion_error(i));
+            }
             self.scratch.vmax_pred = drifted.pred2.sqrt();
             self.neighbours.moved(drifted.drift2.sqrt() * s.dt);
             self.time += s.dt;

@@ -14,7 +14,7 @@
 //! cut into pieces no longer than a cell, and each piece's bounding box, grown by the largest
 //! radius plus the margin, is listed in the cells it covers. A disc is then checked only
 //! against the primitives listed in its own cell. Planes are not mapped: each disc is checked
-//! against every plane, a dot product.
+//! against every plane, a dot product, and against every arc too long to map.
 
 use super::{Candidates, DetectInput, near_discs, near_wall};
 use crate::sim::geometry::clip_segment;
@@ -163,7 +163,15 @@ impl Nbs {
                     start,
                     sweep,
                 } => {
-                    let pieces = (radius * sweep / grid.cell).ceil().max(1.0) as usize;
+                    let pieces = (radius * sweep / grid.cell).ceil().max(1.0);
+                    // An arc longer than the grid's perimeter in cells (one of radius 1e6 m, or
+                    // 1e308) is checked against every disc, as a plane is: linear in N, where
+                    // its pieces would be unbounded.
+                    if pieces > 4.0 * (grid.nx as f64 + grid.ny as f64) + 64.0 {
+                        self.planes.push(p);
+                        continue;
+                    }
+                    let pieces = pieces as usize;
                     let step = sweep / pieces as f64;
                     // A piece's chord misses the arc by at most its sagitta.
                     let sag = radius * (1.0 - (0.5 * step).cos());
