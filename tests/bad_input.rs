@@ -165,7 +165,7 @@ fn malformed_json_gives_line_and_column() {
         "{\n  \"version\": 1,\n  \"materials\": {\"m\": {\"density\": \"heavy\"}}\n}\n",
         &[
             "line 3, column 40",
-            "invalid type: string \"heavy\", expected f64",
+            "invalid type: string \"heavy\", expected a number",
         ],
     );
 }

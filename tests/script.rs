@@ -365,7 +365,7 @@ fn errors_name_script_line_function_and_field() {
         .run_chunk("gen.lua", "sand.disc{x=0, y='a', radius=1}")
         .unwrap_err();
     assert_eq!(e.message, "sand.disc: `y` must be a number, got string");
-    let e = h.run_chunk("gen.lua", "sand.disc(1, 2)").unwrap_err();
+    let e = h.run_chunk("gen.lua", "sand.disc(1)").unwrap_err();
     assert!(e.message.contains("expects a table of named fields"), "{e}");
     let e = h.run_chunk("gen.lua", "x = = 1").unwrap_err();
     assert_eq!((e.kind, e.line), (ErrorKind::Syntax, Some(1)));

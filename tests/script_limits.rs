@@ -80,7 +80,7 @@ fn to_be_closed_variables_are_refused() {
     let out = h
         .run_chunk(
             "load",
-            "print(load('local x < close > = nil'))\n\
+            "print(load('local x < ' .. 'close > = nil'))\n\
              local parts = {'local x <clo', 'se> = nil'}\n\
              print(load(function() return table.remove(parts, 1) end))",
         )
@@ -111,18 +111,21 @@ fn optional_items_count_in_the_pattern_bound() {
     assert_eq!(out, vec!["-12.5"]);
 }
 
-/// A sort of 4e6 numbers takes seconds; the limit (0.3 s) stops it inside the sort, at its line
-/// (2), where an unhooked sort would have been stopped only after it, on line 3.
+/// A sort of 3.6e6 numbers takes seconds; the limit (0.5 s) stops it inside the sort, at its
+/// line (2), where an unhooked sort would have been stopped only after it, on line 3. The table
+/// is made in C (`string.byte`, `table.move`), in milliseconds, so that the limit is not
+/// reached before the sort even on a loaded machine.
 #[test]
 fn a_large_table_sort_is_stopped_inside_the_sort() {
     let mut h = host_with(Limits {
         memory_bytes: 1 << 30,
-        time: Some(Duration::from_secs(1)),
+        time: Some(Duration::from_millis(500)),
         ..Limits::default()
     });
     let e = fails(
         &mut h,
-        "local t = {} for i = 1, 4e6 do t[i] = (i * 7919) % 4000037 end\n\
+        "local t = {string.rep('a', 900000):byte(1, -1)} table.move(t, 1, #t, #t + 1) \
+         table.move(t, 1, #t, #t + 1)\n\
          table.sort(t)\n\
          while true do end",
     );
@@ -253,7 +256,7 @@ fn keep_must_be_a_function() {
     let mut h = host_with(limits());
     let e = fails(
         &mut h,
-        "sand.lattice{n=2, m=2, x0=0, y0=0, rmax=0.01, material='sand', keep=5}",
+        "sand.lattice{n=2, m=2, x0=0, y0=0, radius=0.01, material='sand', keep=5}",
     );
     assert!(e.message.contains("`keep` must be a function"), "{e}");
     assert!(h.scene().discs.is_empty());

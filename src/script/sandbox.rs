@@ -164,7 +164,7 @@ local tripped, place, pattern_limit, move_limit, move_chunk, sort_hooked, CLOSE_
   CLOSE_REFUSED = ...
 local type, select, error, tostring, rawget, rawequal =
   type, select, error, tostring, rawget, rawequal
-local math_type, math_min = math.type, math.min
+local math_type, math_min, math_tointeger = math.type, math.min, math.tointeger
 local raw_pcall, raw_xpcall, raw_load, raw_setmetatable = pcall, xpcall, load, setmetatable
 local co_resume, co_close = coroutine.resume, coroutine.close
 local s_find, s_match, s_gmatch, s_gsub, s_rep = string.find, string.match, string.gmatch,
@@ -309,6 +309,7 @@ end
 -- table.move({}, 1, 1e15, 1) loops in C, out of the hook's reach: refused above move_limit,
 -- and moved in chunks of move_chunk with a look at the guard between them.
 table.move = function(a1, f, e, t, a2)
+  f, e, t = math_tointeger(f) or f, math_tointeger(e) or e, math_tointeger(t) or t
   if math_type(f) == "integer" and math_type(e) == "integer" and math_type(t) == "integer"
       and e >= f then
     if (e + 0.0) - f > move_limit then
