@@ -163,7 +163,14 @@ fn node<'a>(v: &'a mut Value, path: &[Value]) -> &'a mut Value {
 /// One mutation of the document `v`.
 fn mutate(r: &mut ChaCha8Rng, v: &mut Value) {
     let path = random_path(r, v);
-    let op = below(r, 9);
+    let op = below(r, 12).min(11);
+    // Unknown fields and renamed keys are refused at the parse: rarer, so that most cases
+    // reach validation and the build.
+    let op = match op {
+        9 | 10 => 1,
+        11 => 3,
+        op => op,
+    };
     // Operations on the parent need the node's key.
     if op == 0 && !path.is_empty() {
         let (last, parent) = path.split_last().unwrap();
@@ -181,8 +188,11 @@ fn mutate(r: &mut ChaCha8Rng, v: &mut Value) {
     let n = node(v, &path);
     match op {
         1 | 2 => {
-            let x = n.as_f64();
-            *n = random_number(r, x);
+            // Numbers stay numbers here (a wrong type is op 3): most cases then pass the
+            // parse and reach validation, the build and the run.
+            if let Some(x) = n.as_f64() {
+                *n = random_number(r, Some(x));
+            }
         }
         3 => *n = random_value(r),
         4 => {
@@ -537,7 +547,10 @@ fn lua_call(r: &mut ChaCha8Rng, dir: &Path) -> String {
         if chance(r, 0.6) {
             let v = match *field {
                 "n" | "m" if chance(r, 0.7) => format!("{}", below(r, 30)),
-                "steps" if chance(r, 0.8) => format!("{}", below(r, 20)),
+                // The simulation in `sand.run` is not bounded by the script's time limit (only
+                // by the stop handle): its length stays small here.
+                "steps" => format!("{}", below(r, 20)),
+                "time" | "to" => format!("{:e}", 1e-5 * below(r, 100) as f64),
                 "material" | "name" if chance(r, 0.6) => "'sand'".into(),
                 _ => lua_value(r, 0),
             };
@@ -597,6 +610,9 @@ fn lua_case(r: &mut ChaCha8Rng, dir: &Path, tally: &mut Tally) {
         let p = dir.join(format!("s{}.json", below(r, 4)));
         code.push_str(&format!("pcall(sand.save, '{}')\n", p.display()));
         code.push_str(&format!("pcall(sand.load, '{}')\n", p.display()));
+    }
+    if std::env::var_os("SAND_FUZZ_TRACE").is_some() {
+        eprintln!("---- lua case\n{code}");
     }
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let mut h = ScriptHost::new(empty_scene(), lua_limits()).expect("a host");

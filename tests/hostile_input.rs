@@ -443,10 +443,10 @@ fn rust_type_names_do_not_leak() {
 }
 
 fn invalid(v: &Value) -> String {
-    build(&Scene::from_json(&v.to_string()).unwrap())
-        .err()
-        .expect("refused")
-        .to_string()
+    match build(&Scene::from_json(&v.to_string()).unwrap()) {
+        Ok(_) => panic!("the scene should be refused"),
+        Err(e) => e.to_string(),
+    }
 }
 
 #[test]
