@@ -315,6 +315,9 @@ struct Tally {
     outcomes: BTreeMap<String, usize>,
     slowest: Duration,
     slowest_case: u64,
+    /// The longest time a chunk stopped by the time limit took past the limit (reported, not
+    /// asserted: it is the machine's load as much as the sandbox's).
+    overrun: Duration,
 }
 
 impl Tally {
@@ -614,11 +617,19 @@ fn lua_case(r: &mut ChaCha8Rng, dir: &Path, tally: &mut Tally) {
     if std::env::var_os("SAND_FUZZ_TRACE").is_some() {
         eprintln!("---- lua case\n{code}");
     }
+    let mut overrun = Duration::ZERO;
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         let mut h = ScriptHost::new(empty_scene(), lua_limits()).expect("a host");
-        match h.run_chunk("fuzz", &code) {
+        let start = Instant::now();
+        let result = h.run_chunk("fuzz", &code);
+        let took = start.elapsed();
+        match result {
             Ok(_) => "ran".to_string(),
             Err(e) => {
+                if e.kind == ErrorKind::Stopped(sand::script::StopReason::Time) {
+                    let limit = lua_limits().time.unwrap_or_default();
+                    overrun = overrun.max(took.saturating_sub(limit));
+                }
                 let m = e.to_string();
                 assert_ne!(e.kind, ErrorKind::Host, "host error: {m}\n{code}");
                 assert!(
@@ -633,6 +644,7 @@ fn lua_case(r: &mut ChaCha8Rng, dir: &Path, tally: &mut Tally) {
             }
         }
     }));
+    tally.overrun = tally.overrun.max(overrun);
     match outcome {
         Ok(o) => tally.add(&o),
         Err(p) => {
@@ -744,11 +756,12 @@ fn env_or(name: &str, default: u64) -> u64 {
 
 fn report(what: &str, seed: u64, cases: u64, tally: &Tally) {
     println!(
-        "{what}: seed {seed}, {cases} cases: {:?}; slowest case {} took {:.3} s; peak RSS of \
-         this process {} MiB",
+        "{what}: seed {seed}, {cases} cases: {:?}; slowest case {} took {:.3} s; longest past \
+         a time limit {:.3} s; peak RSS of this process {} MiB",
         tally.outcomes,
         tally.slowest_case,
         tally.slowest.as_secs_f64(),
+        tally.overrun.as_secs_f64(),
         peak_rss() >> 20
     );
     assert!(
