@@ -111,26 +111,26 @@ fn optional_items_count_in_the_pattern_bound() {
     assert_eq!(out, vec!["-12.5"]);
 }
 
-/// A sort of 3.6e6 numbers takes seconds; the limit (0.5 s) stops it inside the sort, at its
-/// line (2), where an unhooked sort would have been stopped only after it, on line 3. The table
-/// is made in C (`string.byte`, `table.move`), in milliseconds, so that the limit is not
-/// reached before the sort even on a loaded machine.
+/// A sort of 3.6e6 numbers takes seconds (8 s of CPU here); the limit (2 s) stops it inside
+/// the sort, at its line (1), where an unhooked sort would have been stopped only after it, on
+/// line 2. The table is made in C (`string.byte`, `table.move`: 0.09 s of CPU) in a chunk of
+/// its own, which has its own deadline, so that a loaded machine cannot move the stop.
 #[test]
 fn a_large_table_sort_is_stopped_inside_the_sort() {
     let mut h = host_with(Limits {
         memory_bytes: 1 << 30,
-        time: Some(Duration::from_millis(500)),
+        time: Some(Duration::from_secs(2)),
         ..Limits::default()
     });
-    let e = fails(
-        &mut h,
-        "local t = {string.rep('a', 900000):byte(1, -1)} table.move(t, 1, #t, #t + 1) \
-         table.move(t, 1, #t, #t + 1)\n\
-         table.sort(t)\n\
-         while true do end",
-    );
+    h.run_chunk(
+        "fill",
+        "T = {string.rep('a', 900000):byte(1, -1)} table.move(T, 1, #T, #T + 1) \
+         table.move(T, 1, #T, #T + 1)",
+    )
+    .expect("the table");
+    let e = fails(&mut h, "table.sort(T)\nwhile true do end");
     assert_eq!(e.kind, ErrorKind::Stopped(StopReason::Time), "{e}");
-    assert_eq!(e.line, Some(2), "{e}");
+    assert_eq!(e.line, Some(1), "{e}");
     // Sorting still sorts, with and without a comparator.
     let out = h
         .run_chunk(
