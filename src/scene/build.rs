@@ -230,7 +230,7 @@ pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
 /// Discs whose centres share a square of side a quarter of the smallest diameter (the
 /// diagonal is 0.71 of the smallest radius): every such pair overlaps by more than 1.29 of the
 /// smaller radius, above any bound a scene may set (`max_overlap` <= 1). Returns the first
-/// `LISTED_PAIRS` of them (by disc index) and their count, in time `N log N` and memory `N`
+/// `LISTED_PAIRS` of them (by disc index) and their count, in time and memory linear in N
 /// whatever the crowding: 20,000 discs on one point are 2e8 pairs, which the contact
 /// detection would list one by one.
 fn crowded(discs: &Discs) -> (Vec<[usize; 2]>, u128) {
@@ -242,33 +242,27 @@ fn crowded(discs: &Discs) -> (Vec<[usize; 2]>, u128) {
         .pos
         .iter()
         .fold(DVec2::splat(f64::INFINITY), |lo, p| lo.min(*p));
-    let mut keys: Vec<(f64, f64, usize)> = (0..discs.len())
-        .filter_map(|i| {
-            let p = (discs.pos[i] - lo) / side;
-            let (x, y) = (p.x.floor(), p.y.floor());
-            // A centre too far out for its cell to be a float is left to the detection.
-            (x.is_finite() && y.is_finite()).then_some((y, x, i))
-        })
-        .collect();
-    keys.sort_unstable_by(|a, b| {
-        a.0.total_cmp(&b.0)
-            .then(a.1.total_cmp(&b.1))
-            .then(a.2.cmp(&b.2))
-    });
+    // The discs of each occupied cell, in index order; a hash map, so time stays linear. Its
+    // order does not matter: the count is a sum, and the pairs kept are the smallest.
+    let mut cells: std::collections::HashMap<(u64, u64), Vec<usize>> =
+        std::collections::HashMap::with_capacity(discs.len());
+    for i in 0..discs.len() {
+        let p = (discs.pos[i] - lo) / side;
+        let (x, y) = (p.x.floor(), p.y.floor());
+        // A centre too far out for its cell to be a float is left to the detection.
+        if x.is_finite() && y.is_finite() {
+            cells.entry((x.to_bits(), y.to_bits())).or_default().push(i);
+        }
+    }
     let mut first: Vec<[usize; 2]> = Vec::new();
     let mut count: u128 = 0;
-    let mut k = 0;
-    while k < keys.len() {
-        let mut e = k + 1;
-        while e < keys.len() && keys[e].0 == keys[k].0 && keys[e].1 == keys[k].1 {
-            e += 1;
-        }
-        let m = (e - k) as u128;
+    for members in cells.values().filter(|m| m.len() > 1) {
+        let m = members.len() as u128;
         count += m * (m - 1) / 2;
         // Within the cell, the smallest pairs are those of its first discs.
-        'cell: for a in k..e {
-            for b in a + 1..e {
-                first.push([keys[a].2, keys[b].2]);
+        'cell: for (a, &i) in members.iter().enumerate() {
+            for (b, &j) in members.iter().enumerate().skip(a + 1) {
+                first.push([i, j]);
                 if b - a >= LISTED_PAIRS {
                     break 'cell;
                 }
@@ -278,7 +272,6 @@ fn crowded(discs: &Discs) -> (Vec<[usize; 2]>, u128) {
             first.sort_unstable();
             first.truncate(LISTED_PAIRS);
         }
-        k = e;
     }
     first.sort_unstable();
     first.truncate(LISTED_PAIRS);
