@@ -316,3 +316,18 @@ fn a_time_limit_too_far_for_a_clock_is_no_limit_not_a_panic() {
         .unwrap();
     assert_eq!(out, vec!["10"]);
 }
+
+/// `sand.validate()` builds the scene: an arc of radius 1e308 hung it, as it hung `sand run`.
+#[test]
+fn an_arc_of_huge_radius_validates_in_lua() {
+    let mut h = host_with(limits());
+    let out = h
+        .run_chunk(
+            "arc",
+            "sand.disc{x=0, y=0.1, radius=0.01}\n\
+             sand.arc{center={0, 0}, radius=1e308, start=0, sweep=1}\n\
+             local ok, facts = sand.validate() print(ok, facts.discs)",
+        )
+        .unwrap();
+    assert_eq!(out, vec!["true\t1"]);
+}

@@ -41,7 +41,8 @@ use std::time::Duration;
 /// What a script may use.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Limits {
-    /// Memory of the Lua state (bytes).
+    /// Memory of the Lua state and of what the script added to the scene (bytes); also the
+    /// largest file `sand.load` reads.
     pub memory_bytes: usize,
     /// Wall-clock time a chunk may take, not counting the simulation time of `sand.run`;
     /// `None`: no limit (the stop handle still works).
