@@ -400,10 +400,15 @@ fn peak_rss() -> u64 {
         .map_or(0, |kib| kib * 1024)
 }
 
+/// The first case of a long run (`SAND_FUZZ_FIRST`, default 0), to replay one case alone.
+fn first_case() -> u64 {
+    env_or("SAND_FUZZ_FIRST", 0)
+}
+
 fn fuzz_scenes(seed: u64, cases: u64) -> Tally {
     let scenes = example_scenes();
     let mut tally = Tally::default();
-    for case in 0..cases {
+    for case in first_case()..first_case() + cases {
         let mut r = rng(seed.wrapping_mul(1_000_003).wrapping_add(case));
         let start = Instant::now();
         scene_case(&mut r, &scenes, &mut tally);
@@ -662,7 +667,7 @@ fn fuzz_lua(seed: u64, cases: u64) -> Tally {
     let dir = std::env::temp_dir().join(format!("sand-fuzz-lua-{}-{seed}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut tally = Tally::default();
-    for case in 0..cases {
+    for case in first_case()..first_case() + cases {
         let mut r = rng(seed.wrapping_mul(2_000_003).wrapping_add(case));
         let start = Instant::now();
         lua_case(&mut r, &dir, &mut tally);
@@ -718,7 +723,7 @@ fn fuzz_cli(seed: u64, cases: u64) -> BTreeMap<String, usize> {
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("case.json");
     let mut codes = BTreeMap::new();
-    for case in 0..cases {
+    for case in first_case()..first_case() + cases {
         let mut r = rng(seed.wrapping_mul(3_000_017).wrapping_add(case));
         let (base, text) = mutated_scene(&mut r, &scenes);
         std::fs::write(&file, &text).unwrap();

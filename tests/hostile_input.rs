@@ -484,13 +484,10 @@ fn a_generated_disc_is_named_by_its_generator() {
 }
 
 #[test]
-fn overlap_bounds_out_of_range_are_refused() {
+fn a_divergence_overlap_above_a_radius_is_refused() {
     let mut v = one_disc();
     v["settings"] = json!({"max_overlap": 2.5});
     assert!(invalid(&v).contains("settings.max_overlap"));
-    let mut v = one_disc();
-    v["settings"] = json!({"max_initial_overlap": 0.8, "max_overlap": 0.5});
-    assert!(invalid(&v).contains("settings.max_initial_overlap"));
 }
 
 /// The geometry of the normalisation itself: the unit normal of any finite non-zero vector.

@@ -35,8 +35,16 @@ pub enum SceneError {
         message: String,
     },
     /// The core refused the scene (a time step above the critical one).
-    #[error("{0}")]
+    #[error("{}", sim_message(.0))]
     Sim(#[from] SimError),
+}
+
+/// The core's refusal, named by the field it is about, as every refusal of a scene is.
+fn sim_message(e: &SimError) -> String {
+    match e {
+        SimError::StepAboveCritical { .. } => format!("settings.dt: {e}"),
+        e => e.to_string(),
+    }
 }
 
 fn at_suffix(at: &str) -> String {

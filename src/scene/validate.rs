@@ -356,23 +356,14 @@ pub fn validate(scene: &Scene) -> Check {
     }
     non_negative("settings.max_initial_overlap", s.max_initial_overlap)?;
     // Beyond a radius, a disc's centre is inside the other and the contact normal means
-    // nothing; it also bounds how many discs can crowd round one (the memory of the neighbour
-    // list and of the check of initial overlaps).
+    // nothing; it also bounds how many discs can crowd round one in a sound run (the memory
+    // of the neighbour list). `max_initial_overlap` is left free (a bench sets 1 to accept any
+    // packing): discs crowded onto one place are refused whatever it says.
     if s.max_overlap > 1.0 {
         return Err(SceneError::invalid(
             "settings.max_overlap",
             format!(
                 "must be at most 1 (a whole radius), got {}",
-                num(s.max_overlap)
-            ),
-        ));
-    }
-    if s.max_initial_overlap > s.max_overlap {
-        return Err(SceneError::invalid(
-            "settings.max_initial_overlap",
-            format!(
-                "{} is above settings.max_overlap = {}: the run would stop at its first step",
-                num(s.max_initial_overlap),
                 num(s.max_overlap)
             ),
         ));
