@@ -9,6 +9,7 @@
 pub mod build;
 pub mod error;
 mod locate;
+mod overlaps;
 pub mod probes;
 pub mod spline;
 pub mod state;
