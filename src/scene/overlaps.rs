@@ -90,19 +90,16 @@ pub fn check_crowding(discs: &Discs, fraction: f64) -> Result<(), SceneError> {
             })
             .collect();
         let more = count - listed.len() as u128;
-        let mut message = format!(
-            "overlap above {:.1}% of the smaller radius at the start: {}",
-            100.0 * fraction,
-            listed.join("; ")
-        );
-        if more > 0 {
-            message.push_str(&format!("; and at least {more} more pairs"));
-        }
-        message.push_str(&format!(
-            " ({count} pairs of discs crowded onto squares of side a quarter of the smallest \
-             diameter)"
+        return Err(refusal(
+            fraction,
+            &listed,
+            &format!("at least {more} more pairs"),
+            &format!(
+                "{count} pairs of discs crowded onto squares of side a quarter of the smallest \
+                 diameter"
+            ),
+            more > 0,
         ));
-        return Err(SceneError::invalid("discs", message));
     }
     Ok(())
 }
@@ -175,14 +172,26 @@ fn detected_overlaps(
         return Ok(());
     }
     let more = total - bad.len();
+    Err(refusal(
+        fraction,
+        &bad,
+        &format!("{more} more"),
+        "raise settings.max_initial_overlap to accept them",
+        more > 0,
+    ))
+}
+
+/// The refusal of initial overlaps: the pairs `listed`, then `; and {more}` if `any_more`,
+/// then `({note})`.
+fn refusal(fraction: f64, listed: &[String], more: &str, note: &str, any_more: bool) -> SceneError {
     let mut message = format!(
         "overlap above {:.1}% of the smaller radius at the start: {}",
         100.0 * fraction,
-        bad.join("; ")
+        listed.join("; ")
     );
-    if more > 0 {
-        message.push_str(&format!("; and {more} more"));
+    if any_more {
+        message.push_str(&format!("; and {more}"));
     }
-    message.push_str(" (raise settings.max_initial_overlap to accept them)");
-    Err(SceneError::invalid("discs", message))
+    message.push_str(&format!(" ({note})"));
+    SceneError::invalid("discs", message)
 }
