@@ -1,9 +1,10 @@
 //! Scene -> World: materials to indices, generators expanded, walls compiled, the time step
 //! chosen, initial overlaps refused, and a saved state's history restored.
 
+use super::error::num;
+use super::overlaps::{check_crowding, check_overlaps};
 use super::validate::validate;
 use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
-use crate::sim::detect::{Candidates, DetectInput, Nbs};
 use crate::sim::discs::DiscInit;
 use crate::sim::neighbours::Broad;
 use crate::sim::timestep::critical_step;
@@ -18,9 +19,6 @@ use std::collections::BTreeMap;
 /// Largest step, as a fraction of the critical one, at which the onset treatment is used.
 pub const ONSET_MAX_FRACTION: f64 = 0.3;
 
-/// How many overlapping pairs an error lists before it says "and N more".
-const LISTED_PAIRS: usize = 10;
-
 /// Time step of a scene in which nothing can move (no disc, or only fixed ones), when the user
 /// gives none (s).
 pub const STILL_SCENE_DT: f64 = 1e-4;
@@ -30,16 +28,13 @@ pub const STILL_SCENE_DT: f64 = 1e-4;
 fn check_derived(scene: &Scene, discs: &Discs, pairs: &PairTable) -> Result<(), SceneError> {
     for i in 0..discs.len() {
         if !(discs.mass[i].is_finite() && discs.mass[i] > 0.0 && discs.inertia(i).is_finite()) {
-            let at = if i < scene.discs.len() {
-                format!("discs[{i}]")
-            } else {
-                format!("generated disc {i}")
-            };
             return Err(SceneError::invalid(
-                at,
+                disc_name(scene, i, ""),
                 format!(
                     "radius {} and density {} give a mass of {} kg: out of range",
-                    discs.radius[i], discs.density[i], discs.mass[i]
+                    num(discs.radius[i]),
+                    num(discs.density[i]),
+                    num(discs.mass[i])
                 ),
             ));
         }
@@ -60,6 +55,27 @@ fn check_derived(scene: &Scene, discs: &Discs, pairs: &PairTable) -> Result<(), 
         }
     }
     Ok(())
+}
+
+/// The element that makes disc `i` of the built world, with `field` after it: `discs[3].vel`,
+/// or `generators[1].vel (its disc 7, disc 12 of the scene)`.
+pub fn disc_name(scene: &Scene, i: usize, field: &str) -> String {
+    let dot = if field.is_empty() { "" } else { "." };
+    if i < scene.discs.len() {
+        return format!("discs[{i}]{dot}{field}");
+    }
+    let mut first = scene.discs.len();
+    for (k, g) in scene.generators.iter().enumerate() {
+        let n = g.n.saturating_mul(g.m);
+        if i - first < n {
+            return format!(
+                "generators[{k}]{dot}{field} (its disc {}, disc {i} of the scene)",
+                i - first
+            );
+        }
+        first += n;
+    }
+    format!("disc {i}{dot}{field}")
 }
 
 /// Index of each material name (materials are kept in name order).
@@ -190,7 +206,7 @@ pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
         },
         WallKind::Plane => Shape::Plane {
             point: w.point.unwrap_or_default(),
-            normal: w.normal.unwrap_or(DVec2::Y).normalize(),
+            normal: super::validate::unit_normal(w.normal.unwrap_or(DVec2::Y)).unwrap_or(DVec2::Y),
         },
     };
     Ok(Wall {
@@ -206,72 +222,6 @@ pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
         from: w.from.unwrap_or(f64::NEG_INFINITY),
         until: w.until.unwrap_or(f64::INFINITY),
     })
-}
-
-/// Refuses discs that overlap each other or a wall by more than `fraction` of the (smaller)
-/// radius, listing the pairs.
-fn check_overlaps(
-    discs: &Discs,
-    walls: &[Wall],
-    time: f64,
-    fraction: f64,
-) -> Result<(), SceneError> {
-    let (mut prims, _) = compile(walls);
-    for p in &mut prims {
-        if let Some(m) = &walls[p.wall as usize].motion {
-            p.shape = p.shape.placed(m, time);
-        }
-    }
-    let active: Vec<bool> = prims
-        .iter()
-        .map(|p| walls[p.wall as usize].is_present(time))
-        .collect();
-    let mut cand = Candidates::default();
-    Nbs::new().detect(
-        &DetectInput {
-            pos: &discs.pos,
-            radius: &discs.radius,
-            prims: &prims,
-            active: &active,
-            margin: 0.0,
-        },
-        &mut cand,
-    );
-    cand.sort();
-    let mut bad = Vec::new();
-    for &[i, j] in &cand.discs {
-        let (i, j) = (i as usize, j as usize);
-        let r = discs.radius[i].min(discs.radius[j]);
-        let overlap = discs.radius[i] + discs.radius[j] - discs.pos[i].distance(discs.pos[j]);
-        if overlap > fraction * r {
-            bad.push(format!("discs {i} and {j} by {:.1}%", 100.0 * overlap / r));
-        }
-    }
-    for &[i, p] in &cand.walls {
-        let i = i as usize;
-        let r = discs.radius[i];
-        let overlap = r - prims[p as usize].shape.foot(discs.pos[i]).distance;
-        let w = prims[p as usize].wall;
-        let line = format!("disc {i} and wall {w} by {:.1}%", 100.0 * overlap / r);
-        if overlap > fraction * r && !bad.contains(&line) {
-            bad.push(line);
-        }
-    }
-    if bad.is_empty() {
-        return Ok(());
-    }
-    let more = bad.len().saturating_sub(LISTED_PAIRS);
-    bad.truncate(LISTED_PAIRS);
-    let mut message = format!(
-        "overlap above {:.1}% of the smaller radius at the start: {}",
-        100.0 * fraction,
-        bad.join("; ")
-    );
-    if more > 0 {
-        message.push_str(&format!("; and {more} more"));
-    }
-    message.push_str(" (raise settings.max_initial_overlap to accept them)");
-    Err(SceneError::invalid("discs", message))
 }
 
 /// Refuses, before the run starts, a disc or a moving wall that would travel more than
@@ -298,19 +248,14 @@ fn check_step_motion(
         r_min = r_min.min(r);
         let speed = discs.vel[i].length();
         if speed * dt > fraction * r {
-            let at = if i < scene.discs.len() {
-                format!("discs[{i}].vel")
-            } else {
-                format!("generated disc {i}: vel")
-            };
             return Err(SceneError::invalid(
-                at,
+                disc_name(scene, i, "vel"),
                 format!(
-                    "speed {speed:.4e} m/s moves the disc {:.3} of its radius in one step of \
+                    "speed {speed:.4e} m/s moves the disc {} of its radius in one step of \
                      {dt:.4e} s (bound settings.max_step_motion = {fraction}): it could pass \
-                     through a wall unseen; use a step of at most {:.4e} s",
-                    speed * dt / r,
-                    fraction * r / speed
+                     through a wall unseen; {}",
+                    short(speed * dt / r),
+                    advice(fraction * r / speed, dt, "the speed")
                 ),
             ));
         }
@@ -324,17 +269,37 @@ fn check_step_motion(
             return Err(SceneError::invalid(
                 format!("walls[{k}].motion"),
                 format!(
-                    "points of the wall move at up to {speed:.4e} m/s: {:.3} of the smallest \
+                    "points of the wall move at up to {speed:.4e} m/s: {} of the smallest \
                      disc radius ({r_min:.4e} m) in one step of {dt:.4e} s (bound \
                      settings.max_step_motion = {fraction}): the wall could pass through a \
-                     disc unseen; use a step of at most {:.4e} s",
-                    speed * dt / r_min,
-                    fraction * r_min / speed
+                     disc unseen; {}",
+                    short(speed * dt / r_min),
+                    advice(fraction * r_min / speed, dt, "the wall's speed")
                 ),
             ));
         }
     }
     Ok(())
+}
+
+/// A ratio to three decimals, or in scientific notation when that would hide it.
+fn short(x: f64) -> String {
+    if (1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.3}")
+    } else {
+        num(x)
+    }
+}
+
+/// What to tell the user whose step `dt` is above `bound`: the step that would do, or, when no
+/// step of use would (below a millionth of the one the scene has, or out of the range of
+/// floats), to change `what`.
+fn advice(bound: f64, dt: f64, what: &str) -> String {
+    if bound.is_normal() && bound >= 1e-6 * dt {
+        format!("use a step of at most {bound:.4e} s")
+    } else {
+        format!("no useful step would do ({} s): lower {what}", num(bound))
+    }
 }
 
 /// Builds the world of a scene, after validating it.
@@ -367,6 +332,8 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
     let state = scene.state.clone().unwrap_or_default();
     if scene.state.is_none() {
         check_overlaps(&discs, &walls, 0.0, s.max_initial_overlap)?;
+    } else {
+        check_crowding(&discs, s.max_initial_overlap)?;
     }
     let settings = Settings {
         gravity: scene.gravity,
