@@ -7,9 +7,9 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
 use sand::io::{FrameFormat, Frames, series};
 use sand::run::{Goal, run};
-use sand::scene::{Scene, SceneError, WallKind, build, probes, spline, state};
-use sand::sim::SimError;
+use sand::scene::{Scene, SceneError, WallKind, build, build_with, probes, spline, state};
 use sand::sim::probes::Recorder;
+use sand::sim::{Kernel, SimError};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -211,8 +211,17 @@ fn load(path: &Path) -> Result<Scene, Failure> {
     Ok(scene)
 }
 
+/// The kernels the hot loops take: `SAND_LANES=sse2` asks for the portable lanes (SSE2 on
+/// x86-64) whatever the processor has; otherwise AVX2 where it has it. The bits are the same.
+fn kernel_from_env() -> Kernel {
+    match std::env::var("SAND_LANES").as_deref() {
+        Ok("sse2") => Kernel::Portable,
+        _ => Kernel::Auto,
+    }
+}
+
 fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
-    let mut world = build(scene).map_err(|e| match e {
+    let mut world = build_with(scene, kernel_from_env()).map_err(|e| match e {
         SceneError::Sim(SimError::Diverged(d)) => Failure::Diverged(anyhow::anyhow!("{name}: {d}")),
         e => Failure::BadInput(anyhow::anyhow!("{name}: {e}")),
     })?;
@@ -228,7 +237,7 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     let goal = match (args.time, args.steps) {
         (Some(t), _) => Goal::Time(t),
         (_, Some(n)) => Goal::Steps(n),
-        (None, None) => Goal::Time(world.time + 1.0),
+        (None, None) => Goal::Time(world.time() + 1.0),
     };
     let steps = goal.steps_from(&world);
     if let Some(dir) = &args.out {
@@ -264,7 +273,7 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     {
         f.write(&world).map_err(writing)?;
     }
-    let total = world.discs.len();
+    let total = world.discs().len();
     let probe_list = probes::probes(scene, total).map_err(|e| Failure::BadInput(e.into()))?;
     let mut recorder = (!probe_list.is_empty()).then(|| Recorder::new(probe_list));
     if let Some(r) = &mut recorder {

@@ -18,7 +18,7 @@ impl Goal {
     pub fn steps_from(&self, world: &World) -> u64 {
         match *self {
             Goal::Steps(n) => n,
-            Goal::Time(t) => ((t - world.time) / world.settings.dt).ceil().max(0.0) as u64,
+            Goal::Time(t) => ((t - world.time()) / world.settings().dt).ceil().max(0.0) as u64,
         }
     }
 }
@@ -91,10 +91,10 @@ pub fn run<E: From<SimError>>(
     on_progress(steps);
     Ok(Summary {
         steps,
-        time: world.time,
+        time: world.time(),
         wall_s: start.elapsed().as_secs_f64(),
-        discs: world.discs.len(),
+        discs: world.discs().len(),
         contacts: world.contact_count(),
-        kinetic_energy: world.discs.kinetic_energy(),
+        kinetic_energy: world.discs().kinetic_energy(),
     })
 }

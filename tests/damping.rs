@@ -25,10 +25,10 @@ fn free_disc(damping: Value, gravity: f64, vel: [f64; 2]) -> World {
 fn local_damping_scales_free_fall() {
     for alpha in [0.2, 0.7] {
         let mut w = free_disc(json!({"kind": "local", "alpha": alpha}), G, [0.0, 0.0]);
-        while w.time < 0.2 {
+        while w.time() < 0.2 {
             w.step().unwrap();
         }
-        let a = -w.discs.vel[0].y / w.time;
+        let a = -w.discs().vel[0].y / w.time();
         println!("alpha {alpha}: a = {a:.6} vs {:.6}", (1.0 - alpha) * G);
         assert!(rel(a, (1.0 - alpha) * G) < 1e-3);
     }
@@ -39,12 +39,12 @@ fn local_damping_scales_free_fall() {
 fn viscous_damping_decays_exponentially() {
     let c = 5.0;
     let mut w = free_disc(json!({"kind": "viscous", "c": c}), 0.0, [1.0, 0.5]);
-    let v0 = w.discs.vel[0].length();
-    while w.time < 0.5 {
+    let v0 = w.discs().vel[0].length();
+    while w.time() < 0.5 {
         w.step().unwrap();
     }
-    let v = w.discs.vel[0].length();
-    let exact = v0 * (-c * w.time).exp();
+    let v = w.discs().vel[0].length();
+    let exact = v0 * (-c * w.time()).exp();
     println!("speed {v:.6e} vs {exact:.6e}");
     assert!(rel(v, exact) < 1e-3);
 }
@@ -68,13 +68,13 @@ fn pile(damping: Value) -> World {
 /// Steps until the kinetic energy falls below `calm` times the pile's energy scale (weight
 /// times one largest radius) and stays there for the next 2000 steps; `None` past `limit`.
 fn settle_to(w: &mut World, calm: f64, limit: u64) -> Option<u64> {
-    let weight: f64 = w.discs.mass.iter().sum::<f64>() * G;
+    let weight: f64 = w.discs().mass.iter().sum::<f64>() * G;
     let threshold = calm * weight * 0.003;
     let (mut steps, mut calm_since) = (0u64, None);
     loop {
         w.step().unwrap();
         steps += 1;
-        if w.discs.kinetic_energy() < threshold {
+        if w.discs().kinetic_energy() < threshold {
             let since = *calm_since.get_or_insert(steps);
             if steps - since >= 2000 {
                 return Some(since);
@@ -89,8 +89,8 @@ fn settle_to(w: &mut World, calm: f64, limit: u64) -> Option<u64> {
 }
 
 fn floor_reaction_matches_weight(w: &World) -> f64 {
-    let weight: f64 = w.discs.mass.iter().sum::<f64>() * G;
-    let reaction: f64 = w.wall_force.iter().map(|f| -f.y).sum();
+    let weight: f64 = w.discs().mass.iter().sum::<f64>() * G;
+    let reaction: f64 = w.wall_force().iter().map(|f| -f.y).sum();
     rel(reaction, weight)
 }
 
@@ -166,11 +166,11 @@ fn rayleigh_stiffness_part_damps_the_contact() {
         "discs": [{"pos": [0.0, R + 1e-4], "radius": R, "material": "m", "vel": [0.0, -1.0]}],
         "walls": [{"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0], "material": "m"}]
     }));
-    while !(w.discs.vel[0].y > 0.0 && w.contact_count() == 0) {
+    while !(w.discs().vel[0].y > 0.0 && w.contact_count() == 0) {
         w.step().unwrap();
     }
-    let e = w.discs.vel[0].y;
-    let exact = sand::sim::material::restitution_tension(zeta);
+    let e = w.discs().vel[0].y;
+    let exact = sand::sim::particles::material::restitution_tension(zeta);
     println!("Rayleigh b = {b}: e = {e:.5} vs {exact:.5} (zeta {zeta:.3})");
     assert!(rel(e, exact) < 2e-2);
 }

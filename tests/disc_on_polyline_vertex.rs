@@ -18,16 +18,21 @@ fn disc_on_vertex_of_collinear_polyline() {
         "discs": [{"pos": [x, r], "radius": r, "material": "m"}],
         "walls": [{"type": "polyline", "points": points, "material": "m"}]
     }));
-    while w.time < 1.0 {
+    while w.time() < 1.0 {
         w.step().unwrap();
-        assert_eq!(w.wall_contacts.len(), 1, "one contact at t = {}", w.time);
+        assert_eq!(
+            w.wall_contacts().len(),
+            1,
+            "one contact at t = {}",
+            w.time()
+        );
     }
     let weight = disc_mass(r, rho) * g;
-    assert!(rel(-w.wall_force[0].y, weight) < 1e-6);
-    let overlap = r - w.discs.pos[0].y;
+    assert!(rel(-w.wall_force()[0].y, weight) < 1e-6);
+    let overlap = r - w.discs().pos[0].y;
     assert!(rel(overlap, weight / kn) < 1e-6);
     assert!(
-        (w.discs.pos[0].x - x).abs() < 1e-12,
+        (w.discs().pos[0].x - x).abs() < 1e-12,
         "no sideways push at the joint"
     );
 }

@@ -1,23 +1,19 @@
-//! The neighbour list against per-step detection, the hierarchical grid against NBS, the
-//! four-lane kernel against the scalar law, and one thread against two and three: each pair of
-//! runs must agree to the bit.
+//! The Verlet list against per-step detection, the hierarchical grid against NBS, the
+//! four-lane kernel against the scalar law, AVX2 against the portable lanes, and one thread
+//! against two and three: each pair of runs must agree to the bit. Each test also checks that
+//! the runs it compares took the paths it names (a comparison of a kernel with itself proves
+//! nothing).
 
+mod common;
+use common::example;
 use sand::bench::pile;
-use sand::scene::{Scene, build};
-use sand::sim::World;
+use sand::scene::{Scene, build, build_with};
+use sand::sim::{Kernel, World};
 use serde_json::{Value, json};
-
-/// A scene of the examples, with `edit` applied to its JSON.
-fn example(name: &str, edit: impl FnOnce(&mut Value)) -> Scene {
-    let path = format!("{}/assets/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    edit(&mut v);
-    serde_json::from_value(v).unwrap()
-}
 
 /// The state that must agree: positions, velocities, spins, forces, the contacts.
 fn fingerprint(w: &World) -> Vec<u64> {
-    let d = &w.discs;
+    let d = w.discs();
     let mut out = Vec::new();
     for i in 0..d.len() {
         for x in [
@@ -33,23 +29,42 @@ fn fingerprint(w: &World) -> Vec<u64> {
             out.push(x.to_bits());
         }
     }
-    for c in w.disc_contacts().iter().chain(&w.wall_contacts) {
+    for c in w.disc_contacts().iter().chain(w.wall_contacts()) {
         out.extend([c.i as u64, c.j as u64, c.ft.to_bits(), c.fn_.to_bits()]);
     }
     out
 }
 
-/// Runs `steps` steps and returns the fingerprints every `every` steps, and the list builds.
-fn run(scene: &Scene, steps: u64, every: u64) -> (Vec<Vec<u64>>, u64) {
-    let mut w = build(scene).expect("the scene builds");
-    let mut prints = Vec::new();
+/// What a run did: its fingerprints every so many steps, the list builds, and the steps whose
+/// pair loop took the four-lane kernel.
+struct Run {
+    prints: Vec<Vec<u64>>,
+    builds: u64,
+    lanes_steps: u64,
+}
+
+/// Runs `steps` steps with the `kernel` and returns the fingerprints every `every` steps.
+fn run_with(scene: &Scene, kernel: Kernel, steps: u64, every: u64) -> Run {
+    let mut w = build_with(scene, kernel).expect("the scene builds");
+    let (mut prints, mut lanes_steps) = (Vec::new(), 0);
     for k in 1..=steps {
         w.step().expect("the run stays sound");
+        lanes_steps += u64::from(w.lanes_ran());
         if k % every == 0 {
             prints.push(fingerprint(&w));
         }
     }
-    (prints, w.neighbours.builds)
+    Run {
+        prints,
+        builds: w.neighbours().builds(),
+        lanes_steps,
+    }
+}
+
+/// [`run_with`] with the default kernels; returns the fingerprints and the list builds.
+fn run(scene: &Scene, steps: u64, every: u64) -> (Vec<Vec<u64>>, u64) {
+    let r = run_with(scene, Kernel::Auto, steps, every);
+    (r.prints, r.builds)
 }
 
 fn with_detection(name: &str, skin: f64, broad: &str) -> Scene {
@@ -144,10 +159,43 @@ fn one_material(twin: bool, edit: impl FnOnce(&mut Value)) -> Scene {
 fn the_four_lane_kernel_gives_the_bits_of_the_scalar_law() {
     // 3000 steps of the collapse: lasting contacts in the lanes, onsets and separations in
     // the scalar law, both in one block of links.
-    let (lanes, _) = run(&one_material(false, |_| {}), 3000, 500);
-    let (scalar, _) = run(&one_material(true, |_| {}), 3000, 500);
-    for (k, (a, b)) in lanes.iter().zip(&scalar).enumerate() {
+    let steps = 3000;
+    let lanes = run_with(&one_material(false, |_| {}), Kernel::Auto, steps, 500);
+    let scalar = run_with(&one_material(true, |_| {}), Kernel::Auto, steps, 500);
+    assert_eq!(
+        lanes.lanes_steps, steps,
+        "one material: the lanes at every step"
+    );
+    assert_eq!(
+        scalar.lanes_steps, 0,
+        "two materials: the scalar law at every step"
+    );
+    for (k, (a, b)) in lanes.prints.iter().zip(&scalar.prints).enumerate() {
         assert!(a == b, "the kernels differ by step {}", (k + 1) * 500);
+    }
+}
+
+#[test]
+fn the_avx2_lanes_give_the_bits_of_the_portable_lanes() {
+    // The same collapse with the lanes in AVX2 registers and in plain arithmetic (SSE2).
+    let scene = one_material(false, |_| {});
+    let mut probe = build(&scene).expect("the scene builds");
+    if !probe.uses_avx2() {
+        eprintln!("SKIPPED: no AVX2 on this processor, only the portable lanes can run");
+        return;
+    }
+    probe.set_kernel(Kernel::Portable);
+    assert!(!probe.uses_avx2(), "Kernel::Portable leaves AVX2 out");
+    let steps = 3000;
+    let avx2 = run_with(&scene, Kernel::Auto, steps, 500);
+    let portable = run_with(&scene, Kernel::Portable, steps, 500);
+    assert_eq!((avx2.lanes_steps, portable.lanes_steps), (steps, steps));
+    for (k, (a, b)) in avx2.prints.iter().zip(&portable.prints).enumerate() {
+        assert!(
+            a == b,
+            "AVX2 and the portable lanes differ by step {}",
+            (k + 1) * 500
+        );
     }
 }
 

@@ -1,11 +1,11 @@
 //! Normal impact, disc on a wall and disc on disc, against the linear spring-dashpot closed
-//! forms (PHYSICS.md; Chung and Ooi 2011 tests 1 to 3 in 2D):
+//! forms (docs/PHYSICS.md; Chung and Ooi 2011 tests 1 to 3 in 2D):
 //! restitution `e`, contact duration `t_c = pi / (w0 sqrt(1 - zeta^2))` with tension allowed;
 //! with the force clamped at zero (Schwager and Poeschel 2007) the contact ends when
-//! `k x + c x' = 0`, at `t*` from `sand::sim::material::duration_clamped`, and the overlap then
+//! `k x + c x' = 0`, at `t*` from `sand::sim::particles::material::duration_clamped`, and the overlap then
 //! closes in free flight, so the overlap returns to zero at `t* + x(t*) / (e v0)`.
 //!
-//! What the scheme guarantees (src/sim/contact.rs): second order in `W = Omega dt`, where
+//! What the scheme guarantees (src/sim/laws/mod.rs): second order in `W = Omega dt`, where
 //! `Omega` is the fastest rate of the contact's oscillator (`w0 = sqrt(kn / m*)`, or the fast
 //! root `w0 (zeta + sqrt(zeta^2 - 1))` when over-damped), with a leading term that does not
 //! depend on where in a step the contact begins. Its known part is velocity Verlet's own: an
@@ -30,13 +30,13 @@ mod common;
 use common::{disc_mass, material, rel, world};
 use sand::scene::DEFAULT_DT_SAFETY;
 use sand::sim::World;
-use sand::sim::material::{duration_clamped, duration_tension, overlap_clamped_end};
+use sand::sim::particles::material::{duration_clamped, duration_tension, overlap_clamped_end};
 use serde_json::json;
 
 const R: f64 = 0.01;
 const RHO: f64 = 2500.0;
 const KN: f64 = 1e6;
-/// Steps of free flight before the contact. `World::new` evaluates the first force as the mean
+/// Steps of free flight before the contact. `WorldBuilder::build` evaluates the first force as the mean
 /// over the step around the start, of which only the half after the start is applied; a contact
 /// beginning within that half step would lose half of its first impulse (a start-up effect of
 /// velocity Verlet, first order, about 1% at e = 0.5), so the discs start further apart.
@@ -109,7 +109,7 @@ fn scene(s: Setup, gap: f64) -> serde_json::Value {
 
 /// Gap between the surfaces and the separation speed.
 fn gap_and_speed(w: &World, discs: bool) -> (f64, f64) {
-    let d = &w.discs;
+    let d = w.discs();
     if discs {
         let dist = d.pos[1].x - d.pos[0].x;
         (dist - 2.0 * R, d.vel[1].x - d.vel[0].x)
@@ -124,10 +124,10 @@ fn impact(s: Setup) -> Measured {
     let dt = world(scene(s, 1.0)).settings.dt;
     let gap = (LEAD + s.phase) * approach * dt;
     let mut w = world(scene(s, gap));
-    assert_eq!(w.settings.dt, dt);
+    assert_eq!(w.settings().dt, dt);
     let m_eff = if s.discs { 0.5 } else { 1.0 } * disc_mass(R, RHO);
     let w0 = (KN / m_eff).sqrt();
-    let zeta = w.pairs.get(0, 0).zeta;
+    let zeta = w.pairs().get(0, 0).zeta;
     let start = gap / approach;
     loop {
         w.step().expect("impact runs");
@@ -135,11 +135,11 @@ fn impact(s: Setup) -> Measured {
         if g > gap && speed > 0.0 && w.contact_count() == 0 {
             break;
         }
-        assert!(w.time < 1.0, "no rebound");
+        assert!(w.time() < 1.0, "no rebound");
     }
     let (g, speed) = gap_and_speed(&w, s.discs);
     // Free flight is exact in velocity Verlet: extrapolate back to where the gap closed.
-    let end = w.time - g / speed;
+    let end = w.time() - g / speed;
     let (exact_duration, force_duration) = if s.tension {
         (duration_tension(w0, zeta), duration_tension(w0, zeta))
     } else {

@@ -1,4 +1,4 @@
-//! Motion with gravity and friction against closed forms (PHYSICS.md): bounce heights,
+//! Motion with gravity and friction against closed forms (docs/PHYSICS.md): bounce heights,
 //! oblique impact in the sliding regime, slip to roll, rolling and sliding on an incline,
 //! a disc oscillating on a floor (order of convergence), a column at rest, and the
 //! frictionless elastic gas.
@@ -45,7 +45,7 @@ fn bounce_heights() {
         let mut rising = false;
         while apex.len() < 3 {
             w.step().unwrap();
-            let (y, vy) = (w.discs.pos[0].y, w.discs.vel[0].y);
+            let (y, vy) = (w.discs().pos[0].y, w.discs().vel[0].y);
             if vy > 0.0 {
                 rising = true;
             }
@@ -87,19 +87,20 @@ fn oblique_impact_sliding() {
             [0.0, 0.0],
             json!({"dt_safety": 0.02}),
         );
-        while !(w.discs.vel[0].y > 0.0 && w.contact_count() == 0) {
+        while !(w.discs().vel[0].y > 0.0 && w.contact_count() == 0) {
             w.step().unwrap();
         }
-        let e_meas = w.discs.vel[0].y / vn;
+        let e_meas = w.discs().vel[0].y / vn;
         let vt_exact = vt - mu * (1.0 + e_meas) * vn;
         let w_exact = -2.0 * mu * (1.0 + e_meas) * vn / R;
         println!(
             "vt {vt}: vt' {} vs {vt_exact}, w' {} vs {w_exact}",
-            w.discs.vel[0].x, w.discs.omega[0]
+            w.discs().vel[0].x,
+            w.discs().omega[0]
         );
         assert!(rel(e_meas, e) < 3e-3);
-        assert!(rel(w.discs.vel[0].x, vt_exact) < 3e-3);
-        assert!(rel(w.discs.omega[0], w_exact) < 3e-3);
+        assert!(rel(w.discs().vel[0].x, vt_exact) < 3e-3);
+        assert!(rel(w.discs().omega[0], w_exact) < 3e-3);
     }
 }
 
@@ -120,24 +121,24 @@ fn slip_to_roll() {
     );
     let t_roll = v0 / (3.0 * mu * G);
     let mut t_stick = None;
-    while w.time < 2.0 * t_roll {
+    while w.time() < 2.0 * t_roll {
         w.step().unwrap();
-        let slip = w.discs.vel[0].x + w.discs.omega[0] * R;
+        let slip = w.discs().vel[0].x + w.discs().omega[0] * R;
         if t_stick.is_none() && slip < 1e-3 * v0 {
-            t_stick = Some(w.time);
+            t_stick = Some(w.time());
         }
     }
     let t_stick = t_stick.expect("rolling starts");
     println!(
         "roll at {t_stick:.5} s vs {t_roll:.5} s, v {}",
-        w.discs.vel[0].x
+        w.discs().vel[0].x
     );
     assert!(
         rel(t_stick, t_roll) < 1e-2,
         "onset of rolling {t_stick} vs {t_roll}"
     );
-    assert!(rel(w.discs.vel[0].x, 2.0 * v0 / 3.0) < 1e-3);
-    assert!(rel(-w.discs.omega[0] * R, 2.0 * v0 / 3.0) < 1e-3);
+    assert!(rel(w.discs().vel[0].x, 2.0 * v0 / 3.0) < 1e-3);
+    assert!(rel(-w.discs().omega[0] * R, 2.0 * v0 / 3.0) < 1e-3);
 }
 
 /// On an incline of angle theta a disc rolls without slip iff `mu >= tan(theta) / 3`, with `a =
@@ -160,15 +161,15 @@ fn incline_rolling_and_sliding() {
             [0.0, -G],
             json!({}),
         );
-        while w.time < 0.05 {
+        while w.time() < 0.05 {
             w.step().unwrap();
         }
-        let (t1, v1, w1) = (w.time, w.discs.vel[0].dot(down), w.discs.omega[0]);
-        while w.time < 0.25 {
+        let (t1, v1, w1) = (w.time(), w.discs().vel[0].dot(down), w.discs().omega[0]);
+        while w.time() < 0.25 {
             w.step().unwrap();
         }
-        let a = (w.discs.vel[0].dot(down) - v1) / (w.time - t1);
-        let alpha = (w.discs.omega[0] - w1) / (w.time - t1);
+        let a = (w.discs().vel[0].dot(down) - v1) / (w.time() - t1);
+        let alpha = (w.discs().omega[0] - w1) / (w.time() - t1);
         let rolls = mu >= theta.tan() / 3.0;
         let (a_exact, alpha_exact) = if rolls {
             (2.0 / 3.0 * G * s, 2.0 / 3.0 * G * s / R)
@@ -201,10 +202,10 @@ fn second_order_convergence() {
             json!({"dt_safety": safety}),
         );
         let mut worst: f64 = 0.0;
-        while w.time < 20.0 / w0 {
+        while w.time() < 20.0 / w0 {
             w.step().unwrap();
-            let exact = y_eq - v0 / w0 * (w0 * w.time).sin();
-            worst = worst.max((w.discs.pos[0].y - exact).abs());
+            let exact = y_eq - v0 / w0 * (w0 * w.time()).sin();
+            worst = worst.max((w.discs().pos[0].y - exact).abs());
         }
         worst / (v0 / w0)
     };
@@ -232,14 +233,14 @@ fn column_at_rest_weighs_its_weight() {
         "materials": {"m": material(kn, 0.5 * kn, 0.5, 0.5, RHO)},
         "discs": discs, "walls": [floor()]
     }));
-    while w.time < 3.0 {
+    while w.time() < 3.0 {
         w.step().unwrap();
     }
     let weight = n as f64 * m * G;
-    let reaction = -w.wall_force[0].y;
+    let reaction = -w.wall_force()[0].y;
     println!("reaction {reaction} vs weight {weight}");
     assert!(rel(reaction, weight) < 1e-6);
-    assert!(w.wall_force[0].x.abs() < 1e-9 * weight);
+    assert!(w.wall_force()[0].x.abs() < 1e-9 * weight);
 }
 
 /// A frictionless, perfectly elastic gas of 200 discs in a box: the total energy (kinetic plus
@@ -271,7 +272,7 @@ fn gas_energy_drift(safety: f64, steps: u64) -> f64 {
             "walls": [wall([0.0, 0.0], [0.0, 1.0]), wall([0.0, wy], [0.0, -1.0]),
                       wall([0.0, 0.0], [1.0, 0.0]), wall([wx, 0.0], [-1.0, 0.0])]
         }));
-        let energy = |w: &World| w.discs.kinetic_energy() + w.elastic_energy();
+        let energy = |w: &World| w.discs().kinetic_energy() + w.elastic_energy();
         let e0 = energy(&w);
         let mut worst: f64 = 0.0;
         let mut collisions = 0usize;
@@ -316,14 +317,14 @@ fn rolling_resistance_decelerates_at_two_thirds_mu_r_g() {
             [0.0, -G],
             json!({}),
         );
-        while w.time < 0.05 {
+        while w.time() < 0.05 {
             w.step().unwrap();
         }
-        let (t1, v1) = (w.time, w.discs.vel[0].x);
-        while w.time < 0.25 {
+        let (t1, v1) = (w.time(), w.discs().vel[0].x);
+        while w.time() < 0.25 {
             w.step().unwrap();
         }
-        (v1 - w.discs.vel[0].x) / (w.time - t1)
+        (v1 - w.discs().vel[0].x) / (w.time() - t1)
     };
     let a = run(mu_r);
     println!(

@@ -27,7 +27,7 @@ fn rigid_block_gives_flat_profile_and_its_height() {
     });
     let scene = common::scene(v_scene.clone());
     let mut w = world(v_scene);
-    let mut rec = Recorder::new(probes(&scene, w.discs.len()).unwrap());
+    let mut rec = Recorder::new(probes(&scene, w.discs().len()).unwrap());
     for _ in 0..100 {
         w.step().unwrap();
         rec.after_step(&w);
@@ -39,7 +39,7 @@ fn rigid_block_gives_flat_profile_and_its_height() {
     // The block has moved by v t; bins it covers entirely show its height.
     let depth = &rec.samples[1][0];
     println!("depth {depth:?}");
-    let shift = v * w.time;
+    let shift = v * w.time();
     for (k, d) in depth.iter().enumerate() {
         let (lo, hi) = (0.02 * k as f64, 0.02 * (k + 1) as f64);
         if lo >= shift && hi <= shift + 2.0 * R * n as f64 - 2.0 * R {
@@ -63,7 +63,7 @@ fn disc_at_rest_on_a_barrier_loads_it_with_its_weight() {
     let scene = common::scene(v.clone());
     let mut w = world(v);
     let mut rec = Recorder::new(probes(&scene, 1).unwrap());
-    while w.time < 0.5 {
+    while w.time() < 0.5 {
         w.step().unwrap();
         rec.after_step(&w);
     }
@@ -92,13 +92,13 @@ fn impulse_of_one_bounce() {
     let scene = common::scene(js.clone());
     let mut w = world(js);
     let mut rec = Recorder::new(probes(&scene, 1).unwrap());
-    while !(w.discs.vel[0].x > 0.0 && w.contact_count() == 0) {
+    while !(w.discs().vel[0].x > 0.0 && w.contact_count() == 0) {
         w.step().unwrap();
         rec.after_step(&w);
     }
     rec.sample(&w);
     let m = disc_mass(R, RHO);
-    let v_out = w.discs.vel[0].x;
+    let v_out = w.discs().vel[0].x;
     let impulse = -rec.samples[0][0][2];
     println!(
         "impulse {impulse} vs m (v + v') = {}, e = {}",

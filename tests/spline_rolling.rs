@@ -25,17 +25,17 @@ fn roll(wall: Value) -> (f64, f64) {
         "discs": [{"pos": c, "radius": R, "material": "m"}],
         "walls": [wall]
     }));
-    let dt = w.settings.dt;
+    let dt = w.settings().dt;
     let mut worst_jump: f64 = 0.0;
     let speed = loop {
-        let (x0, v0) = (w.discs.pos[0].x, w.discs.vel[0].length());
+        let (x0, v0) = (w.discs().pos[0].x, w.discs().vel[0].length());
         w.step().unwrap();
-        let (x1, v1) = (w.discs.pos[0].x, w.discs.vel[0].length());
+        let (x1, v1) = (w.discs().pos[0].x, w.discs().vel[0].length());
         worst_jump = worst_jump.max((v1 - v0).abs() / (G * dt));
         if x0 < 0.0 && x1 >= 0.0 {
             break v0 + (v1 - v0) * (-x0 / (x1 - x0));
         }
-        assert!(w.time < 2.0, "never reached the bottom");
+        assert!(w.time() < 2.0, "never reached the bottom");
     };
     (speed, worst_jump)
 }

@@ -338,7 +338,7 @@ pub(super) fn make_preview(doc: &Scene, revision: u64) -> Preview {
     match build(doc) {
         Ok(world) => Preview {
             revision,
-            prim_wall: world.prims.iter().map(|p| p.wall as usize).collect(),
+            prim_wall: world.prims().iter().map(|p| p.wall as usize).collect(),
             snapshot: Arc::new(Snapshot::of(&world)),
             problem: None,
         },

@@ -92,11 +92,11 @@ pub struct Snapshot {
 impl Snapshot {
     /// The drawable state of `world`.
     pub fn of(world: &World) -> Self {
-        let d = &world.discs;
+        let d = world.discs();
         Self {
-            time: world.time,
-            steps: world.steps,
-            dt: world.settings.dt,
+            time: world.time(),
+            steps: world.steps(),
+            dt: world.settings().dt,
             pos: d.pos.clone(),
             vel: d.vel.clone(),
             radius: d.radius.clone(),
@@ -111,7 +111,7 @@ impl Snapshot {
                 })
                 .collect(),
             wall_links: world
-                .wall_contacts
+                .wall_contacts()
                 .iter()
                 .map(|c| WallLink {
                     i: c.i,
@@ -121,9 +121,9 @@ impl Snapshot {
                 })
                 .collect(),
             prims: world
-                .prims
+                .prims()
                 .iter()
-                .zip(&world.active)
+                .zip(world.active())
                 .map(|(p, a)| (p.shape, *a))
                 .collect(),
             kinetic_energy: d.kinetic_energy(),
@@ -187,7 +187,7 @@ impl Loop {
             }
             Command::Load(w, s) => {
                 // The scene was built, so its probes are valid.
-                let list = probes::probes(&s, w.discs.len()).unwrap_or_default();
+                let list = probes::probes(&s, w.discs().len()).unwrap_or_default();
                 let mut rec = Recorder::new(list);
                 rec.sample(&w);
                 *self.probes.lock().expect("probe recorder") = rec;
@@ -228,10 +228,10 @@ impl Loop {
             .is_empty();
         if !probing && self.slow.is_zero() {
             // Nothing to do between the steps: one stretch ([`World::advance`]).
-            let before = w.steps;
+            let before = w.steps();
             let result = w.advance(n);
             // The step that failed, if one did, is not done.
-            done = w.steps - before - u64::from(result.is_err());
+            done = w.steps() - before - u64::from(result.is_err());
             if let Err(e) = result {
                 self.error = Some(e.to_string());
                 self.playing = false;
@@ -247,7 +247,7 @@ impl Loop {
                 if probing {
                     let mut rec = self.probes.lock().expect("probe recorder");
                     rec.after_step(w);
-                    if w.steps % self.probe_every == 0 {
+                    if w.steps() % self.probe_every == 0 {
                         rec.sample(w);
                     }
                 }

@@ -5,7 +5,7 @@
 use super::report::{Table, num};
 use crate::scene::{DEFAULT_DT_SAFETY, Scene, build};
 use crate::sim::World;
-use crate::sim::material::{duration_tension, restitution_tension};
+use crate::sim::particles::material::{duration_tension, restitution_tension};
 use serde_json::{Value, json};
 use std::time::Instant;
 
@@ -48,19 +48,19 @@ fn impact(safety: f64, onset: bool) -> Point {
             "walls": [{"type": "plane", "point": [0.0, 0.0], "normal": [0.0, 1.0], "material": "m"}]
         }))
     };
-    let dt = scene(1.0).settings.dt;
+    let dt = scene(1.0).settings().dt;
     for phase in [0.13, 0.47, 0.81] {
         let gap = (3.0 + phase) * dt;
         let mut w = scene(gap);
         let start = Instant::now();
-        while !(w.discs.vel[0].y > 0.0 && w.contact_count() == 0) {
+        while !(w.discs().vel[0].y > 0.0 && w.contact_count() == 0) {
             w.step().expect("impact runs");
         }
         wall += start.elapsed().as_secs_f64();
-        sim += w.time;
-        let v = w.discs.vel[0].y;
-        let end = w.time - (w.discs.pos[0].y - R) / v;
-        let zeta = w.pairs.get(0, 0).zeta;
+        sim += w.time();
+        let v = w.discs().vel[0].y;
+        let end = w.time() - (w.discs().pos[0].y - R) / v;
+        let zeta = w.pairs().get(0, 0).zeta;
         let w0 = (kn / mass()).sqrt();
         let e_exact = restitution_tension(zeta);
         error = error
@@ -86,13 +86,13 @@ fn slip_to_roll(safety: f64, onset: bool) -> Point {
     }));
     let t_end = 2.0 * v0 / (3.0 * mu * G);
     let start = Instant::now();
-    while w.time < t_end {
+    while w.time() < t_end {
         w.step().expect("slip to roll runs");
     }
     let exact = 2.0 * v0 / 3.0;
     Point {
-        error: ((w.discs.vel[0].x - exact) / exact).abs(),
-        cost: start.elapsed().as_secs_f64() / w.time,
+        error: ((w.discs().vel[0].x - exact) / exact).abs(),
+        cost: start.elapsed().as_secs_f64() / w.time(),
     }
 }
 
@@ -122,19 +122,19 @@ fn gas(safety: f64, onset: bool, duration: f64) -> Point {
         "walls": [wall([0.0, 0.0], [0.0, 1.0]), wall([0.0, 0.3], [0.0, -1.0]),
                   wall([0.0, 0.0], [1.0, 0.0]), wall([0.6, 0.0], [-1.0, 0.0])]
     }));
-    let energy = |w: &World| w.discs.kinetic_energy() + w.elastic_energy();
+    let energy = |w: &World| w.discs().kinetic_energy() + w.elastic_energy();
     let e0 = energy(&w);
     let mut worst: f64 = 0.0;
     let start = Instant::now();
-    while w.time < duration {
+    while w.time() < duration {
         w.step().expect("gas runs");
-        if w.steps.is_multiple_of(50) {
+        if w.steps().is_multiple_of(50) {
             worst = worst.max(((energy(&w) - e0) / e0).abs());
         }
     }
     Point {
         error: worst,
-        cost: start.elapsed().as_secs_f64() / w.time,
+        cost: start.elapsed().as_secs_f64() / w.time(),
     }
 }
 

@@ -3,9 +3,9 @@
 //! rows for smaller N. Without the data file, a hexagonal lattice of the same size stands in.
 
 use crate::scene::{Scene, build};
-use crate::sim::discs::DiscInit;
-use crate::sim::neighbours::Broad;
-use crate::sim::{DVec2, Discs, Settings, World};
+use crate::sim::DiscInit;
+use crate::sim::detect::Broad;
+use crate::sim::{DVec2, Discs, Settings, World, WorldBuilder};
 use serde_json::{Value, json};
 use std::path::Path;
 
@@ -167,18 +167,15 @@ pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
     let settings = Settings {
         skin: 0.1 * 2.0 * mean,
         broad,
-        ..empty.settings
+        ..*empty.settings()
     };
-    World::new(
+    WorldBuilder::new(
         discs,
-        empty.walls,
-        empty.materials,
-        empty.pairs,
+        empty.materials().to_vec(),
+        empty.pairs().clone(),
         settings,
-        0.0,
-        Vec::new(),
-        Vec::new(),
-        false,
     )
+    .walls(empty.walls().to_vec())
+    .build()
     .expect("the pile builds")
 }

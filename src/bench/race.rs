@@ -4,7 +4,7 @@ use super::pile::{self, Pile};
 use super::report::{Table, num};
 use super::scaling::{steps_for, throughput};
 use crate::sim::World;
-use crate::sim::neighbours::Broad;
+use crate::sim::detect::Broad;
 use std::path::Path;
 use std::process::Command;
 
@@ -19,7 +19,7 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T 
 
 /// Every position, velocity and spin of a world, as bits.
 fn bits(w: &World) -> Vec<u64> {
-    let d = &w.discs;
+    let d = w.discs();
     (0..d.len())
         .flat_map(|i| [d.pos[i].x, d.pos[i].y, d.vel[i].x, d.vel[i].y, d.omega[i]])
         .map(f64::to_bits)

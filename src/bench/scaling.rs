@@ -5,8 +5,8 @@ use super::pile::{self, Pile};
 use super::report::{Table, num};
 use crate::sim::PhaseTimes;
 use crate::sim::World;
+use crate::sim::detect::Broad;
 use crate::sim::detect::{Candidates, DetectInput, Nbs, brute_force};
-use crate::sim::neighbours::Broad;
 use std::time::Instant;
 
 /// Timed blocks per throughput figure; the median block is reported.
@@ -21,7 +21,7 @@ pub(super) fn throughput(w: &mut World, steps: u64) -> f64 {
         .map(|_| {
             let start = Instant::now();
             w.advance(per_block).expect("the pile runs");
-            w.discs.len() as f64 * per_block as f64 / start.elapsed().as_secs_f64()
+            w.discs().len() as f64 * per_block as f64 / start.elapsed().as_secs_f64()
         })
         .collect();
     rates.sort_by(f64::total_cmp);
@@ -65,7 +65,7 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
         w.timing = Some(PhaseTimes::default());
         let rate = throughput(&mut w, steps);
         let p = w.timing.unwrap_or_default();
-        let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * w.steps as f64);
+        let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * w.steps() as f64);
         let ns = 1e9 / rate;
         let b = *base.get_or_insert(ns);
         t.row(vec![
@@ -78,8 +78,8 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
             num(per(p.forces)),
             num(per(p.integration)),
             format!("{:.2}", w.contact_count() as f64 / n as f64),
-            format!("{:.2}", w.neighbours.links.len() as f64 / n as f64),
-            w.neighbours.builds.to_string(),
+            format!("{:.2}", w.neighbours().links().len() as f64 / n as f64),
+            w.neighbours().builds().to_string(),
         ]);
     }
     t

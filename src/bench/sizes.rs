@@ -5,8 +5,8 @@ use super::pile::{self, Atom};
 use super::report::{Table, num};
 use super::scaling::throughput;
 use crate::sim::World;
+use crate::sim::detect::Broad;
 use crate::sim::detect::{Candidates, DetectInput, HGrid, Nbs};
-use crate::sim::neighbours::Broad;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
 use std::time::Instant;
@@ -90,12 +90,12 @@ pub fn size_ratio(n: usize, steps: u64) -> Table {
     for ratio in [1.0, 2.0, 5.0, 10.0, 20.0] {
         let (atoms, width) = shelf_packing(n, ratio, ratio as u64);
         let mut w: World = pile::world_direct(&atoms, width, Broad::Hierarchical);
-        let margin = w.margin() + w.settings.skin;
+        let margin = w.margin() + w.settings().skin;
         let input = w.detect_input(margin);
         let (t_nbs, t_h, same) = detections(&input, 5);
         let (per_nbs, per_h) = (t_nbs * 1e9 / n as f64, t_h * 1e9 / n as f64);
         let (b_nbs, b_h) = *base.get_or_insert((per_nbs, per_h));
-        let pairs = w.neighbours.links.len() as f64 / n as f64;
+        let pairs = w.neighbours().links().len() as f64 / n as f64;
         let step_ns = 1e9 / throughput(&mut w, steps);
         t.row(vec![
             format!("{ratio}"),

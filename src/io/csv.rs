@@ -9,7 +9,7 @@ pub const FRAME_HEADER: &str = "id,x,y,vx,vy,omega,radius";
 
 /// Writes the discs of `world` as CSV to `out`.
 pub fn write_frame(world: &World, out: &mut impl Write) -> std::io::Result<()> {
-    let d = &world.discs;
+    let d = world.discs();
     writeln!(out, "{FRAME_HEADER}")?;
     for i in 0..d.len() {
         writeln!(

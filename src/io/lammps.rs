@@ -6,7 +6,7 @@ use std::io::Write;
 
 /// Appends the discs of `world` as one dump block to `out`.
 pub fn write_block(world: &World, out: &mut impl Write) -> std::io::Result<()> {
-    let d = &world.discs;
+    let d = world.discs();
     let (mut lo, mut hi) = (
         crate::sim::DVec2::splat(f64::INFINITY),
         crate::sim::DVec2::splat(f64::NEG_INFINITY),
@@ -19,8 +19,8 @@ pub fn write_block(world: &World, out: &mut impl Write) -> std::io::Result<()> {
         (lo, hi) = (crate::sim::DVec2::ZERO, crate::sim::DVec2::ONE);
     }
     let rmax = d.max_radius().max(1e-9);
-    writeln!(out, "ITEM: TIMESTEP\n{}", world.steps)?;
-    writeln!(out, "ITEM: TIME\n{}", world.time)?;
+    writeln!(out, "ITEM: TIMESTEP\n{}", world.steps())?;
+    writeln!(out, "ITEM: TIME\n{}", world.time())?;
     writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", d.len())?;
     writeln!(out, "ITEM: BOX BOUNDS ff ff pp")?;
     writeln!(

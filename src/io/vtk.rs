@@ -101,7 +101,7 @@ fn grid(
 
 /// The discs of `world` as a VTU document.
 pub fn discs_vtu(world: &World) -> String {
-    let d = &world.discs;
+    let d = world.discs();
     let points: Vec<[f64; 2]> = d.pos.iter().map(|p| [p.x, p.y]).collect();
     grid(
         &points,
@@ -129,7 +129,7 @@ pub fn discs_vtu(world: &World) -> String {
 pub fn walls_vtu(world: &World) -> String {
     let mut points = Vec::new();
     let mut wall = Vec::new();
-    for (p, active) in world.prims.iter().zip(&world.active) {
+    for (p, active) in world.prims().iter().zip(world.active()) {
         if !active {
             continue;
         }
@@ -147,7 +147,7 @@ pub fn walls_vtu(world: &World) -> String {
 /// The contacts as lines between the centres (and from a disc to its wall contact point), with
 /// the normal force as cell data.
 pub fn contacts_vtu(world: &World) -> String {
-    let d = &world.discs;
+    let d = world.discs();
     let mut points = Vec::new();
     let mut force = Vec::new();
     for c in world.disc_contacts() {
@@ -156,7 +156,7 @@ pub fn contacts_vtu(world: &World) -> String {
         points.push([b.x, b.y]);
         force.push(c.fn_);
     }
-    for c in &world.wall_contacts {
+    for c in world.wall_contacts() {
         let a = d.pos[c.i as usize];
         points.push([a.x, a.y]);
         points.push([c.point.x, c.point.y]);
@@ -195,7 +195,7 @@ impl VtkSeries {
         // A part with nothing in it (no contact yet, no wall present) is left out of the
         // frame: a VTU with no points is not read by every reader.
         let mut parts = vec![(format!("discs_{k:06}.vtu"), discs_vtu(world))];
-        if world.active.iter().any(|a| *a) {
+        if world.active().iter().any(|a| *a) {
             parts.push((format!("walls_{k:06}.vtu"), walls_vtu(world)));
         }
         if self.contacts && world.contact_count() > 0 {
@@ -203,7 +203,7 @@ impl VtkSeries {
         }
         for (name, text) in &parts {
             write_atomic(&self.dir.join(name), text)?;
-            self.entries.push((world.time, name.clone()));
+            self.entries.push((world.time(), name.clone()));
         }
         let mut pvd = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\">\n<Collection>\n",

@@ -3,14 +3,13 @@
 
 use super::validate::validate;
 use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
-use crate::sim::detect::{Candidates, DetectInput, Nbs};
-use crate::sim::discs::DiscInit;
-use crate::sim::neighbours::Broad;
-use crate::sim::timestep::critical_step;
+use crate::sim::detect::{Broad, Candidates, DetectInput, Nbs};
+use crate::sim::integrate::timestep::critical_step;
 use crate::sim::walls::{Motion, compile};
+use crate::sim::world::SavedState;
 use crate::sim::{
-    Damping, Discs, Material, NormalModel, PairTable, Settings, Shape, SimError, Wall, World,
-    contact::Contact,
+    Contact, Damping, DiscInit, Discs, Kernel, Material, NormalModel, PairTable, Settings, Shape,
+    SimError, Wall, World, WorldBuilder,
 };
 use glam::DVec2;
 use std::collections::BTreeMap;
@@ -339,6 +338,11 @@ fn check_step_motion(
 
 /// Builds the world of a scene, after validating it.
 pub fn build(scene: &Scene) -> Result<World, SceneError> {
+    build_with(scene, Kernel::Auto)
+}
+
+/// [`build`], the hot loops taking the `kernel` asked for (the bits are the same either way).
+pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
     validate(scene)?;
     let index = material_indices(scene);
     let mats = materials(scene);
@@ -397,6 +401,7 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
         i: i as u32,
         j: j as u32,
         ft,
+        ft_total: ft,
         mr,
         fn_,
         normal: DVec2::ZERO,
@@ -418,33 +423,29 @@ pub fn build(scene: &Scene) -> Result<World, SceneError> {
                 format!("wall {} has {} segments", c.wall, range.len()),
             ));
         }
-        wall_contacts.push(contact(
-            c.disc,
-            range.start + c.segment,
-            c.ft,
-            c.mr,
-            c.damp,
-            c.fn_,
-        ));
+        let p = range.start + c.segment;
+        wall_contacts.push(Contact {
+            ft_total: c.ft_total.unwrap_or(c.ft),
+            ..contact(c.disc, p, c.ft, c.mr, c.damp, c.fn_)
+        });
     }
     disc_contacts.sort_by_key(|c| (c.i, c.j));
     wall_contacts.sort_by_key(|c| (c.i, c.j));
     // A saved state carries the forces of its last evaluation: the integrator continues from
     // them exactly. A fresh scene evaluates them.
-    let evaluated = scene.state.is_some() && scene.discs.iter().all(|d| d.force.is_some());
-    let mut world = World::new(
-        discs,
-        walls,
-        mats,
-        pairs,
-        settings,
-        state.time,
+    let forces_evaluated = scene.state.is_some() && scene.discs.iter().all(|d| d.force.is_some());
+    let saved = SavedState {
+        time: state.time,
+        steps: state.step,
         disc_contacts,
         wall_contacts,
-        evaluated,
-    )?;
-    world.steps = state.step;
-    Ok(world)
+        forces_evaluated,
+    };
+    Ok(WorldBuilder::new(discs, mats, pairs, settings)
+        .walls(walls)
+        .resume(saved)
+        .kernel(kernel)
+        .build()?)
 }
 
 /// Mean radius of the discs (0 without discs).

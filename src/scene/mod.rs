@@ -13,7 +13,7 @@ pub mod spline;
 pub mod state;
 pub mod validate;
 
-pub use build::build;
+pub use build::{build, build_with};
 pub use error::SceneError;
 
 use glam::DVec2;
@@ -154,7 +154,7 @@ fn default_ratio() -> f64 {
     0.5
 }
 
-/// A damping scheme, as written (see `sim::damping`).
+/// A damping scheme, as written (see `sim::laws::damping`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DampingSpec {
@@ -540,6 +540,11 @@ pub struct WallContactSpec {
     pub segment: usize,
     /// Tangential spring force (N).
     pub ft: f64,
+    /// Tangential force applied at the last step (N): the spring plus Rayleigh's tangential
+    /// dashpot, the wall's load being rebuilt from it. Absent: the spring alone (no Rayleigh
+    /// damping, or a file written before it was saved).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ft_total: Option<f64>,
     /// Rolling moment (N m).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub mr: f64,

@@ -6,7 +6,9 @@
 //! bound on how far the tangent may turn along one segment.
 
 use super::{ParametrisationSpec, SceneError, SplineEndSpec, WallSpec};
-use crate::sim::spline::{CubicSpline, EndCondition, Parametrisation, SplineSpec, Tolerance};
+use crate::sim::walls::spline::{
+    CubicSpline, EndCondition, Parametrisation, SplineSpec, Tolerance,
+};
 use glam::DVec2;
 
 /// Default largest gap, as a fraction of the diagonal of the control points' bounding box.

@@ -6,7 +6,7 @@ use super::{ContactSpec, DiscSpec, Scene, StateSpec, WallContactSpec};
 /// The scene `original` with the discs, time and contact history of `world` (which was built
 /// from it). Generators are expanded into discs, so the state reopens without them.
 pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
-    let d = &world.discs;
+    let d = world.discs();
     let names: Vec<&String> = original.materials.keys().collect();
     let discs = (0..d.len())
         .map(|i| DiscSpec {
@@ -36,15 +36,16 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
         })
         .collect();
     let wall_contacts = world
-        .wall_contacts
+        .wall_contacts()
         .iter()
         .map(|c| {
-            let wall = world.prims[c.j as usize].wall as usize;
+            let wall = world.prims()[c.j as usize].wall as usize;
             WallContactSpec {
                 disc: c.i as usize,
                 wall,
-                segment: c.j as usize - world.wall_prims[wall].start,
+                segment: c.j as usize - world.wall_prims()[wall].start,
                 ft: c.ft,
+                ft_total: (c.ft_total != c.ft).then_some(c.ft_total),
                 mr: c.mr,
                 damp: c.damp,
                 fn_: c.fn_,
@@ -55,8 +56,8 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
         discs,
         generators: Vec::new(),
         state: Some(StateSpec {
-            time: world.time,
-            step: world.steps,
+            time: world.time(),
+            step: world.steps(),
             contacts,
             wall_contacts,
         }),

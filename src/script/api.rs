@@ -427,8 +427,8 @@ fn validate_scene(lua: &Lua, ctx: &Ctx) -> mlua::Result<(bool, Value)> {
     match crate::scene::build(&scene) {
         Ok(world) => {
             let t = lua.create_table()?;
-            t.set("dt", world.settings.dt)?;
-            t.set("discs", world.discs.len())?;
+            t.set("dt", world.settings().dt)?;
+            t.set("discs", world.discs().len())?;
             t.set("walls", scene.walls.len())?;
             Ok((true, Value::Table(t)))
         }

@@ -46,7 +46,7 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
         e => api_err(format!("{F}: the scene does not build: {e}")),
     })?;
     let goal = match (time, steps, until) {
-        (Some(t), None, None) if t >= 0.0 => Goal::Time(world.time + t),
+        (Some(t), None, None) if t >= 0.0 => Goal::Time(world.time() + t),
         (None, Some(n), None) => Goal::Steps(n),
         (None, None, Some(t)) => Goal::Time(t),
         (Some(t), None, None) => {
@@ -81,7 +81,7 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
         Err(RunEnd::Stopped) => {
             return Err(api_err(format!(
                 "{F}: stopped by the user at t = {} s",
-                world.time
+                world.time()
             )));
         }
         Err(RunEnd::Sim(e)) => {
@@ -101,7 +101,7 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
     t.set("discs", summary.discs)?;
     t.set("contacts", summary.contacts)?;
     t.set("kinetic_energy", summary.kinetic_energy)?;
-    t.set("dt", world.settings.dt)?;
+    t.set("dt", world.settings().dt)?;
     Ok(t)
 }
 

@@ -36,8 +36,8 @@
 //! counting sort on the disc index and a sort of each disc's short run: linear too.
 
 use super::{Candidates, DetectInput, near_discs, near_wall};
-use crate::sim::geometry::clip_segment;
 use crate::sim::walls::PrimShape;
+use crate::sim::walls::geometry::clip_segment;
 use glam::DVec2;
 use std::mem::{swap, take};
 

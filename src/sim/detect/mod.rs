@@ -1,21 +1,26 @@
-//! Broad and narrow phase: which discs are near which discs and wall primitives.
+//! Contact detection: which discs are near which discs and wall primitives (the broad phase,
+//! kept in the Verlet list), and the narrow phase of a pair ([`contact`]).
 //!
 //! Three detectors give the same set of candidates: [`Nbs`], Munjiza's linear-time grid with
 //! cells of the largest diameter; [`HGrid`], a hierarchy of grids, one per group of size
 //! classes, whose cost does not grow with the size ratio; and [`brute_force`], the O(N^2)
-//! reference for tests and benchmarks. A candidate is a pair whose gap is below `margin`. The
-//! neighbour list ([`super::neighbours`]) is built by the first or the second with the margin
-//! grown by its skin.
+//! reference for tests and benchmarks. A candidate is a pair whose gap is below `margin`
+//! ([`contact::within_reach`]). The Verlet list ([`neighbours`]) is built by the first or the
+//! second with the margin grown by its skin.
 
 mod brute;
+pub mod contact;
 mod hgrid;
 mod nbs;
+pub mod neighbours;
 
 pub use brute::brute_force;
 pub use hgrid::HGrid;
 pub use nbs::Nbs;
+pub use neighbours::{Broad, Link, Near, NearPart, Neighbours};
 
-use super::walls::{PrimShape, Primitive};
+use crate::sim::walls::{PrimShape, Primitive};
+use contact::{wall_within_reach, within_reach};
 use glam::DVec2;
 
 /// What the detectors read.
@@ -59,14 +64,14 @@ impl Candidates {
 /// True when discs `i` and `j` are within `margin` of touching.
 #[inline]
 fn near_discs(input: &DetectInput, i: usize, j: usize) -> bool {
-    let reach = input.radius[i] + input.radius[j] + input.margin;
-    input.pos[i].distance_squared(input.pos[j]) < reach * reach
+    let dist2 = input.pos[i].distance_squared(input.pos[j]);
+    within_reach(dist2, input.radius[i] + input.radius[j], input.margin)
 }
 
 /// True when disc `i` is within `margin` of touching primitive `p`.
 #[inline]
 fn near_wall(input: &DetectInput, i: usize, p: &PrimShape) -> bool {
-    p.foot(input.pos[i]).distance < input.radius[i] + input.margin
+    wall_within_reach(p.foot(input.pos[i]).distance, input.radius[i], input.margin)
 }
 
 #[cfg(test)]

@@ -17,8 +17,8 @@
 //! against every plane, a dot product.
 
 use super::{Candidates, DetectInput, near_discs, near_wall};
-use crate::sim::geometry::clip_segment;
 use crate::sim::walls::PrimShape;
+use crate::sim::walls::geometry::clip_segment;
 use glam::DVec2;
 
 const NONE: u32 = u32::MAX;

@@ -17,9 +17,17 @@
 //! threads.
 
 use super::{PairForce, PairInput};
-use crate::sim::neighbours::{Link, NearPart};
+use crate::sim::detect::neighbours::{Link, NearPart};
 use glam::DVec2;
 use rayon::prelude::*;
+
+/// What a cut of the list is of: the list build, over that many discs, into that many parts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct CutKey {
+    builds: u64,
+    discs: usize,
+    parts: usize,
+}
 
 /// How the list is cut for the threads, and the forces held for the shared discs.
 #[derive(Clone, Debug, Default)]
@@ -30,8 +38,8 @@ pub(crate) struct Split {
     link: Vec<usize>,
     /// Per disc: true where a lower part's link reaches it (its forces are held).
     shared: Vec<bool>,
-    /// The list, disc count and part count the cut is for.
-    of: Option<(u64, usize, usize)>,
+    /// What the cut is of.
+    of: Option<CutKey>,
     /// Per part, the forces held: the link (index in the list) and its force.
     held: Vec<Vec<(usize, PairForce)>>,
 }
@@ -40,7 +48,12 @@ impl Split {
     /// Cuts the list `links` (of list build `builds`, over `n` discs) into `parts`, unless it
     /// is already.
     pub(super) fn prepare(&mut self, links: &[Link], n: usize, parts: usize, builds: u64) {
-        if self.of == Some((builds, n, parts)) {
+        let key = CutKey {
+            builds,
+            discs: n,
+            parts,
+        };
+        if self.of == Some(key) {
             return;
         }
         let total = links.len();
@@ -65,7 +78,7 @@ impl Split {
             }
         }
         self.held = vec![Vec::new(); parts];
-        self.of = Some((builds, n, parts));
+        self.of = Some(key);
     }
 
     /// The index in the list of each part's first link, for `parts` parts (one: the list

@@ -1,9 +1,9 @@
-//! The Verlet neighbour list: the pairs that may touch before the list is rebuilt, each with
+//! The Verlet list: the pairs that may touch before the list is rebuilt, each with
 //! its contact history.
 //!
 //! The list holds every disc-disc pair and every disc-primitive pair whose gap was below
 //! `skin + margin` when it was built (by NBS or by the hierarchical grid, see
-//! [`super::detect`]). `travel` bounds how far any disc has moved since then (the sum over the
+//! [`super`]). `travel` bounds how far any disc has moved since then (the sum over the
 //! steps of the largest drift), `wall_travel` how far any wall point has. A pair missing from the
 //! list had a gap of at least `cutoff`, so it is now at least `cutoff - 2 travel` apart
 //! (two discs) or `cutoff - travel - wall_travel` (a disc and a wall); the list stays exact while
@@ -20,7 +20,7 @@
 //! the new one (both sorted by pair).
 
 use super::contact::Contact;
-use super::detect::{Candidates, DetectInput, HGrid, Nbs};
+use super::{Candidates, DetectInput, HGrid, Nbs};
 
 /// One disc-disc pair of the list and its contact state. `damp, ft, fn_, mr` follow one
 /// another, for the pair loop's lanes to read them in one 256-bit load.
@@ -43,7 +43,28 @@ pub struct Link {
     pub mr: f64,
 }
 
+// The state that `Link::state` reads as four f64.
+const _: () = {
+    assert!(std::mem::offset_of!(Link, ft) == std::mem::offset_of!(Link, damp) + 8);
+    assert!(std::mem::offset_of!(Link, fn_) == std::mem::offset_of!(Link, damp) + 16);
+    assert!(std::mem::offset_of!(Link, mr) == std::mem::offset_of!(Link, damp) + 24);
+};
+
 impl Link {
+    /// `damp, ft, fn_, mr` as four f64, for the pair loop's 256-bit loads.
+    #[inline(always)]
+    pub(crate) fn state(&self) -> &[f64; 4] {
+        let at = std::mem::offset_of!(Link, damp);
+        // SAFETY: `Link` is `repr(C)` with the four f64 `damp, ft, fn_, mr` in a row (asserted
+        // above), 8-aligned, inside `self` and borrowed for as long as it.
+        unsafe {
+            &*std::ptr::from_ref(self)
+                .cast::<u8>()
+                .add(at)
+                .cast::<[f64; 4]>()
+        }
+    }
+
     /// Forgets the contact (the pair stays listed). A link out of contact already holds no
     /// history, and is left unwritten.
     #[inline]
@@ -88,30 +109,40 @@ pub(crate) fn merged<'a, T>(
 pub struct Near {
     /// For each part of the pair loop (one on one thread), its links within `cutoff` at the
     /// last sift.
-    pub lists: Vec<NearPart>,
+    pub(crate) lists: Vec<NearPart>,
     /// True while the near links hold their pairs' state.
     pub(crate) live: bool,
     /// The gap below which a link was taken at the last sift (m).
-    pub cutoff: f64,
+    pub(crate) cutoff: f64,
     /// Bound on any disc's displacement since the last sift (m).
-    pub travel: f64,
+    pub(crate) travel: f64,
     /// Bound on any disc's displacement in the last step (m).
-    pub last_travel: f64,
-    /// The list build and the part count of the last sift.
-    pub(crate) key: Option<(u64, usize)>,
+    pub(crate) last_travel: f64,
+    /// What the last sift was of (none before the first, or after a settle).
+    pub(crate) key: Option<SiftKey>,
     /// Sifts so far.
-    pub sifts: u64,
+    pub(crate) sifts: u64,
+}
+
+/// What a sift of the near lists was of: the list build it took its links from, cut into
+/// that many parts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct SiftKey {
+    /// The list build ([`Neighbours::builds`]).
+    builds: u64,
+    /// The parts of the pair loop.
+    parts: usize,
 }
 
 /// One part's near links.
 #[derive(Clone, Debug, Default)]
 pub struct NearPart {
     /// The links, in the list's order.
-    pub links: Vec<Link>,
+    pub(crate) links: Vec<Link>,
     /// For each, its index in the part's share of the list.
-    pub from: Vec<u32>,
+    pub(crate) from: Vec<u32>,
     /// The index of the part's first link in the list.
-    pub base: usize,
+    pub(crate) base: usize,
 }
 
 /// The near cutoff's width beyond the step's margin: what the discs would travel in
@@ -128,7 +159,8 @@ impl Near {
     /// True when the lists no longer cover every link within `margin`, or are not those of
     /// list build `builds` cut into `parts`.
     pub fn stale(&self, margin: f64, builds: u64, parts: usize) -> bool {
-        self.key != Some((builds, parts)) || may_close(2.0 * self.travel, margin, self.cutoff)
+        self.key != Some(SiftKey { builds, parts })
+            || may_close(2.0 * self.travel, margin, self.cutoff)
     }
 
     /// The cutoff of a sift now, for the step's `margin` and the list's `skin`.
@@ -149,7 +181,10 @@ impl Near {
         }
         self.cutoff = cutoff;
         self.travel = 0.0;
-        self.key = Some((builds, bases.len()));
+        self.key = Some(SiftKey {
+            builds,
+            parts: bases.len(),
+        });
         self.live = true;
         self.sifts += 1;
     }
@@ -203,27 +238,43 @@ pub enum Broad {
 #[derive(Clone, Debug, Default)]
 pub struct Neighbours {
     /// Disc-disc pairs, sorted by `(i, j)`.
-    pub links: Vec<Link>,
+    pub(crate) links: Vec<Link>,
     /// Disc-primitive candidate pairs `[disc, primitive]`, sorted.
-    pub walls: Vec<[u32; 2]>,
+    pub(crate) walls: Vec<[u32; 2]>,
     /// Gap below which a pair was listed at the last build (m).
-    pub cutoff: f64,
+    pub(crate) cutoff: f64,
     /// Bound on any disc's displacement since the last build (m).
-    pub travel: f64,
+    pub(crate) travel: f64,
     /// Bound on any wall point's displacement since the last build (m).
-    pub wall_travel: f64,
+    pub(crate) wall_travel: f64,
     /// False until built, and after anything that changes the discs or the walls present.
-    pub valid: bool,
+    pub(crate) valid: bool,
     /// Rebuilds so far.
-    pub builds: u64,
+    pub(crate) builds: u64,
     /// The links near contact, for the four-lane kernel.
-    pub near: Near,
+    pub(crate) near: Near,
     cand: Candidates,
     nbs: Nbs,
     hgrid: HGrid,
 }
 
 impl Neighbours {
+    /// The disc-disc pairs of the list, sorted by `(i, j)` (their history may be out of date
+    /// while the near list is live: see [`Near`]).
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// Rebuilds so far.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// Sifts of the near list so far.
+    pub fn sifts(&self) -> u64 {
+        self.near.sifts
+    }
+
     /// The disc-disc pairs in contact at the last evaluation, in the list's order.
     pub fn touching(&self) -> impl Iterator<Item = &Link> {
         self.near.touching(&self.links)

@@ -3,9 +3,17 @@
 //! A wall is what the user draws: a segment (LWall), a polyline open or closed (PWall), a
 //! circular arc (AWall) or an infinite plane (PlWall, a half-space). Contact detection and the
 //! contact law see only primitives: a polyline becomes one segment primitive per side, with
-//! links to its neighbours so that a disc on a joint feels one contact (see [`super::polyline`]).
+//! links to its neighbours so that a disc on a joint feels one contact (see
+//! [`polyline`]).
 
-use super::geometry::{Foot, arc_foot, plane_foot, segment_foot};
+pub mod geometry;
+pub mod polyline;
+mod set;
+pub mod spline;
+
+pub use set::{Placed, WallSet};
+
+use geometry::{Foot, arc_foot, plane_foot, segment_foot};
 use glam::DVec2;
 
 /// The geometry of a wall, in its reference position (at the start of its motion).

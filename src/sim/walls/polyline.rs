@@ -15,8 +15,8 @@
 //! The rule is what makes a disc resting exactly on the joint of 50 collinear segments feel its
 //! weight once, and a disc rolling along a linearised spline feel a force that never doubles.
 
+use super::Primitive;
 use super::geometry::{Feature, Foot};
-use super::walls::Primitive;
 
 /// Bends below this (rad, 20 degrees) are the facets of a smooth curve, not corners.
 pub const GENTLE_BEND: f64 = 0.35;

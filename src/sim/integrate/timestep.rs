@@ -7,8 +7,8 @@
 //! `m* = m1 m2 / (m1 + m2)`. When friction is on, the tangential spring also oscillates,
 //! with effective mass `1 / (1/m + r^2/I)` per disc (a third of `m` for a disc, as `I = m r^2 / 2`).
 
-use super::discs::Discs;
-use super::material::{ContactParams, PairTable};
+use crate::sim::particles::discs::Discs;
+use crate::sim::particles::material::{ContactParams, PairTable};
 
 /// Stable step of one contact kind with normal mass `m_n` and tangential mass `m_t`.
 fn contact_limit(p: &ContactParams, m_n: f64, m_t: f64) -> f64 {

@@ -287,120 +287,16 @@ impl CubicSpline {
     /// non-finite, or vertical in `FunctionOfX`). Clamped tangents are not
     /// checked for closed curves, which ignore them.
     pub fn new(spec: &SplineSpec) -> Result<CubicSpline, SplineError> {
-        if let Some(index) = spec.points.iter().position(|p| !p.is_finite()) {
-            return Err(SplineError::NonFinitePoint { index });
-        }
-        let mut points = spec.points.clone();
-        let closed = spec.closed;
-        let param = spec.parametrisation;
-        if closed && param == Parametrisation::FunctionOfX {
-            return Err(SplineError::ClosedFunctionOfX);
-        }
-        // A closed polygon is often written with its first point repeated at
-        // the end; the closing piece is implicit here, so drop the copy.
-        if closed && points.len() >= 2 && points.first() == points.last() {
-            points.pop();
-        }
-        let needed = if closed { 3 } else { 2 };
-        if points.len() < needed {
-            return Err(SplineError::TooFewPoints {
-                kind: if closed { "closed" } else { "open" },
-                needed,
-                got: points.len(),
-            });
-        }
-        if let Some(i) = (1..points.len()).find(|&i| points[i] == points[i - 1]) {
-            return Err(SplineError::RepeatedPoint { index: i });
-        }
-        if closed && points[0] == points[points.len() - 1] {
-            return Err(SplineError::RepeatedPoint { index: 0 });
-        }
-        if param == Parametrisation::FunctionOfX
-            && let Some(i) = (1..points.len()).find(|&i| points[i].x <= points[i - 1].x)
-        {
-            return Err(SplineError::NonIncreasingX { index: i });
-        }
-
+        let points = checked_points(spec)?;
+        let (closed, param) = (spec.closed, spec.parametrisation);
         // Point sequence including the closing point for periodic curves, so
         // that piece i always runs from ring[i] to ring[i + 1].
         let mut ring = points.clone();
         if closed {
             ring.push(points[0]);
         }
-        let pieces = ring.len() - 1;
-        let widths: Vec<f64> = (0..pieces)
-            .map(|i| {
-                let (p, q) = (ring[i], ring[i + 1]);
-                match param {
-                    Parametrisation::FunctionOfX => q.x - p.x,
-                    // hypot rather than length(): no overflow or underflow of
-                    // the squares for extreme but representable coordinates.
-                    Parametrisation::Chord => (q.x - p.x).hypot(q.y - p.y),
-                    Parametrisation::Centripetal => (q.x - p.x).hypot(q.y - p.y).sqrt(),
-                }
-            })
-            .collect();
-        if let Some(index) = widths.iter().position(|h| !(h.is_finite() && *h > 0.0)) {
-            return Err(SplineError::DegenerateKnots { index });
-        }
-        let mut knots = Vec::with_capacity(pieces + 1);
-        knots.push(if param == Parametrisation::FunctionOfX {
-            ring[0].x
-        } else {
-            0.0
-        });
-        for i in 0..pieces {
-            // For FunctionOfX the knots are the given x themselves, not sums
-            // of differences, so that u = x exactly at every control point.
-            let next = if param == Parametrisation::FunctionOfX {
-                ring[i + 1].x
-            } else {
-                knots[i] + widths[i]
-            };
-            if !next.is_finite() {
-                return Err(SplineError::DegenerateKnots { index: i });
-            }
-            knots.push(next);
-        }
-
-        let xs: Vec<f64> = ring.iter().map(|p| p.x).collect();
-        let ys: Vec<f64> = ring.iter().map(|p| p.y).collect();
-        let coeffs = if closed {
-            let cx = periodic_coefficients(&widths, &xs);
-            let cy = periodic_coefficients(&widths, &ys);
-            combine(&cx, &cy)
-        } else if param == Parametrisation::FunctionOfX {
-            let start = function_slope(spec.start, CurveEnd::Start)?;
-            let end = function_slope(spec.end, CurveEnd::End)?;
-            let cy = open_coefficients(&widths, &ys, start, end);
-            // x(u) = u exactly: the identity written as a cubic, rather than
-            // a second spline solve that would only reproduce it to rounding.
-            let cx: Vec<[f64; 4]> = xs[..pieces].iter().map(|&x| [x, 1.0, 0.0, 0.0]).collect();
-            combine(&cx, &cy)
-        } else {
-            let n = pieces;
-            // Same hypot as the chord widths, so the speed is exactly 1 for
-            // chord knots.
-            let dist = |p: DVec2, q: DVec2| (q.x - p.x).hypot(q.y - p.y);
-            let start_speed = dist(ring[0], ring[1]) / widths[0];
-            let end_speed = dist(ring[n - 1], ring[n]) / widths[n - 1];
-            let start = parametric_tangent(spec.start, CurveEnd::Start, start_speed)?;
-            let end = parametric_tangent(spec.end, CurveEnd::End, end_speed)?;
-            let cx = open_coefficients(
-                &widths,
-                &xs,
-                start.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.x)),
-                end.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.x)),
-            );
-            let cy = open_coefficients(
-                &widths,
-                &ys,
-                start.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.y)),
-                end.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.y)),
-            );
-            combine(&cx, &cy)
-        };
-
+        let (widths, knots) = knots(&ring, param)?;
+        let coeffs = coefficients(spec, &ring, &widths)?;
         Ok(CubicSpline {
             knots,
             widths,
@@ -611,6 +507,133 @@ impl CubicSpline {
 }
 
 /// Slope `F'` of a `FunctionOfX` end condition.
+/// The control points of `spec`, checked: finite, enough of them, no two in a row equal, x
+/// increasing for a function of x; a closed curve's repeated first point dropped.
+fn checked_points(spec: &SplineSpec) -> Result<Vec<DVec2>, SplineError> {
+    if let Some(index) = spec.points.iter().position(|p| !p.is_finite()) {
+        return Err(SplineError::NonFinitePoint { index });
+    }
+    let mut points = spec.points.clone();
+    let closed = spec.closed;
+    let param = spec.parametrisation;
+    if closed && param == Parametrisation::FunctionOfX {
+        return Err(SplineError::ClosedFunctionOfX);
+    }
+    // A closed polygon is often written with its first point repeated at
+    // the end; the closing piece is implicit here, so drop the copy.
+    if closed && points.len() >= 2 && points.first() == points.last() {
+        points.pop();
+    }
+    let needed = if closed { 3 } else { 2 };
+    if points.len() < needed {
+        return Err(SplineError::TooFewPoints {
+            kind: if closed { "closed" } else { "open" },
+            needed,
+            got: points.len(),
+        });
+    }
+    if let Some(i) = (1..points.len()).find(|&i| points[i] == points[i - 1]) {
+        return Err(SplineError::RepeatedPoint { index: i });
+    }
+    if closed && points[0] == points[points.len() - 1] {
+        return Err(SplineError::RepeatedPoint { index: 0 });
+    }
+    if param == Parametrisation::FunctionOfX
+        && let Some(i) = (1..points.len()).find(|&i| points[i].x <= points[i - 1].x)
+    {
+        return Err(SplineError::NonIncreasingX { index: i });
+    }
+    Ok(points)
+}
+
+/// The widths of the pieces of `ring` (the points, the first repeated at the end of a closed
+/// curve) for the parametrisation `param`, and the knots they make.
+fn knots(ring: &[DVec2], param: Parametrisation) -> Result<(Vec<f64>, Vec<f64>), SplineError> {
+    let pieces = ring.len() - 1;
+    let widths: Vec<f64> = (0..pieces)
+        .map(|i| {
+            let (p, q) = (ring[i], ring[i + 1]);
+            match param {
+                Parametrisation::FunctionOfX => q.x - p.x,
+                // hypot rather than length(): no overflow or underflow of
+                // the squares for extreme but representable coordinates.
+                Parametrisation::Chord => (q.x - p.x).hypot(q.y - p.y),
+                Parametrisation::Centripetal => (q.x - p.x).hypot(q.y - p.y).sqrt(),
+            }
+        })
+        .collect();
+    if let Some(index) = widths.iter().position(|h| !(h.is_finite() && *h > 0.0)) {
+        return Err(SplineError::DegenerateKnots { index });
+    }
+    let mut knots = Vec::with_capacity(pieces + 1);
+    knots.push(if param == Parametrisation::FunctionOfX {
+        ring[0].x
+    } else {
+        0.0
+    });
+    for i in 0..pieces {
+        // For FunctionOfX the knots are the given x themselves, not sums
+        // of differences, so that u = x exactly at every control point.
+        let next = if param == Parametrisation::FunctionOfX {
+            ring[i + 1].x
+        } else {
+            knots[i] + widths[i]
+        };
+        if !next.is_finite() {
+            return Err(SplineError::DegenerateKnots { index: i });
+        }
+        knots.push(next);
+    }
+    Ok((widths, knots))
+}
+
+/// The cubic coefficients of each piece of `ring` over `widths`, with the end conditions of
+/// `spec`.
+fn coefficients(
+    spec: &SplineSpec,
+    ring: &[DVec2],
+    widths: &[f64],
+) -> Result<Vec<[DVec2; 4]>, SplineError> {
+    let (closed, param, pieces) = (spec.closed, spec.parametrisation, widths.len());
+    let xs: Vec<f64> = ring.iter().map(|p| p.x).collect();
+    let ys: Vec<f64> = ring.iter().map(|p| p.y).collect();
+    Ok(if closed {
+        let cx = periodic_coefficients(widths, &xs);
+        let cy = periodic_coefficients(widths, &ys);
+        combine(&cx, &cy)
+    } else if param == Parametrisation::FunctionOfX {
+        let start = function_slope(spec.start, CurveEnd::Start)?;
+        let end = function_slope(spec.end, CurveEnd::End)?;
+        let cy = open_coefficients(widths, &ys, start, end);
+        // x(u) = u exactly: the identity written as a cubic, rather than
+        // a second spline solve that would only reproduce it to rounding.
+        let cx: Vec<[f64; 4]> = xs[..pieces].iter().map(|&x| [x, 1.0, 0.0, 0.0]).collect();
+        combine(&cx, &cy)
+    } else {
+        let n = pieces;
+        // Same hypot as the chord widths, so the speed is exactly 1 for
+        // chord knots.
+        let dist = |p: DVec2, q: DVec2| (q.x - p.x).hypot(q.y - p.y);
+        let start_speed = dist(ring[0], ring[1]) / widths[0];
+        let end_speed = dist(ring[n - 1], ring[n]) / widths[n - 1];
+        let start = parametric_tangent(spec.start, CurveEnd::Start, start_speed)?;
+        let end = parametric_tangent(spec.end, CurveEnd::End, end_speed)?;
+        let cx = open_coefficients(
+            widths,
+            &xs,
+            start.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.x)),
+            end.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.x)),
+        );
+        let cy = open_coefficients(
+            widths,
+            &ys,
+            start.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.y)),
+            end.map_or(ScalarEnd::Natural, |t| ScalarEnd::Clamped(t.y)),
+        );
+        combine(&cx, &cy)
+    })
+}
+
 fn function_slope(end: EndCondition, which: CurveEnd) -> Result<ScalarEnd, SplineError> {
     match end {
         EndCondition::Natural => Ok(ScalarEnd::Natural),

@@ -14,8 +14,8 @@
 //!   per disc (local). Oscillating discs get damped near critically; discs in steady motion,
 //!   whose kinetic energy does not change, are left alone. No coefficient to tune.
 
-use super::discs::Discs;
-use super::world::Body;
+use crate::sim::particles::Body;
+use crate::sim::particles::discs::Discs;
 use glam::DVec2;
 
 /// The damping of a scene.

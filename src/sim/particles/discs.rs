@@ -66,6 +66,28 @@ impl Discs {
         self.pos.len()
     }
 
+    /// True when every per-disc vector holds one entry per disc (what [`Discs::push`] keeps;
+    /// a hand edit must keep it too).
+    pub fn is_consistent(&self) -> bool {
+        let n = self.pos.len();
+        [
+            self.vel.len(),
+            self.angle.len(),
+            self.omega.len(),
+            self.force.len(),
+            self.torque.len(),
+            self.radius.len(),
+            self.density.len(),
+            self.mass.len(),
+            self.inv_mass.len(),
+            self.inv_inertia.len(),
+            self.material.len(),
+            self.layer.len(),
+        ]
+        .iter()
+        .all(|&l| l == n)
+    }
+
     /// True when there are no discs.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()

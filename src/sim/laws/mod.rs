@@ -47,31 +47,10 @@
 //! these would need a stiffness or dashpot pre-warped for the step (the first changes static
 //! overlaps) or a higher-order integrator; `onset: false` gives the naive law, for measurement.
 
-use super::material::{ContactParams, NormalModel};
-use glam::DVec2;
+pub mod damping;
 
-/// A contact, kept from step to step for its tangential history.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Contact {
-    /// The disc.
-    pub i: u32,
-    /// The other disc (disc-disc) or the wall primitive (disc-wall).
-    pub j: u32,
-    /// Tangential spring force along `normal.perp()` (N).
-    pub ft: f64,
-    /// Rolling resistance moment on `i` (N m).
-    pub mr: f64,
-    /// Normal force of the last step (N), >= 0 unless tension is allowed.
-    pub fn_: f64,
-    /// Unit normal, from `j` towards `i`.
-    pub normal: DVec2,
-    /// Contact point (on the wall, or midway in the overlap).
-    pub point: DVec2,
-    /// Overlap (m).
-    pub overlap: f64,
-    /// Dashpot coefficient `2 zeta sqrt(kn m*)` (N s/m), fixed for the pair.
-    pub damp: f64,
-}
+use crate::sim::particles::material::{ContactParams, NormalModel};
+use crate::sim::simd::{Mask, Wide};
 
 /// What the law needs of one contact at one step.
 #[derive(Clone, Copy, Debug)]
@@ -218,10 +197,10 @@ pub fn normal_force(
 const MAX_EVALUATIONS: usize = 8;
 
 /// The rate of the overlap over the half step before now: the predicted velocities less this
-/// contact's last half kick, `base = -vn + fn_old dt/2 / m*`.
+/// contact's last half kick, `base = -vn + fn_old dt/2 / m*` (`h = dt/2`, `im = 1 / m*`).
 #[inline(always)]
-fn base_rate(c: &LawInput) -> f64 {
-    -c.vn + 0.5 * c.dt * c.inv_mass * c.fn_old
+pub fn base_rate<W: Wide>(vn: W, h: W, im: W, fn_old: W) -> W {
+    -vn + h * im * fn_old
 }
 
 /// The dashpot with Rayleigh's stiffness-proportional part.
@@ -230,27 +209,112 @@ fn dashpot(c: &LawInput) -> f64 {
     c.damp + c.beta * c.params.kn
 }
 
+/// What the normal force of a lasting contact reads, lane by lane.
+#[derive(Clone, Copy, Debug)]
+pub struct Normal<W> {
+    /// Normal stiffness (N/m).
+    pub kn: W,
+    /// Dashpot coefficient, with Rayleigh's part (N s/m).
+    pub damp: W,
+    /// `1 / m*` (1/kg).
+    pub im: W,
+    /// Overlap now (m).
+    pub overlap: W,
+    /// The rate of the overlap before now ([`base_rate`]) (m/s).
+    pub base: W,
+    /// The time step (s).
+    pub dt: W,
+    /// Half of it (s).
+    pub h: W,
+}
+
 /// The normal force of a lasting contact, solved in closed form: the law is linear in the rate,
-/// `f = kn delta + damp (base - hm f)` with `hm = dt/2 / m*`. Returns it with `true` when the
-/// overlap (and, clamped, the force) stays positive over the whole step, so that it is the
-/// mean over the step (the module doc); with `false` it is only the first guess of
-/// [`onset_or_separation`].
+/// `f = kn delta + damp (base - hm f)` with `hm = dt/2 / m*`. Returns it with the lanes where
+/// the overlap (and, clamped, the force) stays positive over the whole step, so that it is the
+/// mean over the step (the module doc); elsewhere it is only the first guess of
+/// `onset_or_separation`. Written once for the scalar law (`W = f64`) and the pair loop's lanes.
 #[inline(always)]
-fn lasting_normal_force(c: &LawInput, base: f64, damp: f64) -> (f64, bool) {
-    let (kn, im, dt, delta) = (c.params.kn, c.inv_mass, c.dt, c.overlap);
-    let h = 0.5 * dt;
+pub fn lasting_normal_force<W: Wide>(
+    t: W::Token,
+    model: NormalModel,
+    c: Normal<W>,
+) -> (W, W::Mask) {
+    let Normal {
+        kn,
+        damp,
+        im,
+        overlap,
+        base,
+        dt,
+        h,
+    } = c;
+    let zero = W::splat(t, 0.0);
     let hm = h * im;
-    let f = (kn * delta + damp * base) / (1.0 + damp * hm);
+    let f = (kn * overlap + damp * base) / (W::splat(t, 1.0) + damp * hm);
     let front = base - dt * im * f;
-    let lasting = delta > h * base
-        && delta + h * front > 0.0
-        && delta > 0.0
-        && match c.model {
-            NormalModel::Tension => true,
-            // Positive over the whole step too (then the clamp is not reached).
-            NormalModel::Clamped => f > h * (kn * (base - hm * f) - damp * im * f).abs(),
-        };
+    let mut lasting = overlap.gt(h * base) & (overlap + h * front).gt(zero) & overlap.gt(zero);
+    if model == NormalModel::Clamped {
+        // Positive over the whole step too (then the clamp is not reached).
+        lasting &= f.gt(h * (kn * (base - hm * f) - damp * im * f).abs());
+    }
     (f, lasting)
+}
+
+/// `x` within `[-cap, cap]` (`cap >= 0`), lane by lane; a NaN stays one, for the run's checks
+/// to see.
+#[inline(always)]
+pub fn capped<W: Wide>(x: W, cap: W) -> W {
+    x.gt(cap).select(cap, x.lt(-cap).select(-cap, x))
+}
+
+/// What the tangential spring reads, lane by lane.
+#[derive(Clone, Copy, Debug)]
+pub struct Tangential<W> {
+    /// The normal force's pushing part, which caps it (N).
+    pub pushing: W,
+    /// The spring force carried from the last step (N).
+    pub ft_old: W,
+    /// The tangential velocity of the contact (m/s).
+    pub vt: W,
+    /// The time step (s).
+    pub dt: W,
+    /// The fraction of the step in contact; `None` for the whole step (a lasting contact).
+    pub frac: Option<W>,
+}
+
+/// The tangential spring `ft` (the history carried on) and the force applied, `ft` with
+/// Rayleigh's tangential dashpot `beta kt` (both capped by Coulomb, `|Ft| <= mu Fn`). Written
+/// once for the scalar law and the pair loop's lanes; `p` and `beta` are the same in every
+/// lane.
+#[inline(always)]
+pub fn tangential_force<W: Wide>(
+    t: W::Token,
+    p: &ContactParams,
+    beta: f64,
+    c: Tangential<W>,
+) -> (W, W) {
+    let zero = W::splat(t, 0.0);
+    if !(p.mu > 0.0) {
+        return (zero, zero);
+    }
+    let in_contact = |x: W| c.frac.map_or(x, |f| x * f);
+    let cap = W::splat(t, p.mu) * c.pushing;
+    let kt = W::splat(t, p.kt);
+    let ft = capped(c.ft_old - in_contact(kt * c.vt * c.dt), cap);
+    let total = if beta > 0.0 {
+        capped(ft - in_contact(W::splat(t, beta) * kt * c.vt), cap)
+    } else {
+        ft
+    };
+    (ft, total)
+}
+
+/// The pushing part of the normal force `fn_`, which caps the tangential force and the rolling
+/// moment (a select, as the pair loop's lanes do).
+#[inline(always)]
+pub fn pushing<W: Wide>(t: W::Token, fn_: W) -> W {
+    let zero = W::splat(t, 0.0);
+    fn_.gt(zero).select(fn_, zero)
 }
 
 /// [`lasting_normal_force`]'s cases that are not a lasting contact: onset and separation, and
@@ -316,48 +380,38 @@ fn onset_or_separation(c: LawInput, f: f64, base: f64, damp: f64) -> (f64, f64) 
     out
 }
 
-/// `x` within `[-cap, cap]` (`cap >= 0`); a NaN stays one, for the run's checks to see.
-#[inline(always)]
-fn capped(x: f64, cap: f64) -> f64 {
-    if x > cap {
-        cap
-    } else if x < -cap {
-        -cap
-    } else {
-        x
-    }
-}
-
 /// The tangential spring and the rolling moment, given the normal force `fn_` and the fraction
-/// `frac` of the step in contact.
+/// `frac` of the step in contact (`None`: all of it).
 #[inline(always)]
-fn with_tangential(c: &LawInput, fn_: f64, frac: f64) -> LawOutput {
+fn with_tangential(c: &LawInput, fn_: f64, frac: Option<f64>) -> LawOutput {
     let p = c.params;
-    let (mut ft, mut ft_total, mut mr) = (0.0, 0.0, 0.0);
-    // The pushing part of the normal force, which caps both (a select, as the lanes of the
-    // pair loop do).
-    let pushing = if fn_ > 0.0 { fn_ } else { 0.0 };
-    if p.mu > 0.0 {
-        let vt = c.vt;
-        let cap = p.mu * pushing;
-        ft = capped(c.ft - p.kt * vt * c.dt * frac, cap);
-        ft_total = ft;
-        if c.beta > 0.0 {
-            ft_total = capped(ft - c.beta * p.kt * vt * frac, cap);
-        }
-    }
+    let pushing = pushing((), fn_);
+    let (ft, ft_total) = tangential_force(
+        (),
+        p,
+        c.beta,
+        Tangential {
+            pushing,
+            ft_old: c.ft,
+            vt: c.vt,
+            dt: c.dt,
+            frac,
+        },
+    );
+    let mut mr = 0.0;
     if p.mu_roll > 0.0 {
         let r_eff = c.r_eff;
         let kr = p.kt * r_eff * r_eff;
         let cap = p.mu_roll * r_eff * pushing;
-        mr = capped(c.mr - kr * c.omega_rel * c.dt * frac, cap);
+        let turn = kr * c.omega_rel * c.dt;
+        mr = capped(c.mr - frac.map_or(turn, |f| turn * f), cap);
     }
     LawOutput {
         fn_,
         ft,
         ft_total,
         mr,
-        frac,
+        frac: frac.unwrap_or(1.0),
     }
 }
 
@@ -366,11 +420,21 @@ fn with_tangential(c: &LawInput, fn_: f64, frac: f64) -> LawOutput {
 pub fn law(c: &LawInput) -> LawOutput {
     let damp = dashpot(c);
     let (fn_, frac) = if c.onset {
-        let base = base_rate(c);
-        let (f, lasting) = lasting_normal_force(c, base, damp);
+        let h = 0.5 * c.dt;
+        let base = base_rate(c.vn, h, c.inv_mass, c.fn_old);
+        let normal = Normal {
+            kn: c.params.kn,
+            damp,
+            im: c.inv_mass,
+            overlap: c.overlap,
+            base,
+            dt: c.dt,
+            h,
+        };
+        let (f, lasting) = lasting_normal_force((), c.model, normal);
         if lasting {
-            // The common case, on a path of its own where the fraction is the constant 1.
-            return with_tangential(c, f, 1.0);
+            // The common case, on a path of its own where the whole step is in contact.
+            return with_tangential(c, f, None);
         }
         onset_or_separation(*c, f, base, damp)
     } else {
@@ -389,7 +453,7 @@ pub fn law(c: &LawInput) -> LawOutput {
             frac,
         };
     }
-    with_tangential(c, fn_, frac)
+    with_tangential(c, fn_, Some(frac))
 }
 
 #[cfg(test)]
@@ -541,7 +605,7 @@ mod tests {
     #[test]
     fn damped_bounce_restitution_is_second_order() {
         // e = 0.5 with tension: the error at 16 and 32 steps per contact falls by about 4.
-        let zeta = crate::sim::material::zeta_tension(0.5);
+        let zeta = crate::sim::particles::material::zeta_tension(0.5);
         let err = |dt: f64| {
             let (_, v, _) = bounce(
                 NormalModel::Tension,

@@ -1,0 +1,180 @@
+//! The DEM step, in the order of SAND's cycle: velocity Verlet with rotation around the
+//! contact detection and the contact laws.
+//!
+//! 1. **Integrate** (first half): `v += a dt/2`, `x += v dt` (and the same for spin), with the
+//!    velocities predicted to the new time, `v + a dt/2`, written for the pair loop
+//!    ([`crate::sim::integrate`]);
+//! 2. **Walls** placed at the new time ([`crate::sim::walls`]);
+//! 3. **Detect**: the Verlet list rebuilt if it may miss a pair ([`crate::sim::detect`]);
+//! 4. **Laws**: the forces of every disc-disc pair of the list and every disc-wall contact,
+//!    with the predicted velocities, so that the dashpot and the tangential spring see the
+//!    velocity of the instant, then damping ([`crate::sim::laws`], `forces`);
+//! 5. **Integrate** (second half): `v += a dt/2` with the new forces.
+//!
+//! [`World::advance`] runs many steps with each step's second half kick and the next one's
+//! drift in one pass over the discs (the same operations, so the same bits).
+//!
+//! The loops over discs and over pairs run on rayon's threads. Each pair's force is computed
+//! on its own and the forces are summed into the discs in one fixed order (pairs sorted by
+//! `(i, j)`), so the result is the same to the bit whatever the number of threads.
+
+use crate::sim::error::{Divergence, SimError};
+use crate::sim::integrate::{self, Bounds, Fault};
+use crate::sim::world::World;
+use std::time::Instant;
+
+impl World {
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        self.advance(1)
+    }
+
+    /// Advances `steps` time steps: the same run, to the bit, as as many calls of
+    /// [`Self::step`]. A divergence gives the error that `step` gives; the discs not at fault
+    /// may then have been drifted into the next step.
+    pub fn advance(&mut self, steps: u64) -> Result<(), SimError> {
+        if steps == 0 {
+            return Ok(());
+        }
+        let bounds = self.bounds();
+        let mut kick = None;
+        for _ in 0..steps {
+            self.drift(kick)?;
+            self.evaluate()?;
+            kick = Some(&bounds);
+        }
+        self.kick(&bounds)
+    }
+
+    /// Forces at the current time: the walls placed, the Verlet list brought up to date, then
+    /// every contact's law and the damping.
+    pub(in crate::sim) fn evaluate(&mut self) -> Result<(), SimError> {
+        self.place_walls_now();
+        let margin = self.margin();
+        let clock = self.timing.is_some().then(Instant::now);
+        self.detect(margin);
+        let detected = clock.map(|c| c.elapsed());
+        let result = self.forces(margin);
+        if let (Some(t), Some(c), Some(d)) = (&mut self.timing, clock, detected) {
+            t.detection += d;
+            t.forces += c.elapsed() - d;
+        }
+        result
+    }
+
+    /// Integrate, first half: the second half kick of the step before (with `kick`, checked
+    /// against its bounds), then the half kick and the drift of this one; the clock moves on.
+    fn drift(&mut self, kick: Option<&Bounds>) -> Result<(), SimError> {
+        let clock = self.timing.is_some().then(Instant::now);
+        let s = &self.settings;
+        let drifted = integrate::drift(
+            &mut self.discs,
+            &mut self.scratch.bodies,
+            integrate::Drift {
+                gravity: s.gravity,
+                dt: s.dt,
+                spin: self.spin,
+                kick,
+                avx2: self.avx2,
+            },
+        );
+        if let Some(i) = drifted.fault {
+            return Err(self.motion_error(i));
+        }
+        self.scratch.vmax_pred = drifted.pred2.sqrt();
+        self.neighbours.moved(drifted.drift2.sqrt() * s.dt);
+        self.time += s.dt;
+        self.steps += 1;
+        self.time_integration(clock);
+        Ok(())
+    }
+
+    /// Integrate, second half: `v += a dt/2`, each disc then checked against `bounds`.
+    fn kick(&mut self, bounds: &Bounds) -> Result<(), SimError> {
+        let clock = self.timing.is_some().then(Instant::now);
+        let bad = integrate::kick(&mut self.discs, self.settings.dt, bounds, self.spin);
+        self.time_integration(clock);
+        if bad {
+            let first = (0..self.discs.len())
+                .find(|&i| integrate::fault(&self.discs, i, bounds).is_some())
+                .expect("a disc at fault");
+            return Err(self.motion_error(first));
+        }
+        Ok(())
+    }
+
+    /// Walls: placed at the current time. The Verlet list's bound on wall travel grows by
+    /// what the fastest wall point may have moved since the last evaluation.
+    fn place_walls_now(&mut self) {
+        let speed = self.place_walls();
+        let dt = self.settings.dt;
+        self.neighbours.wall_travel += 1.1 * speed.max(self.scratch.wall_speed) * dt;
+        self.scratch.wall_speed = speed;
+        if !self.neighbours.valid {
+            self.scratch.max_radius = self.discs.max_radius();
+        }
+    }
+
+    /// Places the walls at the current time and returns the fastest wall point speed bound.
+    /// A wall that appears or goes marks the Verlet list out of date.
+    pub(in crate::sim) fn place_walls(&mut self) -> f64 {
+        let placed = self.walls.place(self.time);
+        if placed.changed {
+            self.neighbours.valid = false;
+        }
+        placed.fastest
+    }
+
+    /// Detect: the Verlet list rebuilt for this step's `margin` when it may miss a pair (or
+    /// at every step without a skin).
+    fn detect(&mut self, margin: f64) {
+        if self.settings.skin == 0.0 || self.neighbours.stale(margin) {
+            self.rebuild_neighbours(margin);
+        }
+        self.contact_cache = std::sync::OnceLock::new();
+    }
+
+    /// The bounds of a disc's motion after a kick, from the settings.
+    fn bounds(&self) -> Bounds {
+        let s = &self.settings;
+        Bounds::new(s.max_speed, s.max_step_motion, s.dt)
+    }
+
+    /// Adds the time since `clock` to the integration's.
+    fn time_integration(&mut self, clock: Option<Instant>) {
+        if let (Some(t), Some(c)) = (&mut self.timing, clock) {
+            t.integration += c.elapsed();
+        }
+    }
+
+    /// The divergence of disc `i` for `reason`, at this step.
+    pub(in crate::sim) fn divergence(&self, disc: usize, reason: String) -> SimError {
+        SimError::Diverged(Divergence {
+            step: self.steps,
+            time: self.time,
+            disc,
+            reason,
+        })
+    }
+
+    /// The divergence of disc `i`, at fault after a kick.
+    fn motion_error(&self, i: usize) -> SimError {
+        let (d, s) = (&self.discs, &self.settings);
+        let speed = d.vel[i].length();
+        let reason = match integrate::fault(d, i, &self.bounds()) {
+            Some(Fault::NotANumber) | None => "position or velocity is not a number".into(),
+            Some(Fault::TooFast) => format!(
+                "speed {speed:.4e} m/s above the bound {:.4e} m/s",
+                s.max_speed
+            ),
+            Some(Fault::TooFar) => format!(
+                "moves {:.3} of its radius in one step (bound {}): \
+                 speed {speed:.4e} m/s, step {:.4e} s",
+                speed * s.dt / d.radius[i],
+                s.max_step_motion,
+                s.dt
+            ),
+        };
+        self.divergence(i, reason)
+    }
+}
