@@ -34,15 +34,10 @@ fn profile(n: usize, steps: u64) {
         "{n} discs, {steps} steps: {:.3e} particle-steps/s, {} contacts of {} listed pairs, {} list builds, {} near pairs, {} sifts",
         n as f64 * steps as f64 / secs,
         w.contact_count(),
-        w.neighbours.links.len(),
-        w.neighbours.builds,
-        w.neighbours
-            .near
-            .lists
-            .iter()
-            .map(|p| p.links.len())
-            .sum::<usize>(),
-        w.neighbours.near.sifts
+        w.neighbours().links().len(),
+        w.neighbours().builds(),
+        w.neighbours().near_links(),
+        w.neighbours().sifts()
     );
     let t = w.timing.unwrap_or_default();
     let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * steps as f64);

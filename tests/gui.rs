@@ -678,7 +678,7 @@ fn saving_during_a_run_writes_its_state() {
     // It reopens and continues from there.
     let mut world = sand::scene::build(&saved).unwrap();
     world.step().unwrap();
-    assert!(world.time > t);
+    assert!(world.time() > t);
 }
 
 /// A run that diverges is reported in the window; the scene stays editable.

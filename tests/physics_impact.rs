@@ -121,7 +121,7 @@ fn gap_and_speed(w: &World, discs: bool) -> (f64, f64) {
 fn impact(s: Setup) -> Measured {
     let approach = if s.discs { 2.0 } else { 1.0 };
     // The step the scene gets, then the gap that makes the contact begin at `phase` of a step.
-    let dt = world(scene(s, 1.0)).settings.dt;
+    let dt = world(scene(s, 1.0)).settings().dt;
     let gap = (LEAD + s.phase) * approach * dt;
     let mut w = world(scene(s, gap));
     assert_eq!(w.settings().dt, dt);

@@ -89,14 +89,14 @@ fn lattice_equals_the_scene_generator() {
         }
         file.generators.push(serde_json::from_value(json).unwrap());
         let (a, b) = (build(&scripted).unwrap(), build(&file).unwrap());
-        assert_eq!(a.discs.len(), 35);
-        assert_eq!(a.discs.pos, b.discs.pos, "{kind}");
-        assert_eq!(a.discs.radius, b.discs.radius, "{kind}");
-        assert_eq!(a.discs.density, b.discs.density, "{kind}");
-        assert_eq!(a.discs.material, b.discs.material);
-        assert_eq!(a.discs.vel, b.discs.vel);
-        assert_eq!(a.discs.layer, b.discs.layer);
-        assert_eq!(a.settings.dt, b.settings.dt);
+        assert_eq!(a.discs().len(), 35);
+        assert_eq!(a.discs().pos, b.discs().pos, "{kind}");
+        assert_eq!(a.discs().radius, b.discs().radius, "{kind}");
+        assert_eq!(a.discs().density, b.discs().density, "{kind}");
+        assert_eq!(a.discs().material, b.discs().material);
+        assert_eq!(a.discs().vel, b.discs().vel);
+        assert_eq!(a.discs().layer, b.discs().layer);
+        assert_eq!(a.settings().dt, b.settings().dt);
     }
 }
 
@@ -425,9 +425,9 @@ fn example_scripts_build_valid_scenes() {
         validate(&scene).unwrap();
         let world = build(&scene).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(
-            world.discs.len() >= at_least,
+            world.discs().len() >= at_least,
             "{name}: {}",
-            world.discs.len()
+            world.discs().len()
         );
     }
 }

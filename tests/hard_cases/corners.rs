@@ -95,7 +95,7 @@ fn disc_on_a_joint_of_a_spline_of_1000_segments() {
     assert!((1000..=1300).contains(&segments), "{segments} segments");
     // The joint nearest the valley floor, and the disc placed on it along the bisector.
     let ends: Vec<(DVec2, DVec2)> = w
-        .prims
+        .prims()
         .iter()
         .map(|p| match p.shape {
             sand::sim::walls::PrimShape::Segment { a, b } => (a, b),

@@ -2,7 +2,6 @@
 
 use super::{critical_of, diverged, load, scene_path, world};
 use crate::common::Scratch;
-use sand::sim::World;
 use serde_json::json;
 use std::path::PathBuf;
 

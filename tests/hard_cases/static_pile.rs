@@ -32,7 +32,7 @@ fn creep(mut v: Value, n: usize, m: usize, settle_s: f64, steps: usize) -> (f64,
             ke = ke.max(w.discs().kinetic_energy() / pe);
         }
     }
-    for (a, b) in start.iter().zip(w.discs().pos) {
+    for (a, b) in start.iter().zip(&w.discs().pos) {
         moved = moved.max(a.distance(*b) / r_min);
     }
     (moved, ke)

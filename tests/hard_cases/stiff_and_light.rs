@@ -1,8 +1,8 @@
 //! Hard cases: stiff and light (docs/hard-cases.md).
 
 use super::{critical_of, energy, load, try_world, weight, world};
-use crate::common::rel;
-use sand::scene::DEFAULT_DT_SAFETY;
+use crate::common::{self, rel};
+use sand::scene::{DEFAULT_DT_SAFETY, SceneError};
 use sand::sim::SimError;
 use serde_json::json;
 

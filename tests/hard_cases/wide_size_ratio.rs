@@ -47,7 +47,7 @@ fn wide_size_ratio_contacts_match_brute_force_and_floor_carries_the_weight() {
             // A contact with a gap is one that closes within the half step around now: its
             // gap is below the pair's approach over that time (twice that, for the change of
             // velocity between the prediction and the end of the step).
-            let v = w.discs().vel;
+            let v = &w.discs().vel;
             for c in w.disc_contacts() {
                 let approach =
                     (v[c.i as usize].length() + v[c.j as usize].length()) * w.settings().dt;

@@ -275,6 +275,11 @@ impl Neighbours {
         self.near.sifts
     }
 
+    /// The links in the near lists at the last sift (all parts).
+    pub fn near_links(&self) -> usize {
+        self.near.lists.iter().map(|p| p.links.len()).sum()
+    }
+
     /// The disc-disc pairs in contact at the last evaluation, in the list's order.
     pub fn touching(&self) -> impl Iterator<Item = &Link> {
         self.near.touching(&self.links)

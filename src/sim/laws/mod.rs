@@ -293,20 +293,30 @@ pub fn tangential_force<W: Wide>(
     beta: f64,
     c: Tangential<W>,
 ) -> (W, W) {
-    let zero = W::splat(t, 0.0);
-    if !(p.mu > 0.0) {
-        return (zero, zero);
-    }
-    let in_contact = |x: W| c.frac.map_or(x, |f| x * f);
-    let cap = W::splat(t, p.mu) * c.pushing;
-    let kt = W::splat(t, p.kt);
-    let ft = capped(c.ft_old - in_contact(kt * c.vt * c.dt), cap);
-    let total = if beta > 0.0 {
-        capped(ft - in_contact(W::splat(t, beta) * kt * c.vt), cap)
+    if p.mu > 0.0 {
+        // No closure here: the lanes' code runs compiled for AVX2, a closure would not be.
+        let cap = W::splat(t, p.mu) * c.pushing;
+        let kt = W::splat(t, p.kt);
+        let ft = capped(c.ft_old - scaled(kt * c.vt * c.dt, c.frac), cap);
+        let total = if beta > 0.0 {
+            capped(ft - scaled(W::splat(t, beta) * kt * c.vt, c.frac), cap)
+        } else {
+            ft
+        };
+        (ft, total)
     } else {
-        ft
-    };
-    (ft, total)
+        let zero = W::splat(t, 0.0);
+        (zero, zero)
+    }
+}
+
+/// `x` times the fraction of the step in contact; `x` itself for the whole step.
+#[inline(always)]
+fn scaled<W: Wide>(x: W, frac: Option<W>) -> W {
+    match frac {
+        Some(f) => x * f,
+        None => x,
+    }
 }
 
 /// The pushing part of the normal force `fn_`, which caps the tangential force and the rolling
