@@ -294,8 +294,9 @@ fn disc_on_disc_tension() {
 }
 
 /// The naive scheme (force sampled at the step, contact onset ignored) errs at first order:
-/// the dashpot's jump `c v` at onset is applied for a wrong fraction of a step, about 4% at
-/// e = 0.5 and a tenth of the critical step. With the onset treatment the error is second
+/// the dashpot's jump `c v` at onset is applied for a wrong fraction of a step: 5.6% in the
+/// restitution at e = 0.5 and a tenth of the critical step, the worst over the onset phases
+/// (docs/PHYSICS.md; `src/sim/laws/mod.rs` gives the same figure). With the onset treatment the error is second
 /// order. Measured as the worst over onset phases at two steps: halving the step must about
 /// halve the naive error (ratio 1.5 to 2.7) and about quarter the treated one (above 3).
 #[test]

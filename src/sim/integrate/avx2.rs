@@ -93,10 +93,15 @@ impl Raw {
     }
 }
 
-/// The discs of `c` four at a time: [`kick_and_drift`] for each, with its operations in its order, so
-/// with its bits (`SPIN` for the pass's spin). A four with a fixed disc, or one at fault
-/// after the kick, and the last discs short of a four take [`kick_and_drift`] disc by disc.
+/// The discs of `c` four at a time: [`kick_and_drift`] for each, with its operations in its
+/// order, so with its bits (`SPIN` for the pass's spin). A four with a fixed disc, or one at
+/// fault after the kick, and the last discs short of a four take [`kick_and_drift`] disc by
+/// disc.
 ///
+/// Long on purpose: the body of the loop is one sequence of register operations (loads, the
+/// kick and its checks, the drift, the stores, the bodies' transpose) in the order of
+/// [`kick_and_drift`]'s; cut into functions, the four discs' vectors would pass through memory
+/// between them.
 #[target_feature(enable = "avx2")]
 pub(super) fn drift4<const KICK: bool, const SPIN: bool>(
     avx2: Avx2,

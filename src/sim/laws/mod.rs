@@ -37,15 +37,16 @@
 //!   point is found by secants, exact after two evaluations where the mean is linear in `f`, a
 //!   few more otherwise (eight at most).
 //!
-//! Naive velocity Verlet samples the law at `t`: the dashpot's jump `c v` at onset then acts for
-//! a wrong fraction of a step, a first-order error (5.6% in the restitution at e = 0.5 and a
-//! tenth of the critical step). With the mean above the scheme is second order at onset and
-//! separation too, and what is left is the leapfrog's own error inside the contact, in `w0 dt`
-//! with `w0 = sqrt(kn / m*)`: the oscillation runs fast by `(w0 dt)^2 / 24` (the contact is
-//! that much shorter), and the damped decay per contact errs by a similar amount,
-//! `(w0 dt)^2` times a function of `zeta` (tests/physics_impact.rs prints the table). Removing
-//! these would need a stiffness or dashpot pre-warped for the step (the first changes static
-//! overlaps) or a higher-order integrator; `onset: false` gives the naive law, for measurement.
+//! Naive velocity Verlet samples the law at `t`: the dashpot's jump `c v` at onset then acts
+//! for a wrong fraction of a step, a first-order error (5.6% in the restitution at e = 0.5 and
+//! a tenth of the critical step, the worst over the onset phases: docs/PHYSICS.md). With the
+//! mean above the scheme is second order at onset and separation too, and what is left is the
+//! leapfrog's own error inside the contact, in `w0 dt` with `w0 = sqrt(kn / m*)`: the
+//! oscillation runs fast by `(w0 dt)^2 / 24` (the contact is that much shorter), and the damped
+//! decay per contact errs by a similar amount, `(w0 dt)^2` times a function of `zeta`
+//! (tests/physics_impact.rs prints the table). Removing these would need a stiffness or dashpot
+//! pre-warped for the step (the first changes static overlaps) or a higher-order integrator;
+//! `onset: false` gives the naive law, for measurement.
 
 pub mod damping;
 
