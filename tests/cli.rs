@@ -575,11 +575,19 @@ fn help_lists_the_gui_options_and_subcommands() {
 }
 
 /// The four-lane pair kernel runs with AVX2 or with SSE2 (`SAND_LANES`): both must give the
-/// same run to the bit. (On a processor without AVX2 both runs take SSE2.) The column
+/// same run to the bit (skipped, and it says so, on a processor without AVX2). The column
 /// collapse with one material, so that the lanes serve it: lasting contacts, onsets and
 /// separations, 3000 steps.
 #[test]
 fn avx2_and_sse2_lanes_give_the_same_run() {
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx2 = false;
+    if !avx2 {
+        eprintln!("SKIPPED: no AVX2 on this processor, both runs would take SSE2");
+        return;
+    }
     let scratch = Scratch::new("lanes_avx2");
     let mut v = load(&assets().join("column_collapse.json"));
     let sand_material = v["materials"]["sand"].clone();
