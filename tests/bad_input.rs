@@ -2,44 +2,11 @@
 //! --quiet` must exit with code 2 and say on stderr what is wrong and where (the element path
 //! such as `discs[1].radius`, or `line N, column M` for JSON errors), and never panic.
 
+mod common;
+use common::Scratch;
 use serde_json::{Value, json};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// A fresh folder under the system's temporary directory, removed when the test passes (kept
-/// when it fails, to look at).
-struct Scratch {
-    dir: PathBuf,
-}
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        static COUNT: AtomicUsize = AtomicUsize::new(0);
-        let dir = std::env::temp_dir().join(format!(
-            "sand-bad-input-{}-{}-{name}",
-            std::process::id(),
-            COUNT.fetch_add(1, Ordering::Relaxed)
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("creating a scratch folder");
-        Self { dir }
-    }
-
-    fn write(&self, file: &str, text: &str) -> PathBuf {
-        let path = self.dir.join(file);
-        std::fs::write(&path, text).expect("writing a scene");
-        path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
-    }
-}
 
 fn sand_run(path: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sand"))
@@ -54,7 +21,7 @@ fn sand_run(path: &Path) -> Output {
 /// every one of `needles` in the message. Returns stderr.
 fn refused(name: &str, text: &str, needles: &[&str]) -> String {
     let scratch = Scratch::new(name);
-    let path = scratch.write(&format!("{name}.json"), text);
+    let path = scratch.write_text(&format!("{name}.json"), text);
     let out = sand_run(&path);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -122,7 +89,7 @@ fn line_of(text: &str, needle: &str) -> usize {
 fn the_base_scene_is_valid() {
     // The control: every refusal below comes from the one change made to this scene.
     let scratch = Scratch::new("base");
-    let path = scratch.write("base.json", &scene(|_| {}));
+    let path = scratch.write_text("base.json", &scene(|_| {}));
     let out = sand_run(&path);
     assert_eq!(
         out.status.code(),
@@ -536,7 +503,7 @@ fn overlapping_discs_are_listed_by_pair() {
         s["discs"][2]["pos"] = json!([0.015, 0.1]);
         s["settings"] = json!({"max_initial_overlap": 0.6, "max_overlap": 0.9});
     });
-    let out = sand_run(&scratch.write("allowed.json", &text));
+    let out = sand_run(&scratch.write_text("allowed.json", &text));
     assert_eq!(
         out.status.code(),
         Some(0),
@@ -684,7 +651,7 @@ fn version_2() {
 #[test]
 fn a_missing_file() {
     let scratch = Scratch::new("missing");
-    let path = scratch.dir.join("no_such_scene.json");
+    let path = scratch.path("no_such_scene.json");
     let out = sand_run(&path);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
@@ -769,7 +736,7 @@ fn a_scene_where_nothing_moves_runs() {
         ),
     ] {
         let scratch = Scratch::new(name);
-        let path = scratch.write(&format!("{name}.json"), &text);
+        let path = scratch.write_text(&format!("{name}.json"), &text);
         let out = sand_run(&path);
         let stdout = String::from_utf8_lossy(&out.stdout);
         assert_eq!(

@@ -2,51 +2,13 @@
 //! frames are written as asked, a `--final` state reopens and continues to the bit, a diverging
 //! run exits with code 3, and `sand --help` lists the GUI's options.
 
+mod common;
+use common::Scratch;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// A fresh folder under the system's temporary directory, removed when the test passes (kept
-/// when it fails, to look at).
-struct Scratch {
-    dir: PathBuf,
-}
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        static COUNT: AtomicUsize = AtomicUsize::new(0);
-        let dir = std::env::temp_dir().join(format!(
-            "sand-cli-{}-{}-{name}",
-            std::process::id(),
-            COUNT.fetch_add(1, Ordering::Relaxed)
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("creating a scratch folder");
-        Self { dir }
-    }
-
-    fn path(&self, file: &str) -> PathBuf {
-        self.dir.join(file)
-    }
-
-    fn write(&self, file: &str, scene: &Value) -> PathBuf {
-        let path = self.path(file);
-        std::fs::write(&path, serde_json::to_string_pretty(scene).unwrap())
-            .expect("writing a scene");
-        path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
-    }
-}
 
 fn sand(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sand"))

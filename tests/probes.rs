@@ -139,8 +139,8 @@ fn track_energy_coordination_front() {
 /// also read by meshio in tests/vtk_meshio.sh.
 #[test]
 fn vtk_and_lammps_frames() {
-    let dir = std::env::temp_dir().join(format!("sand-frames-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let scratch = common::Scratch::new("frames");
+    let dir = scratch.dir();
     let scene =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/settling_box.json");
     for format in ["vtk", "lammps"] {
@@ -192,5 +192,4 @@ fn vtk_and_lammps_frames() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

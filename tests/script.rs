@@ -3,6 +3,7 @@
 //! build valid scenes, runaway scripts are stopped (and stay stopped through `pcall`) while the
 //! state stays usable, and `sand script` exits as documented.
 
+mod common;
 use glam::DVec2;
 use sand::scene::{Scene, SplineEndSpec, WallKind, build, validate::validate};
 use sand::script::{ErrorKind, Limits, ScriptError, ScriptHost, StopReason, empty_scene};
@@ -311,8 +312,8 @@ fn run_and_continue() {
 
 #[test]
 fn save_and_load() {
-    let dir = std::env::temp_dir().join(format!("sand-script-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = common::Scratch::new("script");
+    let dir = scratch.dir();
     let path = dir.join("saved.json");
     let lua_path = path.display().to_string().replace('\\', "\\\\");
     let mut h = host();
@@ -342,7 +343,6 @@ fn save_and_load() {
     .unwrap();
     let e = fails(&mut closed, &format!("sand.save('{lua_path}')"));
     assert!(e.message.contains("files are not available"), "{e}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Errors name the script and the line, and the function and field.
@@ -647,8 +647,8 @@ fn simulation_time_is_not_script_time() {
 
 #[test]
 fn sand_script_command() {
-    let dir = std::env::temp_dir().join(format!("sand-script-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = common::Scratch::new("script_cli");
+    let dir = scratch.dir();
     let out_json = dir.join("debris.json");
     let o = Command::new(env!("CARGO_BIN_EXE_sand"))
         .arg("script")
@@ -700,7 +700,6 @@ fn sand_script_command() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("time limit"), "{stderr}");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Every example of `docs/lua-api.md` runs (but those that touch files), each on a fresh host
