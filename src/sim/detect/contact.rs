@@ -8,13 +8,28 @@
 use crate::sim::simd::Wide;
 use glam::DVec2;
 
+/// The square of the reach of two discs of radii summing to `radii` with the gap `margin`:
+/// the one definition of the reach test below and of its complement.
+#[inline(always)]
+fn reach_squared<W: Wide>(radii: W, margin: W) -> W {
+    let reach = radii + margin;
+    reach * reach
+}
+
 /// True (lane by lane) when two discs whose centres are `dist2` apart squared, of radii
 /// summing to `radii`, are within `margin` of touching: the test of every detector, of the
-/// pair loop and of the near list's sift.
+/// four-lane pair loop and of the near list's sift.
 #[inline(always)]
 pub fn within_reach<W: Wide>(dist2: W, radii: W, margin: W) -> W::Mask {
-    let reach = radii + margin;
-    dist2.lt(reach * reach)
+    dist2.lt(reach_squared(radii, margin))
+}
+
+/// The complement of [`within_reach`], lane by lane, except that a NaN is neither within nor
+/// beyond: the scalar pair loop's test (a pair at a position not a number goes on to the law,
+/// and the run's checks catch it there).
+#[inline(always)]
+pub fn beyond_reach<W: Wide>(dist2: W, radii: W, margin: W) -> W::Mask {
+    dist2.ge(reach_squared(radii, margin))
 }
 
 /// True when a disc of radius `r` whose centre is `distance` from a wall primitive (along the

@@ -2,7 +2,7 @@
 //! Verlet list, compiled for the scene's case (rolling resistance or not, one plain material or
 //! not), and the choice between it and the four lanes.
 
-use crate::sim::detect::contact::{PairGeometry, applied, within_reach};
+use crate::sim::detect::contact::{PairGeometry, applied, beyond_reach};
 use crate::sim::detect::neighbours::{Link, NearPart};
 use crate::sim::laws::{LawInput, law};
 use crate::sim::particles::Body;
@@ -101,7 +101,7 @@ impl<'a> PairInput<'a> {
         let radii = bi.radius + bj.radius;
         let delta = bi.pos - bj.pos;
         let dist2 = delta.length_squared();
-        if !within_reach(dist2, radii, self.margin) {
+        if beyond_reach(dist2, radii, self.margin) {
             l.release();
             return None;
         }
