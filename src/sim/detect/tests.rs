@@ -15,7 +15,7 @@ fn point(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> DVec2 {
 
 /// A random scene: polydisperse discs (size ratio up to 10), some exactly on cell edges, one
 /// far outside the cloud, and walls in each of SAND's four cases plus arcs, planes and
-/// polylines.
+/// polylines. Long for its list of walls, one case after another (data, not logic).
 fn scene(seed: u64) -> (Vec<DVec2>, Vec<f64>, Vec<Wall>, f64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let n = 50 + (rng.next_u64() % 400) as usize;

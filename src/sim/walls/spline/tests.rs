@@ -712,6 +712,7 @@ fn run_turning_unfolds_the_long_way_round() {
     assert!(run_turning(v(1.0, 0.0), v(1.0, -1e-17), 1e-30) <= 1e-16);
 }
 
+/// Long for its table of bad inputs, one per error (data, not logic).
 #[test]
 fn bad_inputs_give_their_errors() {
     let n = EndCondition::Natural;
