@@ -8,7 +8,7 @@
 //! has AVX2.
 //!
 //! The functions compiled for AVX2 elsewhere (`#[target_feature(enable = "avx2")]`) follow one
-//! style: a safe `fn` whose first parameter is the `Avx2` token, called in an `unsafe` block
+//! style: a safe `fn` that takes the `Avx2` token (after `self`), called in an `unsafe` block
 //! whose SAFETY comment names the token.
 
 use super::{Four, Mask, Wide};
