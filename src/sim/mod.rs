@@ -25,6 +25,7 @@ pub mod integrate;
 pub mod lattice;
 pub mod laws;
 pub mod particles;
+pub mod polygon;
 pub mod probes;
 pub mod simd;
 mod step;
