@@ -36,7 +36,7 @@ fn main() {
     let sc = scene(n);
     // Headless: the same scene, the same number of steps per batch as the GUI's default.
     let mut world = sand::scene::build(&sc).expect("the bench scene builds");
-    let discs = world.discs.len();
+    let discs = world.discs().len();
     world.advance(200).unwrap();
     let start = Instant::now();
     let steps = 1000;

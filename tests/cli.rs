@@ -2,51 +2,13 @@
 //! frames are written as asked, a `--final` state reopens and continues to the bit, a diverging
 //! run exits with code 3, and `sand --help` lists the GUI's options.
 
+mod common;
+use common::Scratch;
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// A fresh folder under the system's temporary directory, removed when the test passes (kept
-/// when it fails, to look at).
-struct Scratch {
-    dir: PathBuf,
-}
-
-impl Scratch {
-    fn new(name: &str) -> Self {
-        static COUNT: AtomicUsize = AtomicUsize::new(0);
-        let dir = std::env::temp_dir().join(format!(
-            "sand-cli-{}-{}-{name}",
-            std::process::id(),
-            COUNT.fetch_add(1, Ordering::Relaxed)
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("creating a scratch folder");
-        Self { dir }
-    }
-
-    fn path(&self, file: &str) -> PathBuf {
-        self.dir.join(file)
-    }
-
-    fn write(&self, file: &str, scene: &Value) -> PathBuf {
-        let path = self.path(file);
-        std::fs::write(&path, serde_json::to_string_pretty(scene).unwrap())
-            .expect("writing a scene");
-        path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
-    }
-}
 
 fn sand(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_sand"))
@@ -575,11 +537,19 @@ fn help_lists_the_gui_options_and_subcommands() {
 }
 
 /// The four-lane pair kernel runs with AVX2 or with SSE2 (`SAND_LANES`): both must give the
-/// same run to the bit. (On a processor without AVX2 both runs take SSE2.) The column
+/// same run to the bit (skipped, and it says so, on a processor without AVX2). The column
 /// collapse with one material, so that the lanes serve it: lasting contacts, onsets and
 /// separations, 3000 steps.
 #[test]
 fn avx2_and_sse2_lanes_give_the_same_run() {
+    #[cfg(target_arch = "x86_64")]
+    let avx2 = std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx2 = false;
+    if !avx2 {
+        eprintln!("SKIPPED: no AVX2 on this processor, both runs would take SSE2");
+        return;
+    }
     let scratch = Scratch::new("lanes_avx2");
     let mut v = load(&assets().join("column_collapse.json"));
     let sand_material = v["materials"]["sand"].clone();

@@ -565,7 +565,7 @@ fn frames_never_wait_on_a_held_runner() {
     let (entered_tx, entered) = std::sync::mpsc::channel::<f64>();
     assert!(h.state().runner.send(Command::Call(Box::new(
         move |w: Option<&mut sand::sim::World>| {
-            let _ = entered_tx.send(w.map_or(f64::NAN, |w| w.time));
+            let _ = entered_tx.send(w.map_or(f64::NAN, |w| w.time()));
             let _ = held.recv();
         }
     ))));
@@ -689,7 +689,7 @@ fn saving_during_a_run_writes_its_state() {
     // It reopens and continues from there.
     let mut world = sand::scene::build(&saved).unwrap();
     world.step().unwrap();
-    assert!(world.time > t);
+    assert!(world.time() > t);
 }
 
 /// A run that diverges is reported in the window; the scene stays editable.

@@ -147,9 +147,9 @@ fn a_disc_on_an_arc_of_huge_radius_is_held() {
     }
     // Static overlap m g / kn = 8.2e-6 m: the disc settles at 0.01 - 8.2e-6 above the arc's
     // top (the arc's sagitta over the disc's width, 5e-11 m, is far below it).
-    let y = w.discs.pos[0].y;
+    let y = w.discs().pos[0].y;
     assert!(y > 0.0099 && y < 0.01, "y = {y}");
-    assert_eq!(w.wall_contacts.len(), 1);
+    assert_eq!(w.wall_contacts().len(), 1);
 }
 
 /// 20,000 discs on one point were 2e8 pairs listed one by one (3.4 GB, then an abort). They
@@ -221,7 +221,7 @@ fn a_plane_normal_of_any_finite_length_is_normalised() {
         for _ in 0..3000 {
             w.step().unwrap();
         }
-        let y = w.discs.pos[0].y;
+        let y = w.discs().pos[0].y;
         assert!(y > 0.0099 && y < 0.01, "normal [0, {n}]: y = {y}");
     }
 }

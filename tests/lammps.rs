@@ -124,13 +124,13 @@ fn sands_dump_is_read_by_lammps_read_dump() {
     std::fs::write(dir.0.join("in.read"), deck).unwrap();
     let text = lmp(&dir.0, "in.read");
     assert!(
-        text.contains(&format!("{} atoms replaced", w.discs.len())),
+        text.contains(&format!("{} atoms replaced", w.discs().len())),
         "{text}"
     );
     // LAMMPS's view of the frame: the discs where sand left them.
     let back = Replay::open(&[dir.0.join("back.dump")]).unwrap();
     let f = back.frame(0).unwrap();
-    let d = &w.discs;
+    let d = &w.discs();
     for (k, id) in
         f.id.iter()
             .enumerate()
@@ -165,7 +165,7 @@ fn every_example_scene_runs_100_steps_in_lammps() {
             &s,
             &w,
             &ExportOptions {
-                duration_s: 100.0 * w.settings.dt,
+                duration_s: 100.0 * w.settings().dt,
                 dump_every: 50,
             },
         )
@@ -178,7 +178,7 @@ fn every_example_scene_runs_100_steps_in_lammps() {
         assert_eq!(r.len(), 3, "{name}: frames at steps 0, 50 and 100");
         assert_eq!(
             r.frame(2).unwrap().len(),
-            w.discs.len(),
+            w.discs().len(),
             "{name}: no disc lost"
         );
     }
@@ -200,7 +200,7 @@ fn dumps_lammps_wrote_replay_with_probes_and_exports() {
         &s,
         &w,
         &ExportOptions {
-            duration_s: steps as f64 * w.settings.dt,
+            duration_s: steps as f64 * w.settings().dt,
             dump_every: 20,
         },
     )
@@ -211,7 +211,7 @@ fn dumps_lammps_wrote_replay_with_probes_and_exports() {
     assert_eq!(r.len(), 5);
     for k in 0..r.len() {
         // LAMMPS's time is its step times dt, to its printing precision.
-        let t = k as f64 * 20.0 * w.settings.dt;
+        let t = k as f64 * 20.0 * w.settings().dt;
         assert!(
             (r.time(k) - t).abs() < 1e-9 * (1.0 + t),
             "frame {k}: {}",
@@ -221,17 +221,17 @@ fn dumps_lammps_wrote_replay_with_probes_and_exports() {
     // The first frame is the scene itself: the same discs, masses matched.
     let f0 = r.frame(0).unwrap();
     let world0 = r.world(0).unwrap();
-    assert_eq!(world0.discs.len(), w.discs.len());
-    for i in 0..w.discs.len() {
-        let rel = (world0.discs.mass[i] - w.discs.mass[i]).abs() / w.discs.mass[i];
+    assert_eq!(world0.discs().len(), w.discs().len());
+    for i in 0..w.discs().len() {
+        let rel = (world0.discs().mass[i] - w.discs().mass[i]).abs() / w.discs().mass[i];
         // The dump prints 10 significant digits.
         assert!(
             rel < 1e-9,
             "disc {i}: mass {} against {}",
-            world0.discs.mass[i],
-            w.discs.mass[i]
+            world0.discs().mass[i],
+            w.discs().mass[i]
         );
-        assert!(world0.discs.pos[i].distance(w.discs.pos[i]) < 1e-9);
+        assert!(world0.discs().pos[i].distance(w.discs().pos[i]) < 1e-9);
     }
     let s0 = r.summary(0, &f0);
     assert_eq!(s0.kinetic, 0.0);
@@ -242,7 +242,7 @@ fn dumps_lammps_wrote_replay_with_probes_and_exports() {
     // the kinetic energy is sum m g^2 t^2 / 2, exact under velocity Verlet (to the dump's 10 digits).
     let t = r.time(4);
     let free: f64 = w
-        .discs
+        .discs()
         .mass
         .iter()
         .map(|m| 0.5 * m * (9.81 * t).powi(2))
@@ -298,7 +298,7 @@ fn flow_scene() -> Scene {
 
 /// Translational kinetic energy of the moving discs and the front (farthest surface along x).
 fn ke_front(w: &sand::sim::World) -> (f64, f64) {
-    let d = &w.discs;
+    let d = &w.discs();
     let mut ke = 0.0;
     let mut front = f64::NEG_INFINITY;
     for i in 0..d.len() {
@@ -318,8 +318,8 @@ fn a_flow_run_by_sand_and_by_lammps_agrees() {
     let dir = Scratch::new("cross-check");
     let s = flow_scene();
     let mut w = build(&s).unwrap();
-    let every = (0.05 / w.settings.dt).round() as u64;
-    let duration = 8.0 * every as f64 * w.settings.dt;
+    let every = (0.05 / w.settings().dt).round() as u64;
+    let duration = 8.0 * every as f64 * w.settings().dt;
     let e = export(
         &s,
         &w,
@@ -512,7 +512,7 @@ fn moving_walls_push_alike_in_sand_and_lammps() {
         (1, "moving polyline (wall atoms)"),
         (2, "turning segment (rotated region)"),
     ] {
-        let (xs, xl) = (w.discs.pos[i].x, f.pos[i].x);
+        let (xs, xl) = (w.discs().pos[i].x, f.pos[i].x);
         let travel = xs - [0.02, 0.30, 0.51][i];
         report += &format!("{what}: sand {xs:.5} m, LAMMPS {xl:.5} m, travel {travel:.4} m\n");
         // The push is a few bounces off the paddle at restitution 0.5; the sampled law at

@@ -139,9 +139,9 @@ fn the_stress_of_a_pile_at_rest_balances_its_weight() {
         summary.steps
     );
     // Without damping, the discs' net forces are exactly contacts and weight.
-    world.settings.damping = sand::sim::Damping::None;
+    world.set_damping(sand::sim::Damping::None);
     world.step().unwrap();
-    let d = &world.discs;
+    let d = world.discs();
     let radius = 0.2;
     let m = measure_circle(&world, DVec2::ZERO, radius);
     assert_eq!(m.discs, d.len());

@@ -102,7 +102,7 @@ impl ReplayPanel {
         };
         let (snap, layers) = if self.replay.scene.is_some() {
             match self.replay.world(k) {
-                Ok(w) => (Snapshot::of(&w), w.discs.layer.clone()),
+                Ok(w) => (Snapshot::of(&w), w.discs().layer.clone()),
                 Err(e) => {
                     self.error = Some(e.to_string());
                     return None;

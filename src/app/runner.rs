@@ -103,11 +103,11 @@ pub struct Snapshot {
 impl Snapshot {
     /// The drawable state of `world`.
     pub fn of(world: &World) -> Self {
-        let d = &world.discs;
+        let d = world.discs();
         Self {
-            time: world.time,
-            steps: world.steps,
-            dt: world.settings.dt,
+            time: world.time(),
+            steps: world.steps(),
+            dt: world.settings().dt,
             pos: d.pos.clone(),
             vel: d.vel.clone(),
             radius: d.radius.clone(),
@@ -122,7 +122,7 @@ impl Snapshot {
                 })
                 .collect(),
             wall_links: world
-                .wall_contacts
+                .wall_contacts()
                 .iter()
                 .map(|c| WallLink {
                     i: c.i,
@@ -132,9 +132,9 @@ impl Snapshot {
                 })
                 .collect(),
             prims: world
-                .prims
+                .prims()
                 .iter()
-                .zip(&world.active)
+                .zip(world.active())
                 .map(|(p, a)| (p.shape, *a))
                 .collect(),
             kinetic_energy: d.kinetic_energy(),
@@ -216,7 +216,7 @@ impl Loop {
             }
             Command::Load(w, s) => {
                 // The scene was built, so its probes are valid.
-                let list = probes::probes(&s, w.discs.len()).unwrap_or_default();
+                let list = probes::probes(&s, w.discs().len()).unwrap_or_default();
                 self.local = Recorder::new(list.clone());
                 let mut rec = Recorder::new(list);
                 rec.sample(&w);
@@ -253,10 +253,10 @@ impl Loop {
         let probing = !self.local.probes.is_empty();
         if !probing {
             // Nothing to do between the steps: one stretch ([`World::advance`]).
-            let before = w.steps;
+            let before = w.steps();
             let result = w.advance(n);
             // The step that failed, if one did, is not done.
-            done = w.steps - before - u64::from(result.is_err());
+            done = w.steps() - before - u64::from(result.is_err());
             if let Err(e) = result {
                 self.error = Some(e.to_string());
                 self.playing = false;
@@ -270,7 +270,7 @@ impl Loop {
                 }
                 done += 1;
                 self.local.after_step(w);
-                if w.steps % self.probe_every == 0 {
+                if w.steps() % self.probe_every == 0 {
                     self.local.sample(w);
                 }
             }

@@ -7,7 +7,7 @@ use std::io::Write;
 
 /// Appends the discs of `world` as one dump block to `out`.
 pub fn write_block(world: &World, out: &mut impl Write) -> std::io::Result<()> {
-    let d = &world.discs;
+    let d = world.discs();
     let (mut lo, mut hi) = (
         crate::sim::DVec2::splat(f64::INFINITY),
         crate::sim::DVec2::splat(f64::NEG_INFINITY),
@@ -22,8 +22,8 @@ pub fn write_block(world: &World, out: &mut impl Write) -> std::io::Result<()> {
     let rmax = d.max_radius().max(1e-9);
     // LAMMPS writes the time before the timestep (`dump_modify time yes`), and its own
     // reader (`read_dump`, reader_native) refuses the other order.
-    writeln!(out, "ITEM: TIME\n{}", world.time)?;
-    writeln!(out, "ITEM: TIMESTEP\n{}", world.steps)?;
+    writeln!(out, "ITEM: TIME\n{}", world.time())?;
+    writeln!(out, "ITEM: TIMESTEP\n{}", world.steps())?;
     writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", d.len())?;
     writeln!(out, "ITEM: BOX BOUNDS ff ff pp")?;
     writeln!(

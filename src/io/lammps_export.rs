@@ -36,7 +36,7 @@
 //!   on the terminal by `sand export`.
 
 use crate::scene::{Scene, SceneError, WallKind};
-use crate::sim::material::NormalModel;
+use crate::sim::particles::material::NormalModel;
 use crate::sim::walls::{Motion, PrimShape, Shape};
 use crate::sim::{ContactParams, World};
 use glam::DVec2;
@@ -272,12 +272,12 @@ enum WallOut {
 
 /// Builds the export of `scene`; `world` is the scene built (`scene::build`).
 pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Export, SceneError> {
-    let d = &world.discs;
-    let dt = world.settings.dt;
-    let t0 = world.time;
+    let d = &world.discs();
+    let dt = world.settings().dt;
+    let t0 = world.time();
     let steps = (opts.duration_s / dt).round().max(0.0) as u64;
     let every = opts.dump_every.max(1);
-    let model = world.settings.model;
+    let model = world.settings().model;
     let mut not_exported = Vec::new();
     let mut notes = Vec::new();
 
@@ -291,19 +291,19 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         *id = types.len() as u32 + 1;
         types.push(AtomType {
             id: *id,
-            material: world.materials[key.0 as usize].name.clone(),
+            material: world.materials()[key.0 as usize].name.clone(),
             layer: key.1,
             fixed: key.2,
             wall: false,
         });
     }
     let atom_walls: Vec<bool> = world
-        .walls
+        .walls()
         .iter()
         .map(|w| matches!(w.shape, Shape::Polyline { .. } | Shape::Arc { .. }))
         .collect();
     let mut wall_types: BTreeMap<u16, u32> = BTreeMap::new();
-    for (w, wall) in world.walls.iter().enumerate() {
+    for (w, wall) in world.walls().iter().enumerate() {
         if atom_walls[w] {
             wall_types.insert(wall.material, 0);
         }
@@ -312,7 +312,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         *id = types.len() as u32 + 1;
         types.push(AtomType {
             id: *id,
-            material: world.materials[*mat as usize].name.clone(),
+            material: world.materials()[*mat as usize].name.clone(),
             layer: 0,
             fixed: true,
             wall: true,
@@ -320,7 +320,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     }
     let mat_of = |t: &AtomType| {
         world
-            .materials
+            .materials()
             .iter()
             .position(|m| m.name == t.material)
             .unwrap_or(0)
@@ -335,8 +335,8 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     let spacing = WALL_ATOM_SPACING * rw;
     // Position, type, wall and atom id of each wall atom.
     let mut wall_atoms: Vec<(DVec2, u32, usize, usize)> = Vec::new();
-    let mut outs = Vec::with_capacity(world.walls.len());
-    for (w, wall) in world.walls.iter().enumerate() {
+    let mut outs = Vec::with_capacity(world.walls().len());
+    for (w, wall) in world.walls().iter().enumerate() {
         if atom_walls[w] {
             let start = wall_atoms.len();
             let ty = wall_types[&wall.material];
@@ -407,7 +407,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         deck,
         "# sand export: {} discs, {} walls ({} wall atoms), {} steps of {} s from t = {} s",
         d.len(),
-        world.walls.len(),
+        world.walls().len(),
         wall_atoms.len(),
         steps,
         num(dt),
@@ -432,7 +432,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         for b in types.iter().filter(|b| b.id >= a.id) {
             if a.wall && b.wall {
                 // Frozen atoms never meet (excluded below), but every pair needs coefficients.
-                let p = world.pairs.get(mat_of(a), mat_of(b));
+                let p = world.pairs().get(mat_of(a), mat_of(b));
                 let _ = writeln!(
                     deck,
                     "pair_coeff {} {} {}",
@@ -442,7 +442,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
                 );
                 continue;
             }
-            let p = world.pairs.get(mat_of(a), mat_of(b));
+            let p = world.pairs().get(mat_of(a), mat_of(b));
             let what = format!("materials {} and {}", a.material, b.material);
             let _ = writeln!(
                 deck,
@@ -489,18 +489,22 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
             &name,
             ids(&|t| !t.wall && !t.fixed && mat_of(t) == m),
         );
-        let _ = writeln!(deck, "# group mat{m}: material {}", world.materials[m].name);
+        let _ = writeln!(
+            deck,
+            "# group mat{m}: material {}",
+            world.materials()[m].name
+        );
     }
     for (w, o) in outs.iter().enumerate() {
         if let WallOut::Atoms(a, b) = o
             && b > a
-            && world.walls[w].is_present(t0)
+            && world.walls()[w].is_present(t0)
         {
             let _ = writeln!(deck, "group wall{w} id {}:{}", d.len() + a + 1, d.len() + b);
         }
     }
-    let skin = if world.settings.skin > 0.0 {
-        world.settings.skin
+    let skin = if world.settings().skin > 0.0 {
+        world.settings().skin
     } else {
         0.2 * r_min
     };
@@ -508,7 +512,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     deck.push_str("neigh_modify delay 0 every 1 check yes exclude group frozen frozen\n");
     let _ = writeln!(deck, "timestep {}", num(dt));
     deck.push_str("fix freeze frozen freeze\nfix integrate mobile nve/sphere\n");
-    let g = world.settings.gravity;
+    let g = world.settings().gravity;
     if g != DVec2::ZERO {
         let _ = writeln!(
             deck,
@@ -521,7 +525,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     deck.push_str("fix flat all enforce2d\n");
     // Regions and the motions of walls, defined once.
     for (w, o) in outs.iter().enumerate() {
-        let wall = &world.walls[w];
+        let wall = &world.walls()[w];
         match o {
             WallOut::Region(spec) => {
                 let mut spec = spec.clone();
@@ -615,14 +619,15 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     }
     // A wall fix's law, like a pair's, may be beyond damping tsuji: said once per pair.
     let mut wall_pairs: Vec<(usize, u16)> = Vec::new();
-    for wall in &world.walls {
+    for wall in world.walls() {
         for &m in &mobile_materials {
             if !wall_pairs.contains(&(m, wall.material)) {
                 wall_pairs.push((m, wall.material));
-                let p = world.pairs.get(m, wall.material as usize);
+                let p = world.pairs().get(m, wall.material as usize);
                 let what = format!(
                     "material {} against walls of {}",
-                    world.materials[m].name, world.materials[wall.material as usize].name
+                    world.materials()[m].name,
+                    world.materials()[wall.material as usize].name
                 );
                 law(p, model, &what, &mut notes);
             }
@@ -630,11 +635,11 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     }
     // The wall fixes and atoms present at the start, then the run in segments between the
     // times at which walls appear or go.
-    let present = |w: usize, t: f64| world.walls[w].is_present(t);
+    let present = |w: usize, t: f64| world.walls()[w].is_present(t);
     let add = |deck: &mut String, w: usize| match &outs[w] {
         WallOut::Plane(arg) => {
             for &m in &mobile_materials {
-                let p = world.pairs.get(m, world.walls[w].material as usize);
+                let p = world.pairs().get(m, world.walls()[w].material as usize);
                 let _ = writeln!(
                     deck,
                     "fix wall{w}_m{m} mat{m} wall/gran granular {} {arg}",
@@ -644,7 +649,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         }
         WallOut::Region(_) => {
             for &m in &mobile_materials {
-                let p = world.pairs.get(m, world.walls[w].material as usize);
+                let p = world.pairs().get(m, world.walls()[w].material as usize);
                 let _ = writeln!(
                     deck,
                     "fix wall{w}_m{m} mat{m} wall/gran/region granular {} region wall{w}",
@@ -661,7 +666,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
             }
         }
         WallOut::Atoms(a, b) if b > a => {
-            if world.walls[w].motion.is_some() {
+            if world.walls()[w].motion.is_some() {
                 let _ = writeln!(deck, "unfix wall{w}_move\nunfix wall{w}_x0");
             }
             let _ = writeln!(deck, "delete_atoms group wall{w} compress no");
@@ -669,7 +674,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         WallOut::Atoms(..) => {}
     };
     let move_atoms = |deck: &mut String, w: usize| {
-        if let (WallOut::Atoms(a, b), Some(m)) = (&outs[w], &world.walls[w].motion)
+        if let (WallOut::Atoms(a, b), Some(m)) = (&outs[w], &world.walls()[w].motion)
             && b > a
         {
             let s = motion_vars(deck, w, m, t0);
@@ -711,7 +716,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
             );
         }
     };
-    for w in 0..world.walls.len() {
+    for w in 0..world.walls().len() {
         let _ = writeln!(deck, "# wall {w}: {}", describe(scene, w));
         if present(w, t0) {
             add(&mut deck, w);
@@ -732,7 +737,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     // sand places walls at each step's time.
     let step_of = |t: f64| ((t - t0) / dt - 1e-9).ceil().max(0.0) as u64;
     let mut events: Vec<(u64, usize, bool)> = Vec::new();
-    for (w, wall) in world.walls.iter().enumerate() {
+    for (w, wall) in world.walls().iter().enumerate() {
         if wall.from >= wall.until {
             continue; // never present
         }
@@ -793,7 +798,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
              in the granular package; the run has the contacts' dashpots only"
         ));
     }
-    if world.settings.onset {
+    if world.settings().onset {
         notes.push(
             "settings.onset: sand averages the law over a step where a contact starts or ends; \
              LAMMPS samples it (first order at onset; the difference falls as dt)"
@@ -824,7 +829,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     if d.angle.iter().any(|&a| a != 0.0) {
         not_exported.push("discs' angles: no physics for a round disc; LAMMPS starts at 0".into());
     }
-    for (w, wall) in world.walls.iter().enumerate() {
+    for (w, wall) in world.walls().iter().enumerate() {
         if atom_walls[w]
             && let Some(m) = &wall.motion
             && m.omega != 0.0
@@ -867,7 +872,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     let start_atoms: Vec<(DVec2, u32, usize, usize)> = wall_atoms
         .iter()
         .copied()
-        .filter(|a| world.walls[a.2].is_present(t0))
+        .filter(|a| world.walls()[a.2].is_present(t0))
         .collect();
     // Ids stay those of the full list: a late wall's atoms are appended after.
     let data = data_file(
@@ -911,7 +916,7 @@ pub fn bump(r: f64, rw: f64, s: f64) -> f64 {
 /// Box bounds: the discs, the wall atoms and the planes' points, with room around them (the
 /// boundary is shrink-wrapped with these as its least extent, `boundary m m p`).
 fn bounds(world: &World, atoms: &[(DVec2, u32, usize, usize)], rw: f64) -> [DVec2; 2] {
-    let d = &world.discs;
+    let d = &world.discs();
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
     for i in 0..d.len() {
         lo = lo.min(d.pos[i] - d.radius[i]);
@@ -921,7 +926,7 @@ fn bounds(world: &World, atoms: &[(DVec2, u32, usize, usize)], rw: f64) -> [DVec
         lo = lo.min(a.0 - rw);
         hi = hi.max(a.0 + rw);
     }
-    for p in &world.prims {
+    for p in world.prims() {
         for x in p.shape.points(0.0) {
             lo = lo.min(x);
             hi = hi.max(x);
@@ -950,7 +955,7 @@ fn data_file(
     rw: f64,
     discs: Option<DiscsData>,
 ) -> String {
-    let n_discs = discs.map_or(0, |(w, ..)| w.discs.len());
+    let n_discs = discs.map_or(0, |(w, ..)| w.discs().len());
     let mut s = String::with_capacity(80 * (n_discs + atoms.len()) + 1024);
     let _ = writeln!(
         s,
@@ -958,7 +963,7 @@ fn data_file(
         n_discs + atoms.len()
     );
     if let Some((w, _, b)) = discs {
-        let zr = 2.0 * w.discs.max_radius().max(rw).max(1e-6);
+        let zr = 2.0 * w.discs().max_radius().max(rw).max(1e-6);
         let _ = writeln!(
             s,
             "{} {} xlo xhi\n{} {} ylo yhi\n{} {} zlo zhi\n",
@@ -975,7 +980,7 @@ fn data_file(
     }
     s.push_str("Atoms # sphere\n\n");
     if let Some((w, disc_types, _)) = discs {
-        let d = &w.discs;
+        let d = &w.discs();
         for i in 0..d.len() {
             let ty = disc_types[&(d.material[i], d.layer[i], d.is_fixed(i))];
             // The sphere's mass 4/3 pi r^3 rho' is the disc's rho pi r^2.
@@ -1003,7 +1008,7 @@ fn data_file(
         );
     }
     if let Some((w, ..)) = discs {
-        let d = &w.discs;
+        let d = &w.discs();
         s.push_str("\nVelocities\n\n");
         for i in 0..d.len() {
             let _ = writeln!(
@@ -1165,7 +1170,7 @@ mod tests {
             "{said:?}"
         );
         // The gate goes at the first step at or after 0.01 s, as sand removes it.
-        let at = (0.01 / w.settings.dt - 1e-9).ceil() as u64;
+        let at = (0.01 / w.settings().dt - 1e-9).ceil() as u64;
         assert!(
             e.deck.contains(&format!(
                 "run {at}\n# wall 1 goes at step {at}\nunfix wall1_m0"
@@ -1178,7 +1183,7 @@ mod tests {
         let row = e.data.lines().find(|l| l.starts_with("2 2 ")).unwrap();
         let v: Vec<f64> = row.split(' ').map(|x| x.parse().unwrap()).collect();
         let sphere = 4.0 / 3.0 * std::f64::consts::PI * (v[2] / 2.0).powi(3) * v[3];
-        assert!((sphere - w.discs.mass[1]).abs() < 1e-12 * w.discs.mass[1]);
+        assert!((sphere - w.discs().mass[1]).abs() < 1e-12 * w.discs().mass[1]);
     }
 
     #[test]

@@ -312,12 +312,12 @@ impl Replay {
                 Some(r) => r,
                 None => rec.insert(Recorder::new(crate::scene::probes::probes(
                     &self.frame_scene(k, &self.frame(k)?)?,
-                    w.discs.len(),
+                    w.discs().len(),
                 )?)),
             };
             r.sample(&w);
             if k + 1 < self.len() {
-                let steps = ((self.time(k + 1) - self.time(k)) / w.settings.dt).round() as u64;
+                let steps = ((self.time(k + 1) - self.time(k)) / w.settings().dt).round() as u64;
                 for _ in 0..steps {
                     r.after_step(&w);
                 }

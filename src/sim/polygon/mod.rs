@@ -28,11 +28,15 @@ pub mod walls;
 /// wall primitives and the disc's polyline joint rule (a rounded vertex is a disc to them),
 /// the normal models and the restitution relations of the materials.
 mod uses {
-    pub(super) use crate::sim::geometry::{Feature, Foot, arc_foot, plane_foot, segment_foot};
-    pub(super) use crate::sim::material::NormalModel;
+    pub(super) use crate::sim::particles::material::NormalModel;
     #[cfg(test)]
-    pub(super) use crate::sim::material::{restitution_clamped, zeta_clamped, zeta_tension};
-    pub(super) use crate::sim::polyline::{self, GENTLE_BEND, WallHit};
+    pub(super) use crate::sim::particles::material::{
+        restitution_clamped, zeta_clamped, zeta_tension,
+    };
+    pub(super) use crate::sim::walls::geometry::{
+        Feature, Foot, arc_foot, plane_foot, segment_foot,
+    };
+    pub(super) use crate::sim::walls::polyline::{self, GENTLE_BEND, WallHit};
     pub(super) use crate::sim::walls::{PrimShape, Primitive};
     #[cfg(test)]
     pub(super) use crate::sim::walls::{Shape, Wall, compile};
