@@ -389,6 +389,19 @@ const VELOCITY: Color32 = Color32::from_rgb(120, 230, 255);
 /// Colour of displacement arrows.
 const DISPLACEMENT: Color32 = Color32::from_rgb(255, 140, 255);
 
+/// Draws a tracked disc's path (world points, in order) as a yellow line.
+pub fn paint_track<'a>(
+    painter: &Painter,
+    rect: Rect,
+    view: &View,
+    path: impl IntoIterator<Item = &'a DVec2>,
+) {
+    let pts: Vec<Pos2> = path.into_iter().map(|p| view.to_screen(rect, *p)).collect();
+    if pts.len() > 1 {
+        painter.add(Shape::line(pts, Stroke::new(1.5, Color32::YELLOW)));
+    }
+}
+
 /// Paints `snap` on `painter` within `rect`, with a key for every colouring and overlay.
 pub fn paint(
     painter: &Painter,

@@ -259,17 +259,7 @@ impl SandApp {
                 materials: &self.doc.materials.keys().cloned().collect::<Vec<_>>(),
             },
         );
-        if self.track_path.len() > 1 {
-            let pts: Vec<egui::Pos2> = self
-                .track_path
-                .iter()
-                .map(|p| self.view.to_screen(rect, *p))
-                .collect();
-            painter.add(egui::Shape::line(
-                pts,
-                egui::Stroke::new(1.5, egui::Color32::YELLOW),
-            ));
-        }
+        canvas::paint_track(&painter, rect, &self.view, &self.track_path);
         self.draw_tool_preview(&painter, rect);
         self.draw_scale_bar(&painter, rect);
         if let Some((shown, total)) = self.drawn.chains_subset {

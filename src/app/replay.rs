@@ -269,15 +269,7 @@ impl ReplayPanel {
         self.drawn = canvas::paint(&painter, rect, &self.view, &snap, &input);
         if let Some(i) = self.tracked.filter(|&i| i < snap.pos.len()) {
             self.track.insert(self.frame, snap.pos[i]);
-            let path: Vec<egui::Pos2> = self
-                .track
-                .values()
-                .map(|p| self.view.to_screen(rect, *p))
-                .collect();
-            painter.add(egui::Shape::line(
-                path,
-                egui::Stroke::new(1.5, egui::Color32::YELLOW),
-            ));
+            canvas::paint_track(&painter, rect, &self.view, self.track.values());
             painter.circle_stroke(
                 self.view.to_screen(rect, snap.pos[i]),
                 snap.radius[i] as f32 * self.view.scale as f32 + 2.0,
