@@ -407,6 +407,7 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
         steps: state.step,
         disc_contacts,
         wall_contacts,
+        polygon_contacts: Vec::new(),
         forces_evaluated,
     };
     Ok(WorldBuilder::new(discs, mats, pairs, settings)

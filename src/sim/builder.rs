@@ -3,11 +3,13 @@
 
 use crate::sim::detect::Neighbours;
 use crate::sim::detect::contact::Contact;
+use crate::sim::detect::polygons::{PolygonContact, PolygonState};
 use crate::sim::error::SimError;
 use crate::sim::forces::split::Split;
 use crate::sim::integrate;
 use crate::sim::particles::discs::Discs;
 use crate::sim::particles::material::{Material, PairTable};
+use crate::sim::particles::polygons::Polygons;
 use crate::sim::simd::Kernel;
 use crate::sim::walls::{Wall, WallSet};
 use crate::sim::world::{Scratch, Settings, World};
@@ -26,6 +28,8 @@ pub struct SavedState {
     pub disc_contacts: Vec<Contact>,
     /// Disc-wall contacts with their history, sorted by `(disc, primitive)`.
     pub wall_contacts: Vec<Contact>,
+    /// Polygon contacts with their history, sorted by [`PolygonContact::key`].
+    pub polygon_contacts: Vec<PolygonContact>,
     /// True when the discs' forces and torques are those of the last evaluation of the saved
     /// run: they are kept, and the run continues to the bit. Otherwise they are evaluated.
     pub forces_evaluated: bool,
@@ -36,6 +40,7 @@ pub struct SavedState {
 #[derive(Clone, Debug)]
 pub struct WorldBuilder {
     discs: Discs,
+    polygons: Polygons,
     walls: Vec<Wall>,
     materials: Vec<Material>,
     pairs: PairTable,
@@ -55,6 +60,7 @@ impl WorldBuilder {
     ) -> Self {
         Self {
             discs,
+            polygons: Polygons::default(),
             walls: Vec::new(),
             materials,
             pairs,
@@ -62,6 +68,12 @@ impl WorldBuilder {
             state: SavedState::default(),
             kernel: Kernel::default(),
         }
+    }
+
+    /// With these polygons (none by default).
+    pub fn polygons(mut self, polygons: Polygons) -> Self {
+        self.polygons = polygons;
+        self
     }
 
     /// With these walls.
@@ -90,6 +102,8 @@ impl WorldBuilder {
         let state = self.state;
         let mut w = World {
             discs: self.discs,
+            polygons: self.polygons,
+            poly: PolygonState::default(),
             walls,
             materials: self.materials,
             pairs: self.pairs,
@@ -122,10 +136,12 @@ impl WorldBuilder {
         let margin = w.margin();
         w.rebuild_neighbours(margin);
         w.neighbours.restore(&state.disc_contacts);
+        w.start_polygons(state.polygon_contacts);
         if state.forces_evaluated {
             w.restore_contact_geometry();
         } else {
             integrate::reset_forces(&mut w.discs, w.settings.gravity);
+            integrate::polygons::reset_forces(&mut w.polygons, w.settings.gravity);
             w.evaluate()?;
         }
         Ok(w)

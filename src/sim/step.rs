@@ -95,6 +95,10 @@ impl World {
         }
         self.scratch.vmax_pred = drifted.pred2.sqrt();
         self.neighbours.moved(drifted.drift2.sqrt() * s.dt);
+        if !self.polygons.is_empty() {
+            self.drift_polygons(kick, drifted.drift2.sqrt() * self.settings.dt)?;
+        }
+        let s = &self.settings;
         self.time += s.dt;
         self.steps += 1;
         self.time_integration(clock);
@@ -105,6 +109,11 @@ impl World {
     fn kick(&mut self, bounds: &Bounds) -> Result<(), SimError> {
         let clock = self.timing.is_some().then(Instant::now);
         let bad = integrate::kick(&mut self.discs, self.settings.dt, bounds, self.spin);
+        let polygons = if self.polygons.is_empty() {
+            Ok(())
+        } else {
+            self.kick_polygons(bounds)
+        };
         self.time_integration(clock);
         if bad {
             let first = (0..self.discs.len())
@@ -112,7 +121,7 @@ impl World {
                 .expect("a disc at fault");
             return Err(self.motion_error(first));
         }
-        Ok(())
+        polygons
     }
 
     /// Walls: placed at the current time. The Verlet list's bound on wall travel grows by
@@ -120,10 +129,14 @@ impl World {
     fn place_walls_now(&mut self) {
         let speed = self.place_walls();
         let dt = self.settings.dt;
-        self.neighbours.wall_travel += 1.1 * speed.max(self.scratch.wall_speed) * dt;
+        let travel = 1.1 * speed.max(self.scratch.wall_speed) * dt;
+        self.neighbours.wall_travel += travel;
         self.scratch.wall_speed = speed;
         if !self.neighbours.valid {
             self.scratch.max_radius = self.discs.max_radius();
+        }
+        if !self.polygons.is_empty() {
+            self.detect_polygons(travel);
         }
     }
 
@@ -133,6 +146,7 @@ impl World {
         let placed = self.walls.place(self.time);
         if placed.changed {
             self.neighbours.valid = false;
+            self.poly.list.valid = false;
         }
         placed.fastest
     }

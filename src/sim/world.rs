@@ -4,12 +4,14 @@
 //! [`WorldBuilder`].
 
 use crate::sim::detect::contact::{Contact, PairGeometry};
+use crate::sim::detect::polygons::{PolygonContact, PolygonList, PolygonPair, PolygonState};
 use crate::sim::detect::{Broad, DetectInput, Neighbours};
 use crate::sim::forces::split::Split;
 use crate::sim::laws::damping::{AutoState, Damping};
 use crate::sim::particles::Body;
 use crate::sim::particles::discs::Discs;
 use crate::sim::particles::material::{ContactParams, Material, NormalModel, PairTable};
+use crate::sim::particles::polygons::Polygons;
 use crate::sim::simd::{Avx2, Kernel};
 use crate::sim::walls::polyline::WallHit;
 use crate::sim::walls::{Primitive, Wall, WallSet};
@@ -102,6 +104,10 @@ pub(in crate::sim) struct Scratch {
 #[derive(Clone, Debug)]
 pub struct World {
     pub(in crate::sim) discs: Discs,
+    /// The polygons (none in a disc-only scene, which then pays nothing for them).
+    pub(in crate::sim) polygons: Polygons,
+    /// The polygons' list and contacts.
+    pub(in crate::sim) poly: PolygonState,
     pub(in crate::sim) walls: WallSet,
     pub(in crate::sim) materials: Vec<Material>,
     pub(in crate::sim) pairs: PairTable,
@@ -154,6 +160,38 @@ impl World {
         self.invalidate_neighbours();
         self.spin = !self.pairs.torque_free() || self.discs.omega.iter().any(|&o| o != 0.0);
         self.scratch.max_radius = self.discs.max_radius();
+    }
+
+    /// The polygons.
+    pub fn polygons(&self) -> &Polygons {
+        &self.polygons
+    }
+
+    /// Changes the polygons by hand (moves, turns them, sets their velocities...), then
+    /// places their cores anew and marks the lists out of date.
+    ///
+    /// # Panics
+    /// If the edit leaves the per-polygon vectors of different lengths (add polygons with
+    /// [`Polygons::push`]).
+    pub fn edit_polygons(&mut self, edit: impl FnOnce(&mut Polygons)) {
+        edit(&mut self.polygons);
+        assert!(
+            self.polygons.is_consistent(),
+            "one entry per polygon in every vector"
+        );
+        self.polygons.place();
+        self.invalidate_neighbours();
+    }
+
+    /// The polygons' contacts of the last evaluation (polygon-polygon, then polygon-disc,
+    /// then polygon-wall), sorted by [`PolygonContact::key`].
+    pub fn polygon_contacts(&self) -> &[PolygonContact] {
+        &self.poly.contacts
+    }
+
+    /// The polygons' Verlet list.
+    pub fn polygon_list(&self) -> &PolygonList {
+        self.poly.list()
     }
 
     /// The walls as given.
@@ -284,6 +322,7 @@ impl World {
     /// Marks the Verlet list out of date: the next step rebuilds it.
     pub fn invalidate_neighbours(&mut self) {
         self.neighbours.valid = false;
+        self.poly.list.valid = false;
     }
 
     /// The contact parameters of disc `i` on primitive `p` (of its wall's material).
@@ -335,11 +374,12 @@ impl World {
             c.point = foot.point;
             self.wall_force[prim.wall as usize] -= c.force();
         }
+        self.restore_polygon_wall_loads();
     }
 
     /// Number of contacts now (disc-disc and disc-wall).
     pub fn contact_count(&self) -> usize {
-        self.neighbours.touching().count() + self.wall_contacts.len()
+        self.neighbours.touching().count() + self.wall_contacts.len() + self.poly.contacts.len()
     }
 
     /// Energy stored in the contact springs (J): `kn delta^2 / 2` normal, `ft^2 / (2 kt)`
@@ -376,7 +416,42 @@ impl World {
                 spring(c, d.material[i], wall.material, d.radius[i])
             })
             .sum();
-        discs + walls
+        let polygons: f64 = self
+            .poly
+            .contacts
+            .iter()
+            .map(|c| {
+                let p = &self.polygons;
+                let a = c.a as usize;
+                let (mat, r_eff) = match c.pair {
+                    PolygonPair::Polygon => {
+                        let b = c.b as usize;
+                        let (ra, rb) = (p.rounding(a), p.rounding(b));
+                        (p.material[b], ra * rb / (ra + rb))
+                    }
+                    PolygonPair::Disc => {
+                        let b = c.b as usize;
+                        let (ra, rb) = (p.rounding(a), d.radius[b]);
+                        (d.material[b], ra * rb / (ra + rb))
+                    }
+                    PolygonPair::Wall => (self.walls.wall_of(c.b as usize).material, p.rounding(a)),
+                };
+                let record = Contact {
+                    i: c.a,
+                    j: c.b,
+                    ft: c.ft,
+                    ft_total: c.ft_total,
+                    mr: c.mr,
+                    fn_: c.fn_,
+                    normal: c.normal,
+                    point: c.point,
+                    overlap: c.overlap,
+                    damp: 0.0,
+                };
+                spring(&record, p.material[a], mat, r_eff)
+            })
+            .sum();
+        discs + walls + polygons
     }
 }
 

@@ -13,6 +13,7 @@ pub mod contact;
 mod hgrid;
 mod nbs;
 pub mod neighbours;
+pub mod polygons;
 
 pub use brute::brute_force;
 pub use hgrid::HGrid;

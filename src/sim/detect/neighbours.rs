@@ -81,11 +81,11 @@ impl Link {
 /// The item of `items` (sorted by `key_of`) whose key is `key`, if any. Keys asked for come in
 /// increasing order, so `cursor` only moves forward: a merge, linear in `items`.
 #[inline]
-pub(crate) fn merged<'a, T>(
+pub(crate) fn merged<'a, T, K: PartialOrd>(
     items: &'a [T],
     cursor: &mut usize,
-    key: (u32, u32),
-    key_of: impl Fn(&T) -> (u32, u32),
+    key: K,
+    key_of: impl Fn(&T) -> K,
 ) -> Option<&'a T> {
     while *cursor < items.len() && key_of(&items[*cursor]) < key {
         *cursor += 1;

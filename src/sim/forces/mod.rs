@@ -13,6 +13,7 @@ mod lanes;
 #[cfg(target_arch = "x86_64")]
 mod lanes_avx2;
 mod pairs;
+mod polygons;
 pub(crate) mod split;
 mod walls;
 
@@ -41,12 +42,17 @@ impl World {
         let listed = std::mem::take(&mut self.neighbours.walls);
         let walls = self.wall_forces(&mut s, &listed, margin);
         self.neighbours.walls = listed;
+        let walls = match walls {
+            Ok(()) if !self.polygons.is_empty() => self.polygon_forces(&s.bodies),
+            other => other,
+        };
         if walls.is_ok() {
             damping::apply(
                 &self.settings.damping,
                 &mut s.auto,
                 &mut self.discs,
                 &s.bodies,
+                &mut self.polygons,
                 self.settings.dt,
             );
             std::mem::swap(&mut self.wall_contacts, &mut s.wall_contacts);

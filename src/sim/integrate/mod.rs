@@ -6,6 +6,7 @@
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+pub mod polygons;
 pub mod timestep;
 
 use crate::sim::particles::Body;

@@ -16,6 +16,7 @@
 
 use crate::sim::particles::Body;
 use crate::sim::particles::discs::Discs;
+use crate::sim::particles::polygons::Polygons;
 use glam::DVec2;
 
 /// The damping of a scene.
@@ -74,9 +75,18 @@ pub struct AutoState {
 const SERVO_GAIN: f64 = 0.02;
 
 /// Applies `damping` to the forces and torques of `d`, with the velocities of the instant
-/// (`bodies`, as predicted by the step); `dt` bounds the viscous coefficients (`c dt <= 0.5`,
-/// stable and never reversing a velocity).
-pub fn apply(damping: &Damping, auto: &mut AutoState, d: &mut Discs, bodies: &[Body], dt: f64) {
+/// (`bodies`, as predicted by the step), and of the polygons `p` (their predicted velocities)
+/// after the discs; `dt` bounds the viscous coefficients (`c dt <= 0.5`, stable and never
+/// reversing a velocity). The adaptive global scheme's one coefficient sees the discs and the
+/// polygons; the local one keeps one per disc, then one per polygon.
+pub fn apply(
+    damping: &Damping,
+    auto: &mut AutoState,
+    d: &mut Discs,
+    bodies: &[Body],
+    p: &mut Polygons,
+    dt: f64,
+) {
     let vel = |i: usize| bodies[i].vel;
     let omega = |i: usize| bodies[i].omega;
     let c_max = 0.5 / dt;
@@ -95,12 +105,23 @@ pub fn apply(damping: &Damping, auto: &mut AutoState, d: &mut Discs, bodies: &[B
                 d.force[i] -= DVec2::new(f.x.abs() * sign(v.x), f.y.abs() * sign(v.y)) * alpha;
                 d.torque[i] -= alpha * d.torque[i].abs() * sign(omega(i));
             }
+            for i in 0..p.len() {
+                if p.inv_mass[i] == 0.0 {
+                    continue;
+                }
+                let (f, v) = (p.force[i], p.pred_vel[i]);
+                p.force[i] -= DVec2::new(f.x.abs() * sign(v.x), f.y.abs() * sign(v.y)) * alpha;
+                p.torque[i] -= alpha * p.torque[i].abs() * sign(p.pred_omega[i]);
+            }
         }
         Damping::Viscous { c } | Damping::Rayleigh { mass: c, .. } => {
             for i in 0..d.len() {
                 if d.inv_mass[i] > 0.0 {
                     viscous(d, i, c.min(c_max));
                 }
+            }
+            for i in 0..p.len() {
+                viscous_polygon(p, i, c.min(c_max));
             }
         }
         Damping::AutoGlobal { ratio } => {
@@ -112,6 +133,13 @@ pub fn apply(damping: &Damping, auto: &mut AutoState, d: &mut Discs, bodies: &[B
                     change += d.force[i].dot(vel(i)).abs() + (d.torque[i] * omega(i)).abs();
                 }
             }
+            for i in 0..p.len() {
+                if p.inv_mass[i] > 0.0 {
+                    let (v, w) = (p.pred_vel[i], p.pred_omega[i]);
+                    absorbed += p.mass[i] * v.length_squared() + p.inertia[i] * w * w;
+                    change += p.force[i].dot(v).abs() + (p.torque[i] * w).abs();
+                }
+            }
             if auto.c.len() != 1 {
                 auto.c = vec![1e-3 * c_max];
             }
@@ -121,10 +149,13 @@ pub fn apply(damping: &Damping, auto: &mut AutoState, d: &mut Discs, bodies: &[B
                     viscous(d, i, c);
                 }
             }
+            for i in 0..p.len() {
+                viscous_polygon(p, i, c);
+            }
         }
         Damping::AutoLocal { ratio } => {
-            if auto.c.len() != d.len() {
-                auto.c = vec![1e-3 * c_max; d.len()];
+            if auto.c.len() != d.len() + p.len() {
+                auto.c = vec![1e-3 * c_max; d.len() + p.len()];
             }
             for i in 0..d.len() {
                 if d.inv_mass[i] == 0.0 {
@@ -136,7 +167,26 @@ pub fn apply(damping: &Damping, auto: &mut AutoState, d: &mut Discs, bodies: &[B
                 let c = servo(&mut auto.c[i], absorbed, change, ratio, c_max);
                 viscous(d, i, c);
             }
+            for i in 0..p.len() {
+                if p.inv_mass[i] == 0.0 {
+                    continue;
+                }
+                let (v, w) = (p.pred_vel[i], p.pred_omega[i]);
+                let absorbed = p.mass[i] * v.length_squared() + p.inertia[i] * w * w;
+                let change = p.force[i].dot(v).abs() + (p.torque[i] * w).abs();
+                let c = servo(&mut auto.c[d.len() + i], absorbed, change, ratio, c_max);
+                viscous_polygon(p, i, c);
+            }
         }
+    }
+}
+
+/// Mass-proportional viscous damping `-c m v`, `-c I w` of polygon `i` (none when fixed), with
+/// its predicted velocities.
+fn viscous_polygon(p: &mut Polygons, i: usize, c: f64) {
+    if p.inv_mass[i] > 0.0 {
+        p.force[i] -= p.pred_vel[i] * (c * p.mass[i]);
+        p.torque[i] -= p.pred_omega[i] * (c * p.inertia[i]);
     }
 }
 
