@@ -229,6 +229,12 @@ impl World {
         &self.settings
     }
 
+    /// Sets gravity for the steps to come (m/s^2): an incline tilted during a run, a shaken
+    /// box. The next drift sets the body forces from it.
+    pub fn set_gravity(&mut self, gravity: DVec2) {
+        self.settings.gravity = gravity;
+    }
+
     /// Sets the damping scheme for the steps to come.
     pub fn set_damping(&mut self, damping: Damping) {
         self.settings.damping = damping;

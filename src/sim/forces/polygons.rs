@@ -254,11 +254,11 @@ impl World {
                     self.polygons.pred_omega[q],
                 ),
                 Other::Disc(d) => {
+                    // The disc's side at its own surface, lever `r` along the normal, as the
+                    // discs' law takes it (against a wall and another disc alike).
                     let body = &bodies[d];
-                    (
-                        body.vel + body.omega * (c.point - body.pos).perp(),
-                        body.omega,
-                    )
+                    let lever = c.normal * body.radius;
+                    (body.vel + body.omega * lever.perp(), body.omega)
                 }
                 Other::Wall(k) => (self.walls.velocity_at(k, c.point, self.time), 0.0),
             };
@@ -305,7 +305,7 @@ impl World {
                 }
                 Other::Disc(d) => {
                     self.discs.force[d] -= f;
-                    self.discs.torque[d] += -cross(c.point - bodies[d].pos, f) - out.mr;
+                    self.discs.torque[d] += -bodies[d].radius * out.ft_total - out.mr;
                 }
                 Other::Wall(k) => {
                     let w = self.walls.prims()[k].wall as usize;
