@@ -285,6 +285,7 @@ impl Replay {
             step: f.step,
             contacts: Vec::new(),
             wall_contacts: Vec::new(),
+            ..StateSpec::default()
         });
         Ok(s)
     }

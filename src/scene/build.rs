@@ -314,6 +314,7 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
     let mats = materials(scene);
     let pairs = pair_table(scene, &mats, &index)?;
     let discs = discs(scene, &index);
+    let (polygons, origins) = super::polygons::polygons(scene, &index)?;
     let walls = scene
         .walls
         .iter()
@@ -322,7 +323,9 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
         .collect::<Result<Vec<Wall>, SceneError>>()?;
     let wall_materials: Vec<u16> = walls.iter().map(|w| w.material).collect();
     check_derived(scene, &discs, &pairs)?;
-    let critical = critical_step(&discs, &pairs, &wall_materials);
+    let critical = critical_step(&discs, &pairs, &wall_materials).min(
+        crate::sim::integrate::polygons::critical_step(&polygons, &discs, &pairs, &wall_materials),
+    );
     let s = &scene.settings;
     let dt = match s.dt {
         // Nothing can move: any step will do; the user's, or the fallback.
@@ -361,7 +364,9 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
             Some(DampingSpec::AutoGlobal { ratio }) => Damping::AutoGlobal { ratio },
             Some(DampingSpec::AutoLocal { ratio }) => Damping::AutoLocal { ratio },
         },
-        skin: s.neighbour_skin * 2.0 * mean_radius(&discs),
+        skin: s.neighbour_skin
+            * 2.0
+            * super::polygons::mean_radius(&discs, &polygons, mean_radius(&discs)),
         broad: broad_phase(s.broad_phase, &discs),
     };
     let (_, ranges) = compile(&walls);
@@ -401,20 +406,30 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
     wall_contacts.sort_by_key(|c| (c.i, c.j));
     // A saved state carries the forces of its last evaluation: the integrator continues from
     // them exactly. A fresh scene evaluates them.
-    let forces_evaluated = scene.state.is_some() && scene.discs.iter().all(|d| d.force.is_some());
+    let forces_evaluated = scene.state.is_some()
+        && scene.discs.iter().all(|d| d.force.is_some())
+        && scene.polygons.iter().all(|p| p.force.is_some());
+    let polygon_contacts =
+        super::polygons::saved_contacts(scene, &ranges, polygons.len(), discs.len())?;
     let saved = SavedState {
         time: state.time,
         steps: state.step,
         disc_contacts,
         wall_contacts,
-        polygon_contacts: Vec::new(),
+        polygon_contacts,
         forces_evaluated,
     };
-    Ok(WorldBuilder::new(discs, mats, pairs, settings)
+    let fresh = scene.state.is_none();
+    let world = WorldBuilder::new(discs, mats, pairs, settings)
+        .polygons(polygons)
         .walls(walls)
         .resume(saved)
         .kernel(kernel)
-        .build()?)
+        .build()?;
+    if fresh {
+        super::polygons::check_overlaps(scene, &world, &origins, s.max_initial_overlap)?;
+    }
+    Ok(world)
 }
 
 /// Mean radius of the discs (0 without discs).

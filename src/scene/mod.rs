@@ -10,6 +10,7 @@ pub mod build;
 pub mod error;
 mod locate;
 mod overlaps;
+pub mod polygons;
 pub mod probes;
 pub mod spline;
 pub mod state;
@@ -52,6 +53,15 @@ pub struct Scene {
     /// Lattice generators, expanded after `discs` in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub generators: Vec<GeneratorSpec>,
+    /// Polygons placed one by one.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygons: Vec<polygons::PolygonSpec>,
+    /// Random convex polygons on lattices, expanded after `polygons` in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon_generators: Vec<polygons::PolygonGeneratorSpec>,
+    /// Voronoi fills of regions with polygons, expanded after the polygon generators.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub voronoi_fills: Vec<polygons::VoronoiSpec>,
     /// Probes recorded during a run, every `settings.probe_every` steps.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub probes: Vec<probes::ProbeSpec>,
@@ -507,6 +517,9 @@ pub struct StateSpec {
     /// Disc-wall contacts with their history.
     #[serde(default)]
     pub wall_contacts: Vec<WallContactSpec>,
+    /// Polygon contacts with their history.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon_contacts: Vec<polygons::PolygonContactSpec>,
 }
 
 /// A disc-disc contact's history.

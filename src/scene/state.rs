@@ -52,14 +52,19 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
             }
         })
         .collect();
+    let (polygons, polygon_contacts) = super::polygons::capture(original, world);
     Scene {
         discs,
         generators: Vec::new(),
+        polygons,
+        polygon_generators: Vec::new(),
+        voronoi_fills: Vec::new(),
         state: Some(StateSpec {
             time: world.time(),
             step: world.steps(),
             contacts,
             wall_contacts,
+            polygon_contacts,
         }),
         ..original.clone()
     }

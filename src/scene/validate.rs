@@ -333,6 +333,7 @@ pub fn validate(scene: &Scene) -> Check {
             format!("this build reads version {VERSION}, got {}", scene.version),
         ));
     }
+    super::polygons::validate(scene)?;
     point("gravity", scene.gravity)?;
     let s = &scene.settings;
     if let Some(dt) = s.dt {

@@ -232,6 +232,22 @@ impl Polygon {
         ))
     }
 
+    /// The polygon whose body-frame vertices are `points` (about its centroid, as
+    /// [`Polygon::vertices`] gives them), kept as they are: area and second moment are computed
+    /// from these very numbers, so a polygon saved by its body-frame vertices reopens with the
+    /// same bits. Refuses what [`Polygon::from_world`] refuses.
+    pub fn from_body(points: &[DVec2]) -> Result<Self, PolygonError> {
+        validate(points)?;
+        let (area, _, second_moment) = properties(points);
+        let radius = points.iter().map(|v| v.length()).fold(0.0, f64::max);
+        Ok(Self {
+            vertices: points.to_vec(),
+            area,
+            second_moment,
+            radius,
+        })
+    }
+
     /// The regular polygon of `sides` sides and circumradius `radius`, one vertex on the body
     /// x axis.
     pub fn regular(sides: usize, radius: f64) -> Result<Self, PolygonError> {
