@@ -565,3 +565,185 @@ fn mixed_scene_is_deterministic_across_threads() {
     );
     assert!(one == two, "same bits on one and two threads");
 }
+
+mod scene_file {
+    use sand::scene::{Scene, SceneError, build, state};
+    use serde_json::{Value, json};
+
+    fn base(extra: Value) -> Value {
+        let mut v = json!({
+            "version": 1,
+            "materials": {"rock": {"density": 2500.0, "kn": 1e6, "kt": 5e5, "friction": 0.5,
+                                    "restitution": 0.5}},
+            "walls": [{"type": "polyline", "material": "rock",
+                       "points": [[-0.1, 0.2], [-0.1, 0.0], [0.1, 0.0], [0.1, 0.2]]}]
+        });
+        for (k, x) in extra.as_object().unwrap() {
+            v[k] = x.clone();
+        }
+        v
+    }
+
+    fn scene(v: Value) -> Scene {
+        serde_json::from_value(v).unwrap()
+    }
+
+    fn refusal(polygons: Value) -> String {
+        match build(&scene(base(json!({"polygons": polygons})))) {
+            Err(SceneError::Invalid { at, message }) => format!("{at}: {message}"),
+            Err(e) => panic!("another error: {e}"),
+            Ok(_) => panic!("built"),
+        }
+    }
+
+    fn one(vertices: Value) -> Value {
+        json!([{"vertices": [[0.0, 0.01], [0.01, 0.01], [0.01, 0.02], [0.0, 0.02]],
+                "material": "rock"},
+               {"vertices": vertices, "material": "rock"}])
+    }
+
+    /// Each bad polygon gets an error naming the element and the reason.
+    #[test]
+    fn bad_polygons_are_refused_naming_the_element() {
+        let cases = [
+            (json!([[0.0, 0.05], [0.01, 0.05]]), "at least 3 vertices"),
+            (
+                json!([[0.0, 0.05], [0.0, 0.06], [0.01, 0.06], [0.01, 0.05]]),
+                "clockwise",
+            ),
+            (
+                json!([
+                    [0.0, 0.05],
+                    [0.01, 0.05],
+                    [0.005, 0.052],
+                    [0.01, 0.06],
+                    [0.0, 0.06]
+                ]),
+                "convex",
+            ),
+            (
+                json!([[0.0, 0.05], [0.01, 0.05], [0.02, 0.05]]),
+                "degenerate",
+            ),
+            (
+                json!([[0.0, 0.05], [0.01, 0.06], [0.01, 0.05], [0.0, 0.06]]),
+                "intersects itself",
+            ),
+        ];
+        for (vertices, reason) in cases {
+            let m = refusal(one(vertices));
+            eprintln!("{m}");
+            assert!(m.starts_with("polygons[1].vertices"), "{m}");
+            assert!(m.contains(reason), "{m}: expected {reason}");
+        }
+        // Two polygons overlapping at the start: both named.
+        let m = refusal(one(json!([
+            [0.005, 0.015],
+            [0.015, 0.015],
+            [0.015, 0.025],
+            [0.005, 0.025]
+        ])));
+        eprintln!("{m}");
+        assert!(
+            m.starts_with("polygons[0]") && m.contains("polygons[1]"),
+            "{m}"
+        );
+        assert!(m.contains("overlaps"), "{m}");
+        // An unknown material, a rounding too large.
+        let m = refusal(
+            json!([{"vertices": [[0.0, 0.01], [0.01, 0.01], [0.0, 0.02]],
+                               "material": "mud"}]),
+        );
+        assert!(m.starts_with("polygons[0].material"), "{m}");
+        let m = refusal(
+            json!([{"vertices": [[0.0, 0.01], [0.01, 0.01], [0.0, 0.02]],
+                               "material": "rock", "rounding": 0.01}]),
+        );
+        assert!(m.starts_with("polygons[0].rounding"), "{m}");
+    }
+
+    /// A mixed scene: random polygons on a dense lattice over a Voronoi fill, discs beside.
+    fn mixed() -> Scene {
+        scene(base(json!({
+            "discs": [{"pos": [-0.02, 0.0523], "radius": 0.004, "material": "rock"},
+                      {"pos": [0.0, 0.0523], "radius": 0.004, "material": "rock"}],
+            "polygon_generators": [{"kind": "dense", "n": 8, "m": 4, "origin": [-0.08, 0.07],
+                                    "size": [0.008, 0.012], "sides": [4, 7],
+                                    "elongation": [1.0, 1.6], "density": [2000.0, 3000.0],
+                                    "material": "rock", "seed": 3}],
+            "voronoi_fills": [{"rect": [[-0.09, 0.0005], [0.03, 0.0485]], "cells": 30,
+                               "gap": 0.001, "relax": 2, "seed": 5, "material": "rock"}]
+        })))
+    }
+
+    /// The generators make what they say: 32 polygons on the lattice with sides and sizes in
+    /// range, 30 Voronoi fragments (none dropped at this gap).
+    #[test]
+    fn generators_make_polygons_in_range() {
+        let w = build(&mixed()).unwrap();
+        let p = w.polygons();
+        assert_eq!(p.len(), 32 + 30);
+        for i in 0..32 {
+            let n = p.shape[i].vertices().len();
+            assert!((4..=7).contains(&n), "{n} sides");
+            // Bounding diameter in the size range: the lattice disc's diameter.
+            let d = 2.0 * p.radius(i);
+            assert!((0.008 - 1e-12..=0.012 + 1e-12).contains(&d), "{d}");
+            assert!((2000.0..3000.0).contains(&p.density[i]));
+        }
+        let fill: f64 = (32..62).map(|i| p.shape[i].area()).sum();
+        let rect = 0.12 * 0.048;
+        eprintln!(
+            "voronoi: fragments cover {:.3} of the rectangle",
+            fill / rect
+        );
+        assert!(fill < rect && fill > 0.8 * rect, "{fill} of {rect}");
+    }
+
+    /// A saved state with polygon contacts (polygon-polygon, polygon-disc, polygon-wall)
+    /// reopens and continues to the bit.
+    #[test]
+    fn saved_state_with_polygon_contacts_reopens_to_the_bit() {
+        let original = mixed();
+        let mut w = build(&original).unwrap();
+        use sand::sim::detect::polygons::PolygonPair as K;
+        let all = |w: &sand::sim::World| {
+            [K::Polygon, K::Disc, K::Wall]
+                .iter()
+                .all(|k| w.polygon_contacts().iter().any(|c| c.pair == *k))
+        };
+        // Saved at the first moment with contacts of all three kinds.
+        let mut steps = 0;
+        while !all(&w) && steps < 40_000 {
+            w.advance(100).unwrap();
+            steps += 100;
+        }
+        assert!(
+            all(&w),
+            "polygon-polygon, polygon-disc and polygon-wall contacts"
+        );
+        eprintln!(
+            "saved after {steps} steps: {} polygon contacts",
+            w.polygon_contacts().len()
+        );
+        let saved = state::capture(&original, &w);
+        let text = saved.to_json();
+        let mut reopened = build(&Scene::from_json(&text).unwrap()).unwrap();
+        w.advance(2000).unwrap();
+        reopened.advance(2000).unwrap();
+        let bits = |w: &sand::sim::World| {
+            let p = w.polygons();
+            let mut b = Vec::new();
+            for i in 0..p.len() {
+                b.extend([p.pos[i].x, p.pos[i].y, p.angle[i], p.vel[i].x, p.omega[i]]);
+            }
+            for x in &w.discs().pos {
+                b.extend([x.x, x.y]);
+            }
+            b.extend(w.wall_force().iter().flat_map(|f| [f.x, f.y]));
+            b.into_iter().map(f64::to_bits).collect::<Vec<_>>()
+        };
+        assert!(bits(&w) == bits(&reopened), "same bits after reopening");
+        assert_eq!(w.polygon_contacts(), reopened.polygon_contacts());
+    }
+}

@@ -340,6 +340,8 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
     let state = scene.state.clone().unwrap_or_default();
     if scene.state.is_none() {
         check_overlaps(&discs, &walls, 0.0, s.max_initial_overlap)?;
+        let fraction = s.max_initial_overlap;
+        super::polygons::check_overlaps(scene, &polygons, &discs, &walls, &origins, fraction)?;
     } else {
         check_crowding(&discs, s.max_initial_overlap)?;
     }
@@ -419,17 +421,12 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
         polygon_contacts,
         forces_evaluated,
     };
-    let fresh = scene.state.is_none();
-    let world = WorldBuilder::new(discs, mats, pairs, settings)
+    Ok(WorldBuilder::new(discs, mats, pairs, settings)
         .polygons(polygons)
         .walls(walls)
         .resume(saved)
         .kernel(kernel)
-        .build()?;
-    if fresh {
-        super::polygons::check_overlaps(scene, &world, &origins, s.max_initial_overlap)?;
-    }
-    Ok(world)
+        .build()?)
 }
 
 /// Mean radius of the discs (0 without discs).

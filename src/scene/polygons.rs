@@ -7,8 +7,9 @@ use super::error::num;
 use super::{LatticeKindSpec, Scene, SceneError, is_false, is_zero, is_zero_u32, is_zero_vec};
 use crate::sim::detect::polygons::{PolygonContact, PolygonPair};
 use crate::sim::lattice::{Lattice, LatticeKind};
-use crate::sim::polygon::{Polygon, PolygonError, PointFeature, RandomPolygons, VoronoiFill};
+use crate::sim::polygon::{PointFeature, Polygon, PolygonError, RandomPolygons, VoronoiFill};
 use crate::sim::{PolygonInit, Polygons, World};
+
 use glam::DVec2;
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
@@ -233,7 +234,10 @@ fn finite_point(at: &str, p: DVec2) -> Check {
     if p.is_finite() {
         Ok(())
     } else {
-        Err(invalid(at, format!("must be finite, got [{}, {}]", num(p.x), num(p.y))))
+        Err(invalid(
+            at,
+            format!("must be finite, got [{}, {}]", num(p.x), num(p.y)),
+        ))
     }
 }
 
@@ -241,7 +245,10 @@ fn finite(at: &str, x: f64) -> Check {
     if x.is_finite() {
         Ok(())
     } else {
-        Err(invalid(at, format!("must be a finite number, got {}", num(x))))
+        Err(invalid(
+            at,
+            format!("must be a finite number, got {}", num(x)),
+        ))
     }
 }
 
@@ -284,7 +291,10 @@ fn shape(at: &str, p: &PolygonSpec) -> Result<(Polygon, DVec2), SceneError> {
         None => {
             let (world, centroid) = Polygon::from_world(&p.vertices).map_err(refuse)?;
             // Canonical: the body frame's own numbers, as a saved state reads them back.
-            Ok((Polygon::from_body(world.vertices()).map_err(refuse)?, centroid))
+            Ok((
+                Polygon::from_body(world.vertices()).map_err(refuse)?,
+                centroid,
+            ))
         }
     }
 }
@@ -506,7 +516,8 @@ pub fn polygons(
             let drawn = draw
                 .draw(&mut rng)
                 .map_err(|e| invalid(&at, e.to_string()))?;
-            let s = Polygon::from_body(drawn.vertices()).map_err(|e| invalid(&at, e.to_string()))?;
+            let s =
+                Polygon::from_body(drawn.vertices()).map_err(|e| invalid(&at, e.to_string()))?;
             let r = rounding(&at, &s, g.rounding)?;
             push(
                 &mut out,
@@ -530,7 +541,10 @@ pub fn polygons(
     for (k, v) in scene.voronoi_fills.iter().enumerate() {
         let at = format!("voronoi_fills[{k}]");
         let rho = scene.materials[&v.material].density;
-        let fill = v.fill().generate().map_err(|e| invalid(&at, e.to_string()))?;
+        let fill = v
+            .fill()
+            .generate()
+            .map_err(|e| invalid(&at, e.to_string()))?;
         let mut rng = ChaCha8Rng::seed_from_u64(v.seed ^ 0xD1B5_4A32_D192_ED03);
         for (j, f) in fill.fragments.iter().enumerate() {
             let s = Polygon::from_body(f.polygon.vertices())
@@ -560,48 +574,33 @@ pub fn polygons(
 }
 
 /// Refuses polygons that overlap at the start by more than `fraction` of the smaller rounding
-/// radius (of a polygon, or a disc's radius), naming the elements: the contacts of the world's
-/// first evaluation. (A disc deep in a polygon, or a polygon across a wall, is found the same
-/// way.)
+/// radius (of a polygon, or a disc's radius), naming the elements (a disc deep in a polygon,
+/// or a polygon across a wall, are found the same way).
 pub fn check_overlaps(
     scene: &Scene,
-    world: &World,
+    polygons: &Polygons,
+    discs: &crate::sim::Discs,
+    walls: &[crate::sim::Wall],
     origins: &PolygonOrigins,
     fraction: f64,
 ) -> Check {
-    let p = world.polygons();
-    for c in world.polygon_contacts() {
-        let a = c.a as usize;
-        let (other, size) = match c.pair {
-            PolygonPair::Polygon => {
-                let b = c.b as usize;
-                (origins.name(b, ""), p.rounding(a).min(p.rounding(b)))
-            }
-            PolygonPair::Disc => {
-                let b = c.b as usize;
-                (
-                    super::build::disc_name(scene, b, ""),
-                    p.rounding(a).min(world.discs().radius[b]),
-                )
-            }
-            PolygonPair::Wall => {
-                let wall = world.prims()[c.b as usize].wall;
-                (format!("walls[{wall}]"), p.rounding(a))
-            }
-        };
-        if c.overlap > fraction * size {
-            return Err(invalid(
-                &origins.name(a, ""),
-                format!(
-                    "overlaps {other} by {} m at the start, {} of the rounding radius (bound \
-                     settings.max_initial_overlap = {fraction})",
-                    num(c.overlap),
-                    num(c.overlap / size)
-                ),
-            ));
-        }
-    }
-    Ok(())
+    let Some(o) = crate::sim::polygon_overlap(polygons, discs, walls, 0.0, fraction) else {
+        return Ok(());
+    };
+    let other = match o.pair {
+        PolygonPair::Polygon => origins.name(o.b, ""),
+        PolygonPair::Disc => super::build::disc_name(scene, o.b, ""),
+        PolygonPair::Wall => format!("walls[{}]", o.b),
+    };
+    Err(invalid(
+        &origins.name(o.a, ""),
+        format!(
+            "overlaps {other} by {} m at the start, {} of the rounding radius (bound \
+             settings.max_initial_overlap = {fraction})",
+            num(o.overlap),
+            num(o.overlap / o.size)
+        ),
+    ))
 }
 
 /// The saved polygon contacts of `scene`'s state as the core's, or the refusal naming the
@@ -619,7 +618,10 @@ pub fn saved_contacts(
     for (k, c) in state.polygon_contacts.iter().enumerate() {
         let at = format!("state.polygon_contacts[{k}]");
         if c.polygon >= polygons {
-            return Err(invalid(&format!("{at}.polygon"), format!("{polygons} polygons")));
+            return Err(invalid(
+                &format!("{at}.polygon"),
+                format!("{polygons} polygons"),
+            ));
         }
         let (pair, b) = match c.with {
             OtherSpec::Polygon if c.other < polygons && c.other > c.polygon => {
@@ -659,10 +661,7 @@ pub fn saved_contacts(
 
 /// The polygons and polygon contacts of `world`, for a saved state: each polygon one by one
 /// by its body-frame vertices and centroid, each contact with its history.
-pub fn capture(
-    original: &Scene,
-    world: &World,
-) -> (Vec<PolygonSpec>, Vec<PolygonContactSpec>) {
+pub fn capture(original: &Scene, world: &World) -> (Vec<PolygonSpec>, Vec<PolygonContactSpec>) {
     let p = world.polygons();
     let names: Vec<&String> = original.materials.keys().collect();
     let polygons = (0..p.len())

@@ -40,6 +40,7 @@ pub use laws::damping::Damping;
 pub use particles::discs::{DiscInit, Discs};
 pub use particles::material::{ContactParams, Material, NormalModel, PairTable};
 pub use particles::polygons::{PolygonInit, Polygons};
+pub use polygon_step::{PolygonOverlap, polygon_overlap};
 pub use simd::Kernel;
 pub use walls::{Motion, Shape, Wall};
 pub use world::{PhaseTimes, Settings, World, WorldBuilder};

@@ -100,3 +100,106 @@ impl World {
         }
     }
 }
+
+/// One overlap of a polygon with another body, found before a world is made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PolygonOverlap {
+    /// What the other body is.
+    pub pair: crate::sim::detect::polygons::PolygonPair,
+    /// The polygon.
+    pub a: usize,
+    /// The other polygon, the disc, or the wall (its index among the walls).
+    pub b: usize,
+    /// The overlap (m).
+    pub overlap: f64,
+    /// The length it is measured against: the smaller rounding (or disc) radius (m).
+    pub size: f64,
+}
+
+/// The first overlap of a polygon deeper than `fraction` of the smaller rounding radius (of a
+/// disc, its radius) with another polygon, a disc or a wall present at time `t`, by the
+/// polygons' broad phase and narrow phase: what a scene checks before its world is made (a
+/// world's first evaluation would stop at an overlap beyond the run's bound, naming no pair).
+pub fn polygon_overlap(
+    polygons: &crate::sim::Polygons,
+    discs: &crate::sim::Discs,
+    walls: &[crate::sim::Wall],
+    t: f64,
+    fraction: f64,
+) -> Option<PolygonOverlap> {
+    use crate::sim::detect::polygons::{PolygonList, PolygonPair};
+    use crate::sim::polygon::narrow::{polygon_disc, polygon_polygon};
+    use crate::sim::polygon::walls::polygon_walls;
+    if polygons.is_empty() {
+        return None;
+    }
+    let mut set = crate::sim::walls::WallSet::new(walls.to_vec());
+    set.place(t);
+    let radius: Vec<f64> = (0..polygons.len()).map(|i| polygons.radius(i)).collect();
+    let mut list = PolygonList::default();
+    let input = PolygonInput {
+        disc_pos: &discs.pos,
+        disc_radius: &discs.radius,
+        pos: &polygons.pos,
+        radius: &radius,
+        prims: set.prims(),
+        active: set.active(),
+        margin: 0.0,
+    };
+    list.rebuild(&input, 0.0, crate::sim::Broad::Hierarchical);
+    let deepest = |points: &[crate::sim::polygon::PointContact]| {
+        points.iter().map(|c| c.overlap).fold(0.0, f64::max)
+    };
+    let mut points = Vec::new();
+    for &[a, b] in &list.pairs {
+        let (a, b) = (a as usize, b as usize);
+        let (ra, rb) = (polygons.rounding(a), polygons.rounding(b));
+        points.clear();
+        polygon_polygon(polygons.core(a), ra, polygons.core(b), rb, &mut points);
+        let (overlap, size) = (deepest(&points), ra.min(rb));
+        if overlap > fraction * size {
+            return Some(PolygonOverlap {
+                pair: PolygonPair::Polygon,
+                a,
+                b,
+                overlap,
+                size,
+            });
+        }
+    }
+    for &[a, d] in &list.discs {
+        let (a, d) = (a as usize, d as usize);
+        let (ra, r) = (polygons.rounding(a), discs.radius[d]);
+        let overlap =
+            polygon_disc(polygons.core(a), ra, discs.pos[d], r).map_or(0.0, |c| c.overlap);
+        let size = ra.min(r);
+        if overlap > fraction * size {
+            return Some(PolygonOverlap {
+                pair: PolygonPair::Disc,
+                a,
+                b: d,
+                overlap,
+                size,
+            });
+        }
+    }
+    let (mut hits, mut out) = (Vec::new(), Vec::new());
+    for &[a, k] in &list.walls {
+        let a = a as usize;
+        let ra = polygons.rounding(a);
+        out.clear();
+        polygon_walls(polygons.core(a), ra, set.prims(), &[k], &mut hits, &mut out);
+        let overlap = out.iter().map(|(_, c)| c.overlap).fold(0.0, f64::max);
+        if overlap > fraction * ra {
+            let b = set.prims()[k as usize].wall as usize;
+            return Some(PolygonOverlap {
+                pair: PolygonPair::Wall,
+                a,
+                b,
+                overlap,
+                size: ra,
+            });
+        }
+    }
+    None
+}
