@@ -747,3 +747,90 @@ mod scene_file {
         assert_eq!(w.polygon_contacts(), reopened.polygon_contacts());
     }
 }
+
+/// The VTK frame of the polygons: one polygon cell (type 7) per polygon, its outline's
+/// vertices in order, with the cell data.
+#[test]
+fn polygons_export_as_vtk_polygon_cells() {
+    let tri = Polygon::from_world(&[v(0.0, 0.0), v(0.01, 0.0), v(0.0, 0.01)])
+        .unwrap()
+        .0;
+    let w = world(
+        material(0.5, 0.5),
+        vec![
+            polygon(rectangle(SIDE, SIDE), v(0.0, 0.1)),
+            polygon(tri, v(0.05, 0.1)),
+        ],
+        Discs::default(),
+        vec![floor()],
+        v(0.0, -G),
+        0.1,
+    );
+    let text = sand::io::vtk::polygons_vtu(&w);
+    assert!(
+        text.contains("NumberOfPoints=\"7\" NumberOfCells=\"2\""),
+        "{text}"
+    );
+    let between = |name: &str| {
+        let start = text.find(&format!("Name=\"{name}\"")).unwrap();
+        let body = &text[start..];
+        let body = &body[body.find('>').unwrap() + 1..body.find("</DataArray>").unwrap()];
+        body.split_whitespace()
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(between("offsets"), ["4", "7"]);
+    assert_eq!(between("types"), ["7", "7"]);
+    assert_eq!(between("rounding").len(), 2);
+    // The square's first vertex, as given (lower left) about its centroid at (0, 0.1).
+    let pts = between("Points");
+    let (x, y): (f64, f64) = (pts[0].parse().unwrap(), pts[1].parse().unwrap());
+    assert!(
+        (x + 0.005).abs() < 1e-15 && (y - 0.095).abs() < 1e-15,
+        "{x} {y}"
+    );
+}
+
+/// `sand.polygon{...}` adds a polygon to the script's scene, refused with the scene's own
+/// reason under the Lua name; the scene then builds a world with it.
+#[test]
+fn lua_polygon_adds_a_polygon() {
+    use sand::script::{Limits, ScriptHost, empty_scene};
+    let mut h = ScriptHost::new(empty_scene(), Limits::default()).unwrap();
+    h.run_chunk(
+        "materials",
+        r#"sand.material{name="rock", density=2500, kn=1e6, kt=5e5, friction=0.5, restitution=0.5}"#,
+    )
+    .unwrap();
+    h.run_chunk(
+        "ok",
+        r#"assert(sand.polygon{vertices={{0, 0.01}, {0.01, 0.01}, {0.005, 0.02}}, material="rock", omega=3} == 1)"#,
+    )
+    .unwrap();
+    let e = h
+        .run_chunk(
+            "bad",
+            r#"sand.polygon{vertices={{0, 0.05}, {0, 0.06}, {0.01, 0.06}}, material="rock"}"#,
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sand.polygon") && e.contains("clockwise"), "{e}");
+    let scene = h.scene();
+    assert_eq!(scene.polygons.len(), 1);
+    let w = sand::scene::build(&scene).unwrap();
+    assert_eq!(w.polygons().len(), 1);
+    assert_eq!(w.polygons().omega[0], 3.0);
+}
+
+/// The example of angular debris on the spline bed (`assets/scenes/polygons/debris_spline.json`:
+/// the discs' debris scene with random polygons of 4 to 8 sides instead) builds and runs.
+#[test]
+fn example_of_angular_debris_runs() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenes/polygons/debris_spline.json");
+    let mut w = sand::scene::build(&sand::scene::Scene::load(&path).unwrap()).unwrap();
+    assert_eq!(w.polygons().len(), 576);
+    assert!(w.discs().is_empty());
+    w.advance(3000).unwrap();
+    assert!(w.polygons().kinetic_energy() > 0.0);
+}

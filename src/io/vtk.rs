@@ -1,7 +1,8 @@
 //! Frames as VTK XML files that ParaView opens: a `.vtu` of the discs per frame (points with
 //! radius, velocity, spin, material and layer), a `.vtu` of the walls (lines), optionally a
-//! `.vtu` of the contact forces (lines with the normal force), and a `.pvd` collection that
-//! lists every frame with its time.
+//! `.vtu` of the contact forces (lines with the normal force), a `.vtu` of the polygons
+//! (polygon cells) when there are any, and a `.pvd` collection that lists every frame with its
+//! time.
 
 use crate::sim::World;
 use std::fmt::Write as _;
@@ -124,6 +125,85 @@ pub fn discs_vtu(world: &World) -> String {
     )
 }
 
+/// The polygons of `world` as a VTU document: one polygon cell (VTK type 7) per polygon, its
+/// outline as given (the corners sharp: the rounding is in the `rounding` field), with its
+/// velocity, spin, angle, rounding radius, material and layer as cell data.
+pub fn polygons_vtu(world: &World) -> String {
+    let p = world.polygons();
+    let (mut points, mut offsets, mut outline) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..p.len() {
+        p.world_vertices(i, &mut outline);
+        points.extend(outline.iter().map(|v| [v.x, v.y]));
+        offsets.push(points.len());
+    }
+    let n = points.len();
+    let mut s = String::new();
+    s.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    let _ = writeln!(
+        s,
+        "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{}\">",
+        p.len()
+    );
+    s.push_str("<CellData>\n");
+    let fields: [(&str, usize, Vec<f64>); 6] = [
+        (
+            "velocity",
+            3,
+            p.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect(),
+        ),
+        ("spin", 1, p.omega.clone()),
+        ("angle", 1, p.angle.clone()),
+        ("rounding", 1, (0..p.len()).map(|i| p.rounding(i)).collect()),
+        (
+            "material",
+            1,
+            p.material.iter().map(|&m| m as f64).collect(),
+        ),
+        ("layer", 1, p.layer.iter().map(|&l| l as f64).collect()),
+    ];
+    for (name, comps, values) in &fields {
+        array(
+            &mut s,
+            name,
+            *comps,
+            "Float64",
+            values.iter().map(|v| format!("{v}")),
+        );
+    }
+    s.push_str("</CellData>\n<Points>\n");
+    array(
+        &mut s,
+        "Points",
+        3,
+        "Float64",
+        points.iter().map(|q| format!("{} {} 0", q[0], q[1])),
+    );
+    s.push_str("</Points>\n<Cells>\n");
+    array(
+        &mut s,
+        "connectivity",
+        1,
+        "Int64",
+        (0..n).map(|k| k.to_string()),
+    );
+    array(
+        &mut s,
+        "offsets",
+        1,
+        "Int64",
+        offsets.iter().map(|k| k.to_string()),
+    );
+    array(
+        &mut s,
+        "types",
+        1,
+        "UInt8",
+        (0..p.len()).map(|_| "7".to_string()),
+    );
+    s.push_str("</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    s
+}
+
 /// The walls present now, as line cells (arcs as short chords).
 pub fn walls_vtu(world: &World) -> String {
     let mut points = Vec::new();
@@ -193,6 +273,9 @@ impl VtkSeries {
         if world.active().iter().any(|a| *a) {
             parts.push((format!("walls_{k:06}.vtu"), walls_vtu(world)));
         }
+        if !world.polygons().is_empty() {
+            parts.push((format!("polygons_{k:06}.vtu"), polygons_vtu(world)));
+        }
         if self.contacts && world.contact_count() > 0 {
             parts.push((format!("contacts_{k:06}.vtu"), contacts_vtu(world)));
         }
@@ -208,6 +291,8 @@ impl VtkSeries {
                 0
             } else if name.starts_with("walls") {
                 1
+            } else if name.starts_with("polygons") {
+                3
             } else {
                 2
             };

@@ -3,7 +3,7 @@
 //! `sand.save` and `sand.load` in `runner.rs`.)
 
 use super::args::{Args, api_err, type_of};
-use super::{Ctx, settings, walls};
+use super::{Ctx, polygons, settings, walls};
 use crate::scene::validate::validate;
 use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, WallKind};
 use glam::DVec2;
@@ -222,18 +222,17 @@ fn disc(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         a.req_num("radius")?,
     );
     let material = material_or_default(F, &ctx.scene.borrow(), a.string("material")?)?;
-    let layer = a.uint("layer")?.unwrap_or(0);
+    let m = Motion::read(F, &a)?;
     let d = DiscSpec {
         pos,
         radius,
         material,
         density: a.num("density")?,
-        vel: DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0)),
-        omega: a.num("omega")?.unwrap_or(0.0),
-        angle: a.num("angle")?.unwrap_or(0.0),
-        fixed: a.bool("fixed")?.unwrap_or(false),
-        layer: u32::try_from(layer)
-            .map_err(|_| api_err(format!("{F}: `layer` is too large: {layer}")))?,
+        vel: m.vel,
+        omega: m.omega,
+        angle: m.angle,
+        fixed: m.fixed,
+        layer: m.layer,
         force: None,
         torque: None,
     };
@@ -244,6 +243,36 @@ fn disc(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
     let mut scene = ctx.scene.borrow_mut();
     scene.discs.push(d);
     Ok(disc_count(&scene))
+}
+
+/// The fields a disc and a polygon share: velocity `vx, vy`, spin `omega`, `angle`, `fixed`,
+/// `layer`, with their defaults.
+pub struct Motion {
+    /// Velocity (m/s).
+    pub vel: DVec2,
+    /// Spin (rad/s).
+    pub omega: f64,
+    /// Angle (rad).
+    pub angle: f64,
+    /// Never moves.
+    pub fixed: bool,
+    /// Layer tag.
+    pub layer: u32,
+}
+
+impl Motion {
+    /// Reads them from the arguments `a` of `func`.
+    pub fn read(func: &str, a: &Args) -> mlua::Result<Self> {
+        let layer = a.uint("layer")?.unwrap_or(0);
+        Ok(Self {
+            vel: DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0)),
+            omega: a.num("omega")?.unwrap_or(0.0),
+            angle: a.num("angle")?.unwrap_or(0.0),
+            fixed: a.bool("fixed")?.unwrap_or(false),
+            layer: u32::try_from(layer)
+                .map_err(|_| api_err(format!("{func}: `layer` is too large: {layer}")))?,
+        })
+    }
 }
 
 fn what(func: &str, v: &Value, allowed: &[&str], default: &'static str) -> mlua::Result<String> {
@@ -494,6 +523,7 @@ pub fn register(lua: &Lua, raw: &Table, ctx: &Rc<Ctx>) -> mlua::Result<()> {
     f!("pair", |lua, c, v| pair(c, v));
     f!("materials", none, |lua, c| materials(lua, c));
     f!("disc", |lua, c, v| disc(c, v));
+    f!("polygon", |lua, c, v| polygons::polygon(c, v));
     f!("segment", |lua, c, v| walls::segment(c, v));
     f!("polyline", |lua, c, v| walls::polyline(c, v));
     f!("arc", |lua, c, v| walls::arc(c, v));

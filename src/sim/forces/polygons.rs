@@ -17,7 +17,9 @@
 
 use crate::sim::detect::contact::applied;
 use crate::sim::detect::neighbours::merged;
-use crate::sim::detect::polygons::{PolygonContact, PolygonKey, PolygonPair, PolygonState};
+use crate::sim::detect::polygons::{
+    PolygonContact, PolygonKey, PolygonList, PolygonPair, PolygonState,
+};
 use crate::sim::error::SimError;
 use crate::sim::laws::{LawInput, law};
 use crate::sim::particles::Body;
@@ -76,11 +78,24 @@ impl World {
         result
     }
 
+    /// Every pair of the polygons' list, the list taken out of `st` while it is read.
     fn polygon_pass(&mut self, st: &mut PolygonState, bodies: &[Body]) -> Result<(), SimError> {
+        let list = std::mem::take(&mut st.list);
+        let result = self.polygon_pairs(st, &list, bodies);
+        st.list = list;
+        result
+    }
+
+    /// The pairs of `list`: polygon-polygon, polygon-disc, then each polygon's walls.
+    fn polygon_pairs(
+        &mut self,
+        st: &mut PolygonState,
+        list: &PolygonList,
+        bodies: &[Body],
+    ) -> Result<(), SimError> {
         let slack = st.margin;
         let mut cursor = 0usize;
-        let list = std::mem::take(&mut st.list);
-        let result = (|| {
+        {
             for &[a, b] in &list.pairs {
                 let (a, b) = (a as usize, b as usize);
                 let p = &self.polygons;
@@ -143,9 +158,7 @@ impl World {
                 self.polygon_on_walls(st, a, bodies, &mut cursor)?;
             }
             Ok(())
-        })();
-        st.list = list;
-        result
+        }
     }
 
     /// Polygon `a` against the primitives of `st.candidates`: its points sorted by
@@ -176,7 +189,23 @@ impl World {
         st.wall_points.sort_by_key(|(k, c)| (*k, c.feature));
         // Points in overlap on each wall: the dashpot's count.
         let wall_points = std::mem::take(&mut st.wall_points);
-        let result = (|| {
+        let result = self.wall_pairs(st, a, &wall_points, bodies, cursor);
+        st.wall_points = wall_points;
+        result
+    }
+
+    /// Polygon `a`'s wall points (sorted by primitive and feature), each primitive's as one
+    /// pair, the dashpot's count over its wall.
+    fn wall_pairs(
+        &mut self,
+        st: &mut PolygonState,
+        a: usize,
+        wall_points: &[(u32, PointContact)],
+        bodies: &[Body],
+        cursor: &mut usize,
+    ) -> Result<(), SimError> {
+        let ra = self.polygons.rounding(a);
+        {
             let mut j = 0;
             while j < wall_points.len() {
                 let k = wall_points[j].0;
@@ -198,15 +227,13 @@ impl World {
                     size: ra,
                 };
                 let pts = std::mem::take(&mut st.points);
-                let r = self.pair_points(st, pair, &pts, bodies, cursor, &wall_points);
+                let r = self.pair_points(st, pair, &pts, bodies, cursor, wall_points);
                 st.points = pts;
                 r?;
                 j = end;
             }
             Ok(())
-        })();
-        st.wall_points = wall_points;
-        result
+        }
     }
 
     /// The law at each of one pair's `points`, the history found from the last evaluation
