@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
 use sand::io::{FrameFormat, Frames, series};
-use sand::run::{Goal, run_until};
+use sand::run::{Cuts, Goal, Probing, run_cut};
 use sand::scene::{Scene, SceneError, WallKind, build, build_with, probes, spline, state};
 use sand::sim::probes::Recorder;
 use sand::sim::{Kernel, SimError};
@@ -452,17 +452,25 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         args.until_ratio
             .is_some_and(|x| sand::sim::probes::unbalanced_ratio(w).is_some_and(|r| r < x))
     };
-    let result: Result<_, Failure> = run_until(
+    // Stretches cut only at the samples and frames (the impulses are summed in the step).
+    world.reset_wall_impulse();
+    let periods = [if recorder.is_some() { probe_every } else { 0 }, every];
+    let cuts = Cuts {
+        periods: &periods,
+        origin: 0,
+    };
+    let mut probing = recorder.as_mut().map(|recorder| Probing {
+        recorder,
+        every: probe_every,
+    });
+    let result: Result<_, Failure> = run_cut(
         &mut world,
         steps,
-        1,
+        cuts,
         settled,
         |w, k| {
-            if let Some(r) = &mut recorder {
-                r.after_step(w);
-                if k % probe_every == 0 {
-                    r.sample(w);
-                }
+            if let Some(p) = &mut probing {
+                p.at(w, k);
             }
             if every > 0
                 && k % every == 0

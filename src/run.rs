@@ -1,6 +1,8 @@
-//! The headless run loop shared by `sand run` and tests: steps a world to a goal, calling back
-//! every K steps, and reports what it did.
+//! The run loop shared by `sand run`, the scripts, the GUI's runner and the tests: steps a
+//! world to a goal in long stretches, calling back only where frames and samples fall, and
+//! reports what it did.
 
+use crate::sim::probes::Recorder;
 use crate::sim::{SimError, World};
 use std::time::Instant;
 
@@ -62,6 +64,35 @@ impl std::fmt::Display for Summary {
 /// Steps between two calls of the progress callback.
 pub const PROGRESS_EVERY: u64 = 256;
 
+/// Where a run's stretches of [`World::advance`] end: at the multiples of each period (0:
+/// none) counted from `origin` steps. A period is what the caller does between stretches
+/// (frames, probe samples, a look at a stop flag); the progress calls cut them too.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Cuts<'a> {
+    /// The periods, in steps.
+    pub periods: &'a [u64],
+    /// The step count the periods are counted from: 0 counts them from the run's start,
+    /// [`World::steps`] from the world's first step.
+    pub origin: u64,
+}
+
+impl Cuts<'_> {
+    /// The first cut after `at` (origin-relative), or `u64::MAX`.
+    fn next(&self, at: u64) -> u64 {
+        self.periods
+            .iter()
+            .filter(|&&p| p > 0)
+            .map(|&p| (at / p + 1) * p)
+            .min()
+            .unwrap_or(u64::MAX)
+    }
+
+    /// True when origin-relative `at` ends one of the periods.
+    fn cuts_at(&self, at: u64) -> bool {
+        self.periods.iter().any(|&p| p > 0 && at % p == 0)
+    }
+}
+
 /// Runs `world` for `steps` steps. After each multiple of `every` steps (if `every > 0`) it
 /// calls `on_frame(world, step)`, which may stop the run by returning an error; every
 /// [`PROGRESS_EVERY`] steps and at the end it calls `on_progress(step)`.
@@ -81,21 +112,43 @@ pub fn run_until<E: From<SimError>>(
     world: &mut World,
     steps: u64,
     every: u64,
+    settled: impl FnMut(&World) -> bool,
+    on_frame: impl FnMut(&World, u64) -> Result<(), E>,
+    on_progress: impl FnMut(u64),
+) -> Result<Summary, E> {
+    let cuts = Cuts {
+        periods: &[every],
+        origin: 0,
+    };
+    run_cut(world, steps, cuts, settled, on_frame, on_progress)
+}
+
+/// The stepping loop of every run (`sand run`, `sand script --run`, Lua's `sand.run`, the
+/// GUI's runner): `steps` steps in stretches of [`World::advance`], cut only where `cuts`
+/// falls (then `on_cut(world, step)` is called, `step` counted from the run's start; it may
+/// stop the run by returning an error) and every [`PROGRESS_EVERY`] steps (`on_progress(step)`,
+/// then `settled(world)`, which ends the run early when it holds). What must see every step
+/// (a wall's impulse, [`World::wall_impulse`]) is summed inside the core's pass. The stretches
+/// give the bits of one step at a time.
+pub fn run_cut<E: From<SimError>>(
+    world: &mut World,
+    steps: u64,
+    cuts: Cuts<'_>,
     mut settled: impl FnMut(&World) -> bool,
-    mut on_frame: impl FnMut(&World, u64) -> Result<(), E>,
+    mut on_cut: impl FnMut(&World, u64) -> Result<(), E>,
     mut on_progress: impl FnMut(u64),
 ) -> Result<Summary, E> {
     let start = Instant::now();
     let mut k = 0;
     while k < steps {
-        // To the next frame or progress call, in one stretch ([`World::advance`]).
-        let next = |every: u64| (k / every + 1) * every;
-        let frame = if every > 0 { next(every) } else { u64::MAX };
-        let to = next(PROGRESS_EVERY).min(frame).min(steps);
+        // To the next cut or progress call, in one stretch.
+        let cut = cuts.next(cuts.origin + k).saturating_sub(cuts.origin);
+        let progress = (k / PROGRESS_EVERY + 1) * PROGRESS_EVERY;
+        let to = progress.min(cut).min(steps);
         world.advance(to - k)?;
         k = to;
-        if every > 0 && k % every == 0 {
-            on_frame(world, k)?;
+        if cuts.cuts_at(cuts.origin + k) {
+            on_cut(world, k)?;
         }
         if k % PROGRESS_EVERY == 0 {
             on_progress(k);
@@ -113,4 +166,23 @@ pub fn run_until<E: From<SimError>>(
         contacts: world.contact_count(),
         kinetic_energy: world.discs().kinetic_energy(),
     })
+}
+
+/// A run's probes: sampled every `every` steps (counted as the run's [`Cuts`] count them).
+#[derive(Debug)]
+pub struct Probing<'a> {
+    /// Where the samples go.
+    pub recorder: &'a mut Recorder,
+    /// Steps between two samples (at least 1).
+    pub every: u64,
+}
+
+impl Probing<'_> {
+    /// At the end of a stretch that reached `at` steps (origin-relative): a sample when `at` is
+    /// one of `every`'s multiples, the walls' impulses taken from the World's own sums.
+    pub fn at(&mut self, world: &World, at: u64) {
+        if at % self.every.max(1) == 0 {
+            self.recorder.sample_stretch(world);
+        }
+    }
 }

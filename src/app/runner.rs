@@ -1,10 +1,11 @@
 //! The runner thread: it owns the World, takes commands from the UI over a channel, and
 //! publishes a snapshot every K steps into a latest-wins slot that the UI reads without waiting.
 
+use crate::run::{Cuts, Probing, run_cut};
 use crate::scene::{Scene, probes, state};
 use crate::sim::probes::Recorder;
 use crate::sim::walls::PrimShape;
-use crate::sim::{DVec2, World};
+use crate::sim::{DVec2, SimError, World};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -249,37 +250,41 @@ impl Loop {
         };
         let n = self.budget.map_or(self.interval, |b| b.min(self.interval));
         let start = Instant::now();
-        let mut done = 0;
+        // One stretch of [`World::advance`] cut only at the probes' samples: the loop of
+        // `sand run` ([`crate::run::run_cut`]).
+        let before = w.steps();
         let probing = !self.local.probes.is_empty();
-        if !probing {
-            // Nothing to do between the steps: one stretch ([`World::advance`]).
-            let before = w.steps();
-            let result = w.advance(n);
-            // The step that failed, if one did, is not done.
-            done = w.steps() - before - u64::from(result.is_err());
-            if let Err(e) = result {
-                self.error = Some(e.to_string());
-                self.playing = false;
-            }
-        } else {
-            for _ in 0..n {
-                if let Err(e) = w.step() {
-                    self.error = Some(e.to_string());
-                    self.playing = false;
-                    break;
-                }
-                done += 1;
-                self.local.after_step(w);
-                if w.steps() % self.probe_every == 0 {
-                    self.local.sample(w);
-                }
-            }
-            if !self.local.times.is_empty() {
-                let mut shared = self.probes.lock().expect("probe recorder");
-                shared.times.append(&mut self.local.times);
-                for (to, from) in shared.samples.iter_mut().zip(&mut self.local.samples) {
-                    to.append(from);
-                }
+        let periods = [if probing { self.probe_every } else { 0 }];
+        let cuts = Cuts {
+            periods: &periods,
+            origin: before,
+        };
+        let mut probes = Probing {
+            recorder: &mut self.local,
+            every: self.probe_every,
+        };
+        let result = run_cut::<SimError>(
+            w,
+            n,
+            cuts,
+            |_| false,
+            |w, _| {
+                probes.at(w, w.steps());
+                Ok(())
+            },
+            |_| {},
+        );
+        // The step that failed, if one did, is not done.
+        let done = w.steps() - before - u64::from(result.is_err());
+        if let Err(e) = result {
+            self.error = Some(e.to_string());
+            self.playing = false;
+        }
+        if !self.local.times.is_empty() {
+            let mut shared = self.probes.lock().expect("probe recorder");
+            shared.times.append(&mut self.local.times);
+            for (to, from) in shared.samples.iter_mut().zip(&mut self.local.samples) {
+                to.append(from);
             }
         }
         self.rate = done as f64 / start.elapsed().as_secs_f64().max(1e-9);

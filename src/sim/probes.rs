@@ -163,6 +163,19 @@ impl Recorder {
         }
     }
 
+    /// Takes a sample of every probe at the end of a stretch of [`World::advance`]: the wall
+    /// impulses are the World's own sums ([`World::wall_impulse`], which the run started from
+    /// zero with the recording), the same sums, to the bit, as [`Self::after_step`] after
+    /// every step would make.
+    pub fn sample_stretch(&mut self, world: &World) {
+        for (k, p) in self.probes.iter().enumerate() {
+            if let Probe::WallForce { wall } = p {
+                self.impulse[k] = world.wall_impulse().get(*wall).copied().unwrap_or_default();
+            }
+        }
+        self.sample(world);
+    }
+
     /// Takes a sample of every probe.
     pub fn sample(&mut self, world: &World) {
         self.times.push(world.time);

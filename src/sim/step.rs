@@ -21,6 +21,7 @@
 use crate::sim::error::{Divergence, SimError};
 use crate::sim::integrate::{self, Bounds, Fault};
 use crate::sim::world::World;
+use glam::DVec2;
 use std::time::Instant;
 
 impl World {
@@ -41,6 +42,7 @@ impl World {
         for _ in 0..steps {
             self.drift(kick)?;
             self.evaluate()?;
+            self.add_wall_impulse();
             kick = Some(&bounds);
         }
         self.kick(&bounds)
@@ -60,6 +62,17 @@ impl World {
             t.forces += c.elapsed() - d;
         }
         result
+    }
+
+    /// The walls' impulses grow by this step's loads over the step, `F dt` (a bounce lasts a
+    /// few steps: a probe sampling every K steps must still see each of them).
+    fn add_wall_impulse(&mut self) {
+        let dt = self.settings.dt;
+        let sum = &mut self.scratch.wall_impulse;
+        sum.resize(self.wall_force.len(), DVec2::ZERO);
+        for (j, f) in sum.iter_mut().zip(&self.wall_force) {
+            *j += *f * dt;
+        }
     }
 
     /// Integrate, first half: the second half kick of the step before (with `kick`, checked

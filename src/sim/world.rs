@@ -94,6 +94,10 @@ pub(in crate::sim) struct Scratch {
     pub(in crate::sim) hits: Vec<WallHit>,
     /// The adaptive damping's servo.
     pub(in crate::sim) auto: AutoState,
+    /// Each wall's contact impulse, `sum F dt` over the steps since the last
+    /// [`World::reset_wall_impulse`] (N s): summed inside the step, so that a run can go in
+    /// long stretches and a probe still sees every step's load.
+    pub(in crate::sim) wall_impulse: Vec<DVec2>,
 }
 
 /// Everything the simulation advances. Made by a [`WorldBuilder`]; its state is read through
@@ -236,6 +240,17 @@ impl World {
     /// Resultant contact force on each wall at the last evaluation (N).
     pub fn wall_force(&self) -> &[DVec2] {
         &self.wall_force
+    }
+
+    /// Each wall's contact impulse, `sum F dt` over every step since the world was made or
+    /// [`Self::reset_wall_impulse`] was called (N s); empty before the first step.
+    pub fn wall_impulse(&self) -> &[DVec2] {
+        &self.scratch.wall_impulse
+    }
+
+    /// Starts the walls' impulses ([`Self::wall_impulse`]) from zero.
+    pub fn reset_wall_impulse(&mut self) {
+        self.scratch.wall_impulse.clear();
     }
 
     /// The bodies of the contact loop, with the velocities as they are (no prediction).
