@@ -195,6 +195,13 @@ struct BenchArgs {
     /// Also run LAMMPS (`lmp`, and `mpirun` for two ranks), if installed, on the same pile.
     #[arg(long)]
     lammps: bool,
+    /// Only the tables of issue 19 (users' path against LAMMPS on the pile and the flow,
+    /// `sand run` against the bench, skins, threads, scaling); LAMMPS runs when installed.
+    #[arg(long, conflicts_with = "quick")]
+    issue19: bool,
+    /// With --issue19: steps of the flowing case (default 100,000).
+    #[arg(long, requires = "issue19")]
+    flow_steps: Option<u64>,
     /// Internal: build and run the pile of N discs in this process and print its memory
     /// figures (used by the bench's memory table).
     #[arg(long, hide = true, value_name = "N")]
@@ -217,14 +224,30 @@ fn bench(args: &BenchArgs) -> Result<(), Failure> {
         lammps: args.lammps,
     };
     let start = std::time::Instant::now();
-    let tables = sand::bench::run(opts, |what| eprintln!("bench: {what}…"));
+    let tables = if args.issue19 {
+        let mut o = sand::bench::Issue19::default();
+        if let Some(n) = args.flow_steps {
+            o.flow_steps = n;
+        }
+        if let Some(n) = args.max_n {
+            o.max_n = n;
+        }
+        sand::bench::issue19(o, |what| eprintln!("bench: {what}…"))
+    } else {
+        sand::bench::run(opts, |what| eprintln!("bench: {what}…"))
+    };
+    let flags = if args.quick {
+        " --quick"
+    } else if args.issue19 {
+        " --issue19"
+    } else {
+        ""
+    };
     let header = format!(
-        "# sand bench{}
+        "# sand bench{flags}
 
-Command: `sand bench{}` ({:.0} s on {} cores).
+Command: `sand bench{flags}` ({:.0} s on {} cores).
 ",
-        if args.quick { " --quick" } else { "" },
-        if args.quick { " --quick" } else { "" },
         start.elapsed().as_secs_f64(),
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );

@@ -7,6 +7,7 @@ pub mod race;
 pub mod report;
 mod scaling;
 mod sizes;
+pub mod users;
 
 use report::Table;
 
@@ -19,6 +20,66 @@ pub struct Options {
     pub max_n: usize,
     /// Run LAMMPS too, if installed (`lmp`, and `mpirun` for two ranks).
     pub lammps: bool,
+}
+
+/// What `sand bench --issue19` runs (the figures of issue 19, in one command).
+#[derive(Clone, Copy, Debug)]
+pub struct Issue19 {
+    /// Run LAMMPS beside sand (`lmp`, `mpirun`).
+    pub lammps: bool,
+    /// Steps of the flowing case (the issue's: 100,000).
+    pub flow_steps: u64,
+    /// Steps of the settled pile.
+    pub pile_steps: u64,
+    /// Interleaved runs of the pile per code (the flow runs once: it is not a steady state).
+    pub repeats: usize,
+    /// Largest N of the scaling table.
+    pub max_n: usize,
+}
+
+impl Default for Issue19 {
+    fn default() -> Self {
+        Self {
+            lammps: true,
+            flow_steps: 100_000,
+            pile_steps: 10_000,
+            repeats: 3,
+            max_n: 1_000_000,
+        }
+    }
+}
+
+/// The tables of issue 19: the users' path against LAMMPS (pile and flow, 1 and 2 cores),
+/// `sand run` against the bench, the skins, the threads, the scaling from 1e3 to 1e6.
+pub fn issue19(o: Issue19, mut progress: impl FnMut(&str) + Send) -> Vec<Table> {
+    let pile = pile::reference();
+    let mut tables = Vec::new();
+    progress("users' path against LAMMPS");
+    tables.push(users::race(
+        &pile,
+        &[
+            (users::Case::Pile, o.pile_steps, o.repeats),
+            (users::Case::Flow, o.flow_steps, 1),
+        ],
+        o.lammps,
+    ));
+    progress("sand run against the bench");
+    tables.push(users::run_vs_bench(&pile, o.pile_steps, o.repeats));
+    progress("skins");
+    tables.push(race::with_threads(1, || {
+        users::skins(&pile, &[0.05, 0.1, 0.2, 0.4, 0.7, 1.0], 5_000)
+    }));
+    progress("threads");
+    tables.push(race::threads(&pile, &[10_000, 100_000], 1e8));
+    progress("scaling");
+    let sizes: Vec<usize> = [1_000, 10_000, 100_000, 1_000_000]
+        .into_iter()
+        .filter(|&n| n <= o.max_n)
+        .collect();
+    tables.push(race::with_threads(1, || {
+        scaling::scaling(&pile, &sizes, 1e8)
+    }));
+    tables
 }
 
 /// Runs the bench, calling `progress` with the title of each table as it starts. Every table

@@ -62,17 +62,21 @@ pub fn read_data(path: &Path) -> Option<Pile> {
     })
 }
 
-/// The pile of the data file beside the project (`../shared/bench/lammps/pile_10k.data`), or a
-/// lattice of 10,000 equal discs (1 mm) touching, when the file is not there.
-pub fn reference() -> Pile {
+/// The folder of LAMMPS's inputs and `pile_10k.data`: `shared/bench/lammps` beside the project
+/// (the main checkout) or one level above it (a worktree), if there.
+pub fn shared_dir() -> Option<std::path::PathBuf> {
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for p in [
-        here.join("../shared/bench/lammps/pile_10k.data"),
-        here.join("shared/bench/lammps/pile_10k.data"),
-    ] {
-        if let Some(pile) = read_data(&p) {
-            return pile;
-        }
+    ["../shared", "../../shared", "shared"]
+        .iter()
+        .map(|s| here.join(s).join("bench/lammps"))
+        .find(|p| p.join("pile_10k.data").is_file())
+}
+
+/// The pile of the data file in [`shared_dir`], or a lattice of 10,000 equal discs (1 mm)
+/// touching, when the file is not there.
+pub fn reference() -> Pile {
+    if let Some(pile) = shared_dir().and_then(|d| read_data(&d.join("pile_10k.data"))) {
+        return pile;
     }
     let (n, r) = (100, 1e-3);
     let atoms = (0..10_000)
@@ -116,13 +120,28 @@ impl Pile {
     }
 }
 
+/// LAMMPS's density of the pile's spheres (kg/m^3).
+pub const LAMMPS_DENSITY: f64 = 2500.0;
+
+/// The density that gives a disc of radius `r` (unit thickness, `rho pi r^2`) the mass of
+/// LAMMPS's sphere of that radius, `2500 * 4/3 pi r^3`: `2500 * 4/3 r` (kg/m^3). With it the
+/// two codes integrate the same masses (the pile of the data file is then LAMMPS's settled
+/// pile for sand too: the same weights on the same springs); the inertia stays a disc's,
+/// `m r^2 / 2` against the sphere's `2/5 m r^2`.
+pub fn matched_density(r: f64) -> f64 {
+    LAMMPS_DENSITY * 4.0 / 3.0 * r
+}
+
 /// The sand scene of a pile: LAMMPS's law (kn 1e5 N/m, kt 2/7 kn, restitution 0.5, friction
-/// 0.5, dt 1e-6 s), density 2500 (a disc's mass here, a sphere's in LAMMPS), floor and side
+/// 0.5, dt 1e-6 s), each disc of LAMMPS's sphere's mass ([`matched_density`]), floor and side
 /// walls. `edit` adjusts the JSON (terms on and off).
 pub fn scene(atoms: &[Atom], width: f64, edit: impl FnOnce(&mut Value)) -> Scene {
     let discs: Vec<Value> = atoms
         .iter()
-        .map(|a| json!({"pos": [a.x, a.y], "radius": a.r, "material": "grain"}))
+        .map(|a| {
+            json!({"pos": [a.x, a.y], "radius": a.r, "material": "grain",
+                   "density": matched_density(a.r)})
+        })
         .collect();
     let mut v = json!({
         "version": 1, "gravity": [0.0, -9.81],
@@ -157,7 +176,7 @@ pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
             omega: 0.0,
             angle: 0.0,
             radius: a.r,
-            density: 2500.0,
+            density: matched_density(a.r),
             material: 0,
             fixed: false,
             layer: 0,
@@ -178,4 +197,31 @@ pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
     .walls(empty.walls().to_vec())
     .build()
     .expect("the pile builds")
+}
+
+/// The flowing case: the pile with its right wall gone (a collapse: the discs run out along
+/// the floor, lists are rebuilt, contacts made and broken). LAMMPS's twin opens its box to
+/// 1 m and drops the upper x wall.
+pub fn flow_scene(atoms: &[Atom], width: f64) -> Scene {
+    scene(atoms, width, |v| {
+        let walls = v["walls"].as_array_mut().expect("the pile's walls");
+        walls.truncate(2);
+    })
+}
+
+/// The run-out of a world's discs: the farthest point of any disc along x (m).
+pub fn front(w: &World) -> f64 {
+    let d = w.discs();
+    (0..d.len())
+        .map(|i| d.pos[i].x + d.radius[i])
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The translational kinetic energy of a world's discs (J): what LAMMPS's `ke` counts.
+pub fn translational_energy(w: &World) -> f64 {
+    let d = w.discs();
+    (0..d.len())
+        .filter(|&i| !d.is_fixed(i))
+        .map(|i| 0.5 * d.mass[i] * d.vel[i].length_squared())
+        .fold(0.0, |a, b| a + b)
 }

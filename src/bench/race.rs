@@ -2,10 +2,9 @@
 
 use super::pile::{self, Pile};
 use super::report::{Table, num};
-use super::scaling::{steps_for, throughput};
+use super::scaling::{Rate, steps_for, throughput};
 use crate::sim::World;
 use crate::sim::detect::Broad;
-use std::path::Path;
 use std::process::Command;
 
 /// Runs `f` on a rayon pool of `threads` threads.
@@ -18,7 +17,7 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T 
 }
 
 /// Every position, velocity and spin of a world, as bits.
-fn bits(w: &World) -> Vec<u64> {
+pub(super) fn bits(w: &World) -> Vec<u64> {
     let d = w.discs();
     (0..d.len())
         .flat_map(|i| [d.pos[i].x, d.pos[i].y, d.vel[i].x, d.vel[i].y, d.omega[i]])
@@ -36,34 +35,60 @@ fn pile_run(pile: &Pile, n: usize, steps: u64, threads: usize) -> (f64, Vec<u64>
     })
 }
 
-/// One thread against two, with the states compared to the bit.
+/// One thread against two, with the states compared to the bit: a world on a pool of one
+/// thread and one on a pool of two, their timed blocks interleaved (so that a change of the
+/// machine's load hits both alike), after a warm-up of a tenth of the steps.
 pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut t = Table::new(
         "Threads: one against two",
-        "the settled pile; the same steps on a pool of one thread and of two; each thread adds \
-         the pair forces of its part of the list to its own discs, and the discs at the cut get \
-         theirs afterwards, each in the list's order, so the final positions, velocities and \
-         spins must be identical to the bit",
+        "the settled pile; the same steps on a pool of one thread and of two, in seven \
+         interleaved blocks (median [min - max]); each thread adds the pair forces of its part \
+         of the list to its own discs, and the discs at the cut get theirs afterwards, each in \
+         the list's order, so the final positions, velocities and spins must be identical to \
+         the bit",
         &[
             "N",
             "steps",
             "1 thread particle-steps/s",
             "2 threads particle-steps/s",
-            "speed-up",
+            "speed-up (medians)",
             "identical to the bit",
         ],
     );
+    let pools = [1, 2].map(|k| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .expect("a thread pool")
+    });
+    const BLOCKS: usize = 7;
     for &n in sizes {
         let steps = steps_for(n, budget);
-        let (one, a) = pile_run(pile, n, steps, 1);
-        let (two, b) = pile_run(pile, n, steps, 2);
+        let (atoms, width) = pile.sized(n);
+        let mut worlds = pools
+            .each_ref()
+            .map(|p| p.install(|| pile::world_direct(&atoms, width, Broad::Nbs)));
+        let warm = (steps / 10).max(2);
+        for (w, p) in worlds.iter_mut().zip(&pools) {
+            p.install(|| w.advance(warm)).expect("the pile runs");
+        }
+        let per_block = (steps as usize).div_ceil(BLOCKS).max(1) as u64;
+        let mut rates: [Vec<f64>; 2] = Default::default();
+        for _ in 0..BLOCKS {
+            for (k, (w, p)) in worlds.iter_mut().zip(&pools).enumerate() {
+                let start = std::time::Instant::now();
+                p.install(|| w.advance(per_block)).expect("the pile runs");
+                rates[k].push(n as f64 * per_block as f64 / start.elapsed().as_secs_f64());
+            }
+        }
+        let [one, two] = rates.map(Rate::of);
         t.row(vec![
             n.to_string(),
-            steps.to_string(),
-            num(one),
-            num(two),
-            format!("{:.2}", two / one),
-            (a == b).to_string(),
+            (warm + per_block * BLOCKS as u64).to_string(),
+            one.to_string(),
+            two.to_string(),
+            format!("{:.2}", two.median / one.median),
+            (bits(&worlds[0]) == bits(&worlds[1])).to_string(),
         ]);
     }
     t
@@ -89,7 +114,12 @@ pub fn lammps(pile: &Pile, steps: u64, run_lammps: bool) -> Table {
     let n = pile.atoms.len().min(10_000);
     let sand: Vec<f64> = [1, 2].map(|k| pile_run(pile, n, steps, k).0).to_vec();
     let lmp: Vec<Option<f64>> = [1, 2]
-        .map(|k| run_lammps.then(|| run_lmp(steps, k)).flatten())
+        .map(|k| {
+            run_lammps
+                .then(|| super::users::lammps_run(super::users::Case::Pile, steps, k))
+                .flatten()
+                .map(|o| o.rate)
+        })
         .to_vec();
     for (k, rate) in sand.iter().enumerate() {
         let ratio = lmp[k].map_or_else(
@@ -126,51 +156,6 @@ pub fn lammps(pile: &Pile, steps: u64, run_lammps: bool) -> Table {
         ]);
     }
     t
-}
-
-/// Runs LAMMPS on `ranks` ranks over `steps` steps of the pile of `pile_10k.data`; `None`
-/// without `lmp` (or `mpirun` for two ranks).
-fn run_lmp(steps: u64, ranks: usize) -> Option<f64> {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/bench/lammps");
-    let dir = std::env::temp_dir().join(format!("sand-lammps-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).ok()?;
-    std::fs::copy(src.join("pile_10k.data"), dir.join("pile_10k.data")).ok()?;
-    let input = std::fs::read_to_string(src.join("in.bench_10k"))
-        .ok()?
-        .replace(
-            "read_restart    pile_10k.rst",
-            "dimension 2\nunits si\natom_style sphere\nboundary f f p\nread_data pile_10k.data",
-        );
-    std::fs::write(dir.join("in.side"), input).ok()?;
-    let lmp_args = ["lmp", "-in", "in.side", "-log", "none", "-var", "nbench"];
-    let mut cmd = if ranks == 1 {
-        Command::new("lmp")
-    } else {
-        let mut c = Command::new("mpirun");
-        c.args([
-            "--allow-run-as-root",
-            "--oversubscribe",
-            "-np",
-            &ranks.to_string(),
-        ])
-        .arg("lmp");
-        c
-    };
-    let out = cmd
-        .args(&lmp_args[1..])
-        .arg(steps.to_string())
-        .current_dir(&dir)
-        .output()
-        .ok()?;
-    let _ = std::fs::remove_dir_all(&dir);
-    let text = String::from_utf8_lossy(&out.stdout);
-    // "Loop time of T on P procs for S steps with A atoms"
-    let line = text.lines().rev().find(|l| l.starts_with("Loop time of"))?;
-    let f: Vec<&str> = line.split_whitespace().collect();
-    let secs: f64 = f.get(3)?.parse().ok()?;
-    let done: f64 = f.get(8)?.parse().ok()?;
-    let atoms: f64 = f.get(11)?.parse().ok()?;
-    Some(atoms * done / secs)
 }
 
 /// A field of /proc/self/status in bytes (`VmRSS`, `VmHWM`).

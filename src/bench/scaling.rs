@@ -9,23 +9,84 @@ use crate::sim::detect::Broad;
 use crate::sim::detect::{Candidates, DetectInput, Nbs, brute_force};
 use std::time::Instant;
 
-/// Timed blocks per throughput figure; the median block is reported.
-const BLOCKS: u64 = 5;
+/// Timed blocks per throughput figure; the median block is reported, with the spread.
+const BLOCKS: u64 = 7;
 
-/// Runs `steps` steps (after 2 of warm-up) in five timed blocks and returns the median
-/// block's particle-steps per second.
-pub(super) fn throughput(w: &mut World, steps: u64) -> f64 {
-    w.advance(2).expect("the pile runs");
+/// A throughput measured several times: the median and the spread (particle-steps/s).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rate {
+    /// The median.
+    pub median: f64,
+    /// The slowest.
+    pub min: f64,
+    /// The fastest.
+    pub max: f64,
+    /// How many figures.
+    pub count: usize,
+}
+
+impl Rate {
+    /// The median and spread of `rates` (NaN when empty).
+    pub fn of(mut rates: Vec<f64>) -> Self {
+        rates.sort_by(f64::total_cmp);
+        let n = rates.len();
+        if n == 0 {
+            return Self {
+                median: f64::NAN,
+                min: f64::NAN,
+                max: f64::NAN,
+                count: 0,
+            };
+        }
+        let median = if n % 2 == 1 {
+            rates[n / 2]
+        } else {
+            0.5 * (rates[n / 2 - 1] + rates[n / 2])
+        };
+        Self {
+            median,
+            min: rates[0],
+            max: rates[n - 1],
+            count: n,
+        }
+    }
+}
+
+impl std::fmt::Display for Rate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.count == 0 {
+            return write!(f, "-");
+        }
+        write!(
+            f,
+            "{} [{} - {}]",
+            num(self.median),
+            num(self.min),
+            num(self.max)
+        )
+    }
+}
+
+/// Runs `steps` steps in [`BLOCKS`] timed blocks after a warm-up of a tenth of them (at least
+/// 2 steps: caches, the thread pool, the first list sift), and returns the blocks' median and
+/// spread of particle-steps per second.
+pub(super) fn rate(w: &mut World, steps: u64) -> Rate {
+    w.advance((steps / 10).max(2)).expect("the pile runs");
     let per_block = steps.div_ceil(BLOCKS).max(1);
-    let mut rates: Vec<f64> = (0..BLOCKS)
-        .map(|_| {
-            let start = Instant::now();
-            w.advance(per_block).expect("the pile runs");
-            w.discs().len() as f64 * per_block as f64 / start.elapsed().as_secs_f64()
-        })
-        .collect();
-    rates.sort_by(f64::total_cmp);
-    rates[rates.len() / 2]
+    Rate::of(
+        (0..BLOCKS)
+            .map(|_| {
+                let start = Instant::now();
+                w.advance(per_block).expect("the pile runs");
+                w.discs().len() as f64 * per_block as f64 / start.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
+}
+
+/// [`rate`]'s median.
+pub(super) fn throughput(w: &mut World, steps: u64) -> f64 {
+    rate(w, steps).median
 }
 
 /// Steps for about `budget` particle-steps, at least 10.
@@ -38,7 +99,7 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut t = Table::new(
         "Scaling: the settled pile at growing N (one thread)",
         &format!(
-            "pile from {}; LAMMPS's law, dt = 1e-6 s; the median of five timed blocks; ns per \
+            "pile from {}; LAMMPS's law, dt = 1e-6 s; a warm-up of a tenth of the steps, then the median [min - max] of seven timed blocks; ns per \
              particle-step split by phase (detection is the neighbour list's rebuilds); \
              pairs/disc is the length of the neighbour list (skin 0.1 of the mean diameter)",
             pile.source
@@ -46,7 +107,7 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
         &[
             "N",
             "steps",
-            "particle-steps/s",
+            "particle-steps/s median [min - max]",
             "ns/particle-step",
             "relative to the smallest N",
             "detection ns",
@@ -61,9 +122,11 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     for &n in sizes {
         let (atoms, width) = pile.sized(n);
         let mut w = pile::world_direct(&atoms, width, Broad::Nbs);
-        let steps = steps_for(n, budget);
+        // At least 100 steps: the 1e6 row timed over 30 was not a figure that repeats.
+        let steps = steps_for(n, budget).max(100);
         w.timing = Some(PhaseTimes::default());
-        let rate = throughput(&mut w, steps);
+        let spread = rate(&mut w, steps);
+        let rate = spread.median;
         let p = w.timing.unwrap_or_default();
         let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * w.steps() as f64);
         let ns = 1e9 / rate;
@@ -71,7 +134,7 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
         t.row(vec![
             n.to_string(),
             steps.to_string(),
-            num(rate),
+            spread.to_string(),
             num(ns),
             format!("{:.2}", ns / b),
             num(per(p.detection)),
