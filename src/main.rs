@@ -202,6 +202,9 @@ struct BenchArgs {
     /// With --issue19: steps of the flowing case (default 100,000).
     #[arg(long, requires = "issue19")]
     flow_steps: Option<u64>,
+    /// With --issue19: steps of the settled pile's runs (default 10,000).
+    #[arg(long, requires = "issue19")]
+    pile_steps: Option<u64>,
     /// Internal: build and run the pile of N discs in this process and print its memory
     /// figures (used by the bench's memory table).
     #[arg(long, hide = true, value_name = "N")]
@@ -231,6 +234,9 @@ fn bench(args: &BenchArgs) -> Result<(), Failure> {
         }
         if let Some(n) = args.max_n {
             o.max_n = n;
+        }
+        if let Some(n) = args.pile_steps {
+            o.pile_steps = n;
         }
         sand::bench::issue19(o, |what| eprintln!("bench: {what}…"))
     } else {
@@ -300,6 +306,10 @@ struct RunArgs {
     /// Run this many steps.
     #[arg(long)]
     steps: Option<u64>,
+    /// Build the neighbour list with the scene's neighbour_skin alone (by default the skin
+    /// grows from it where the discs move fast; the bits are the same, only the cost changes).
+    #[arg(long)]
+    fixed_skin: bool,
     /// Stop early once the unbalanced-force ratio (mean net force over mean contact force)
     /// is below this (looked at every 256 steps); --time or --steps bound the run.
     #[arg(long, value_name = "X")]
@@ -409,6 +419,7 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         SceneError::Sim(SimError::Diverged(d)) => Failure::Diverged(anyhow::anyhow!("{name}: {d}")),
         e => Failure::BadInput(anyhow::anyhow!("{name}: {e}")),
     })?;
+    world.set_fixed_skin(args.fixed_skin);
     for (k, w) in scene.walls.iter().enumerate() {
         if w.kind == WallKind::Spline {
             let at = format!("walls[{k}]");
@@ -583,6 +594,7 @@ fn script(args: &ScriptArgs) -> Result<(), Failure> {
         time: args.time,
         steps: args.steps,
         until_ratio: None,
+        fixed_skin: false,
         final_state: args.final_state.clone(),
         every: None,
         out: None,

@@ -18,6 +18,12 @@ pub struct Atom {
     pub y: f64,
     /// Radius.
     pub r: f64,
+    /// Velocity x (m/s), as LAMMPS left it (0 for a lattice).
+    pub vx: f64,
+    /// Velocity y (m/s).
+    pub vy: f64,
+    /// Spin about z (rad/s).
+    pub w: f64,
 }
 
 /// The settled pile: discs and box width.
@@ -31,29 +37,52 @@ pub struct Pile {
     pub source: String,
 }
 
-/// Reads LAMMPS's `Atoms # sphere` rows (id type diameter density x y z ...).
+/// Reads LAMMPS's `Atoms # sphere` rows (id type diameter density x y z ...) and the
+/// `Velocities` rows (id vx vy vz wx wy wz) of a data file: the pile as LAMMPS left it.
 pub fn read_data(path: &Path) -> Option<Pile> {
     let text = std::fs::read_to_string(path).ok()?;
     let mut width = None;
-    let mut atoms = Vec::new();
-    let mut in_atoms = false;
+    let mut atoms: Vec<(u64, Atom)> = Vec::new();
+    let mut velocities = std::collections::HashMap::new();
+    let mut section = "";
     for line in text.lines() {
         let f: Vec<&str> = line.split_whitespace().collect();
         if line.contains("xlo xhi") {
             width = Some(f[1].parse::<f64>().ok()? - f[0].parse::<f64>().ok()?);
         } else if line.starts_with("Atoms") {
-            in_atoms = true;
-        } else if in_atoms && f.len() >= 7 {
+            section = "atoms";
+        } else if line.starts_with("Velocities") {
+            section = "velocities";
+        } else if f
+            .first()
+            .is_some_and(|w| w.starts_with(char::is_alphabetic))
+        {
+            section = "";
+        } else if section == "atoms" && f.len() >= 7 {
             let d: f64 = f[2].parse().ok()?;
-            atoms.push(Atom {
+            let atom = Atom {
                 x: f[4].parse().ok()?,
                 y: f[5].parse().ok()?,
                 r: 0.5 * d,
-            });
-        } else if in_atoms && !atoms.is_empty() && !line.trim().is_empty() {
-            break;
+                vx: 0.0,
+                vy: 0.0,
+                w: 0.0,
+            };
+            atoms.push((f[0].parse().ok()?, atom));
+        } else if section == "velocities" && f.len() >= 7 {
+            let v: Vec<f64> = f[1..7].iter().filter_map(|x| x.parse().ok()).collect();
+            if v.len() == 6 {
+                velocities.insert(f[0].parse::<u64>().ok()?, (v[0], v[1], v[5]));
+            }
         }
     }
+    let mut atoms: Vec<Atom> = atoms
+        .into_iter()
+        .map(|(id, a)| {
+            let (vx, vy, w) = velocities.get(&id).copied().unwrap_or_default();
+            Atom { vx, vy, w, ..a }
+        })
+        .collect();
     atoms.sort_by(|a, b| a.y.total_cmp(&b.y));
     Some(Pile {
         atoms,
@@ -87,6 +116,9 @@ pub fn reference() -> Pile {
                 x: r + 2.0 * r * i as f64 + shift,
                 y: r + j as f64 * 3f64.sqrt() * r,
                 r,
+                vx: 0.0,
+                vy: 0.0,
+                w: 0.0,
             }
         })
         .collect();
@@ -140,7 +172,7 @@ pub fn scene(atoms: &[Atom], width: f64, edit: impl FnOnce(&mut Value)) -> Scene
         .iter()
         .map(|a| {
             json!({"pos": [a.x, a.y], "radius": a.r, "material": "grain",
-                   "density": matched_density(a.r)})
+                   "density": matched_density(a.r), "vel": [a.vx, a.vy], "omega": a.w})
         })
         .collect();
     let mut v = json!({
@@ -172,8 +204,8 @@ pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
     for a in atoms {
         discs.push(DiscInit {
             pos: DVec2::new(a.x, a.y),
-            vel: DVec2::ZERO,
-            omega: 0.0,
+            vel: DVec2::new(a.vx, a.vy),
+            omega: a.w,
             angle: 0.0,
             radius: a.r,
             density: matched_density(a.r),

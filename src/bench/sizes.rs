@@ -36,6 +36,9 @@ pub fn shelf_packing(n: usize, ratio: f64, seed: u64) -> (Vec<Atom>, f64) {
             x: x + r,
             y: floor + r,
             r,
+            vx: 0.0,
+            vy: 0.0,
+            w: 0.0,
         });
         x += 2.0 * r;
         tallest = tallest.max(r);

@@ -93,7 +93,8 @@ pub fn sand_run(scene: &Path, steps: u64, threads: usize) -> Option<Outcome> {
 }
 
 /// LAMMPS's input for a case: `in.bench_10k` reading the data file in place of the restart,
-/// with the front (`max(x + radius)`) and `ke` printed at the end; the flow opens the box to
+/// with the front (`max(x + radius)`, through `property/atom`: this LAMMPS's atom variables
+/// know no `radius`) and `ke` printed at the end; the flow opens the box to
 /// 1 m (and its top to 0.5 m, where no disc goes) and drops the upper x wall.
 fn lammps_input(src: &Path, case: Case) -> Option<String> {
     let deck = std::fs::read_to_string(src.join("in.bench_10k")).ok()?;
@@ -104,7 +105,8 @@ fn lammps_input(src: &Path, case: Case) -> Option<String> {
         )
         .replace(
             "thermo_style    custom step atoms ke cpu",
-            "variable        xr atom x+radius\ncompute         front all reduce max v_xr\n\
+            "compute         rad all property/atom radius\nvariable        xr atom x+c_rad\n\
+             compute         front all reduce max v_xr\n\
              thermo_style    custom step atoms ke c_front cpu",
         );
     Some(match case {

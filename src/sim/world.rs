@@ -284,9 +284,11 @@ impl World {
         // Taken out while the world is read.
         let mut neighbours = std::mem::take(&mut self.neighbours);
         let (d, pairs) = (&self.discs, &self.pairs);
+        // Up to a largest diameter where the discs move fast.
+        let skin = neighbours.skin_for(self.settings.skin, 2.0 * self.scratch.max_radius);
         neighbours.rebuild(
             &self.detect_input(margin),
-            self.settings.skin,
+            skin,
             self.settings.broad,
             |i, j| {
                 let (i, j) = (i as usize, j as usize);
@@ -294,6 +296,18 @@ impl World {
             },
         );
         self.neighbours = neighbours;
+    }
+
+    /// Builds the Verlet list with the setting's skin alone (`true`), or with the skin adapted
+    /// to the discs' motion (`false`, the default; [`Neighbours::skin_for`]). The bits of a
+    /// run are the same either way; only its cost changes.
+    pub fn set_fixed_skin(&mut self, fixed: bool) {
+        self.neighbours.fixed_skin = fixed;
+    }
+
+    /// The skin of the Verlet list's last build (m).
+    pub fn list_skin(&self) -> f64 {
+        self.neighbours.skin
     }
 
     /// Marks the Verlet list out of date: the next step rebuilds it.

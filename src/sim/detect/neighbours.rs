@@ -224,6 +224,14 @@ fn may_close(closing: f64, margin: f64, cutoff: f64) -> bool {
     closing + margin > cutoff
 }
 
+/// The steps a list should serve before the discs' motion forces a rebuild: the adaptive
+/// skin is `2 SKIN_STEPS v`, `v` the largest displacement of a disc in the last step (a list
+/// lasts until a disc may have crossed half its skin). A rebuild costs some ten steps' pair
+/// loop per disc, and a wider skin lists more pairs (each sift reads them all): at 40 steps
+/// a rebuild adds a few percent to a step, where a fixed skin of 0.1 diameter rebuilt a
+/// discharging silo every few steps.
+pub const SKIN_STEPS: f64 = 40.0;
+
 /// Which broad phase builds the list.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Broad {
@@ -253,6 +261,11 @@ pub struct Neighbours {
     pub(crate) builds: u64,
     /// The links near contact, for the four-lane kernel.
     pub(crate) near: Near,
+    /// The skin of the last build (m): the setting's, or more where the discs move fast
+    /// ([`Neighbours::skin_for`]).
+    pub(crate) skin: f64,
+    /// True to build with the setting's skin alone (the bench's fixed skins).
+    pub(crate) fixed_skin: bool,
     cand: Candidates,
     nbs: Nbs,
     hgrid: HGrid,
@@ -290,6 +303,18 @@ impl Neighbours {
         !self.valid
             || may_close(2.0 * self.travel, margin, self.cutoff)
             || may_close(self.travel + self.wall_travel, margin, self.cutoff)
+    }
+
+    /// The skin of a build now (m): `base` (the setting) where the discs are slow, up to `cap`
+    /// where they move fast enough to cross it in fewer than [`SKIN_STEPS`] steps; `base`
+    /// alone when it is 0 (detection every step) or the skin is fixed. The skin decides which
+    /// pairs are listed, never a force: every listed pair is checked against the step's
+    /// margin, so the contacts and the bits are the same whatever it is.
+    pub fn skin_for(&self, base: f64, cap: f64) -> f64 {
+        if self.fixed_skin || base <= 0.0 {
+            return base;
+        }
+        (2.0 * SKIN_STEPS * self.near.last_travel).clamp(base, cap.max(base))
     }
 
     /// Counts a step in which no disc moved more than `travel`.
@@ -339,6 +364,7 @@ impl Neighbours {
         }
         std::mem::swap(&mut self.walls, &mut self.cand.walls);
         self.cutoff = cutoff;
+        self.skin = skin;
         self.travel = 0.0;
         self.wall_travel = 0.0;
         self.valid = true;
