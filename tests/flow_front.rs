@@ -29,16 +29,14 @@ fn flow(eps: f64) -> (f64, f64) {
 
 /// Front (m) and translational kinetic energy (J) after [`STEPS`], as this code gives them
 /// now (commit of issue 19's bench; after 0.1 s sand and LAMMPS agree on both within 1%).
-const FRONT: f64 = 0.246_765_221;
+const FRONT: f64 = 0.246_595_322;
 /// See [`FRONT`].
-const KINETIC: f64 = 8.130_547e-4;
+const KINETIC: f64 = 8.027_567e-4;
 
 /// The collapse is chaotic: a change of the discs' positions at the level of rounding (what
-/// any reordering of a sum does) moved the front by up to 1.6e-4 m and the energy by up to
-/// 1.7% in [`sensitivity_to_rounding`] (scales 1 +- 1e-15, 1 + 3e-15). The bounds are about
-/// four and three times those: what speed work may move without a change of physics; a
-/// change of the law, the masses or the integration moves them by far more (the heavier
-/// discs of the old bench ran out another way entirely).
+/// any reordering of a sum does) moved the front by up to 2.0e-4 m and the energy by up to
+/// 1.7% in [`sensitivity_to_rounding`] (scales 1 +- 1e-15, 1 + 3e-15, two sets of runs). The
+/// bounds are about three times those: what speed work may move without a change of physics.
 const FRONT_TOLERANCE_M: f64 = 6e-4;
 /// See [`FRONT_TOLERANCE_M`].
 const KINETIC_TOLERANCE: f64 = 0.05;

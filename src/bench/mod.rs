@@ -53,9 +53,10 @@ impl Default for Issue19 {
 /// `sand run` against the bench, the skins, the threads, the scaling from 1e3 to 1e6.
 pub fn issue19(o: Issue19, mut progress: impl FnMut(&str) + Send) -> Vec<Table> {
     let pile = pile::reference();
-    // The skins' runs a twentieth of the flow's; the threads' and scaling's budget of
-    // particle-steps that of the pile's run (1e8 by default: the 1e6 row over 100 steps).
-    let skin_steps = (o.flow_steps / 20).max(100);
+    // The skins' runs from 0.04 s of flow, 5,000 steps each with the defaults; the threads'
+    // and scaling's budget of particle-steps that of the pile's run (1e8 by default: the 1e6
+    // row over 100 steps).
+    let (skin_warm, skin_steps) = (o.flow_steps * 2 / 5, (o.flow_steps / 20).max(100));
     let budget = o.pile_steps as f64 * 1e4;
     let mut tables = Vec::new();
     progress("users' path against LAMMPS");
@@ -71,7 +72,12 @@ pub fn issue19(o: Issue19, mut progress: impl FnMut(&str) + Send) -> Vec<Table> 
     tables.push(users::run_vs_bench(&pile, o.pile_steps, o.repeats));
     progress("skins");
     tables.push(race::with_threads(1, || {
-        users::skins(&pile, &[0.05, 0.1, 0.2, 0.4, 0.7, 1.0], skin_steps)
+        users::skins(
+            &pile,
+            &[0.05, 0.1, 0.2, 0.4, 0.7, 1.0],
+            skin_warm,
+            skin_steps,
+        )
     }));
     progress("threads");
     tables.push(race::threads(&pile, &[10_000, 100_000], budget));

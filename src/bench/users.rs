@@ -364,64 +364,90 @@ pub fn silo_scene(pile: &Pile) -> Scene {
     })
 }
 
-/// The cost of each fixed skin on the pile, the collapse and the silo's discharge (one thread,
-/// in this process): the skin changes the list, not the forces, so each case's end state
-/// must be the same to the bit whatever the skin.
-pub fn skins(pile: &Pile, skins: &[f64], steps: u64) -> Table {
+/// The cost of each fixed skin, and of the adapted one, on the pile, the collapse and the
+/// silo's discharge (one thread, in this process). The collapse and the discharge are first
+/// run `warm` steps (to where they flow); each skin then runs `steps` from a copy of that
+/// state. The skin changes the list, not the forces: each case's end state must be the same to
+/// the bit whatever the skin.
+pub fn skins(pile: &Pile, skins: &[f64], warm: u64, steps: u64) -> Table {
     let mut t = Table::new(
-        "Neighbour skin: cost per particle-step for fixed skins",
+        "Neighbour skin: fixed skins against the adapted one",
         &format!(
-            "one thread, {steps} steps of each case from its start (the flow and the silo from \
-             rest: the first steps of a collapse and a discharge); the skin as a fraction of \
-             the mean diameter (the scene's neighbour_skin; the default is 0.1); one timed run \
-             each, the cases interleaved; the end states compared to the bit across skins"
+            "one thread; the collapse and the silo first run {warm} steps from rest (untimed), \
+             then each skin runs {steps} steps from a copy of that state (the pile from its \
+             start); the skin as a fraction of the mean diameter (scene: neighbour_skin, \
+             default 0.1); 'adapted' starts from 0.1 and grows where the discs would cross it \
+             in under 200 steps (up to a largest diameter); one timed run each; the end \
+             states compared to the bit across skins"
         ),
         &[
             "case",
             "skin / mean diameter",
             "ns/particle-step",
-            "relative to the best skin",
+            "relative to the best fixed skin",
             "list builds",
-            "same bits as the first skin",
+            "last skin / mean diameter",
+            "same bits as the first",
         ],
     );
     let cases = [
-        ("settled pile", Case::Pile.scene(pile)),
-        ("collapse", Case::Flow.scene(pile)),
-        ("silo discharge", silo_scene(pile)),
+        ("settled pile", Case::Pile.scene(pile), 0),
+        ("collapse", Case::Flow.scene(pile), warm),
+        ("silo discharge", silo_scene(pile), warm),
     ];
-    // [case][skin] = (ns, builds, bits)
-    let mut out: Vec<Vec<(f64, u64, Vec<u64>)>> = vec![Vec::new(); cases.len()];
-    for &skin in skins {
-        for (k, (_, scene)) in cases.iter().enumerate() {
-            let mut s = scene.clone();
-            s.settings.neighbour_skin = skin;
-            let Ok(mut w) = build(&s) else {
-                out[k].push((f64::NAN, 0, Vec::new()));
-                continue;
-            };
-            let start = std::time::Instant::now();
+    for (name, scene, warm) in cases {
+        let Ok(mut start) = build(&scene) else {
+            continue;
+        };
+        if start.advance(warm).is_err() {
+            continue;
+        }
+        let d = start.discs();
+        let mean = 2.0 * d.radius.iter().sum::<f64>() / d.len().max(1) as f64;
+        // (label, skin, fixed)
+        let mut configs: Vec<(String, f64, bool)> =
+            skins.iter().map(|&s| (format!("{s}"), s, true)).collect();
+        configs.push(("adapted (from 0.1)".into(), 0.1, false));
+        let mut rows = Vec::new();
+        let mut first: Option<Vec<u64>> = None;
+        for (label, skin, fixed) in configs {
+            let mut w = start.clone();
+            w.set_skin(skin * mean);
+            w.set_fixed_skin(fixed);
+            let builds = w.neighbours().builds();
+            let clock = std::time::Instant::now();
             let ok = w.advance(steps).is_ok();
-            let secs = start.elapsed().as_secs_f64();
+            let secs = clock.elapsed().as_secs_f64();
             let ns = if ok {
                 secs * 1e9 / (w.discs().len() as f64 * steps as f64)
             } else {
                 f64::NAN
             };
-            out[k].push((ns, w.neighbours().builds(), super::race::bits(&w)));
+            let bits = super::race::bits(&w);
+            let same = first.get_or_insert_with(|| bits.clone()) == &bits;
+            rows.push((
+                label,
+                fixed,
+                ns,
+                w.neighbours().builds() - builds,
+                w.list_skin() / mean,
+                same,
+            ));
         }
-    }
-    for (k, (name, _)) in cases.iter().enumerate() {
-        let best = out[k].iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
-        for (j, &skin) in skins.iter().enumerate() {
-            let (ns, builds, bits) = &out[k][j];
+        let best = rows
+            .iter()
+            .filter(|r| r.1)
+            .map(|r| r.2)
+            .fold(f64::INFINITY, f64::min);
+        for (label, _, ns, builds, last, same) in rows {
             t.row(vec![
                 name.to_string(),
-                format!("{skin}"),
-                num(*ns),
+                label,
+                num(ns),
                 format!("{:.2}", ns / best),
                 builds.to_string(),
-                (*bits == out[k][0].2).to_string(),
+                format!("{last:.3}"),
+                same.to_string(),
             ]);
         }
     }

@@ -305,6 +305,13 @@ impl World {
         self.neighbours.fixed_skin = fixed;
     }
 
+    /// Sets the Verlet list's skin (m; the setting, the floor of the adapted skin) and marks
+    /// the list out of date. The bits of the run are the same whatever the skin.
+    pub fn set_skin(&mut self, skin: f64) {
+        self.settings.skin = skin.max(0.0);
+        self.neighbours.valid = false;
+    }
+
     /// The skin of the Verlet list's last build (m).
     pub fn list_skin(&self) -> f64 {
         self.neighbours.skin

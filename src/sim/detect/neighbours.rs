@@ -163,11 +163,13 @@ impl Near {
             || may_close(2.0 * self.travel, margin, self.cutoff)
     }
 
-    /// The cutoff of a sift now, for the step's `margin` and the list's `skin`.
-    pub fn next_cutoff(&self, margin: f64, skin: f64) -> f64 {
-        margin
-            + (2.0 * NEAR_STEPS * self.last_travel)
-                .clamp(NEAR_SKIN_MIN * skin, NEAR_SKIN_MAX * skin)
+    /// The cutoff of a sift now, for the step's `margin`, the setting's skin `base` and the
+    /// list's `skin` (wider where the skin adapted to fast discs): at least `NEAR_SKIN_MIN`
+    /// of `base` (of the list's skin, a slow flow under a wide list would evaluate ten times
+    /// the pairs it needs), at most `NEAR_SKIN_MAX` of `skin`.
+    pub fn next_cutoff(&self, margin: f64, base: f64, skin: f64) -> f64 {
+        let lo = NEAR_SKIN_MIN * base.min(skin);
+        margin + (2.0 * NEAR_STEPS * self.last_travel).clamp(lo, NEAR_SKIN_MAX * skin)
     }
 
     /// Starts a sift with gap `cutoff` of list build `builds`, into one near list per part of
@@ -226,11 +228,12 @@ fn may_close(closing: f64, margin: f64, cutoff: f64) -> bool {
 
 /// The steps a list should serve before the discs' motion forces a rebuild: the adaptive
 /// skin is `2 SKIN_STEPS v`, `v` the largest displacement of a disc in the last step (a list
-/// lasts until a disc may have crossed half its skin). A rebuild costs some ten steps' pair
-/// loop per disc, and a wider skin lists more pairs (each sift reads them all): at 40 steps
-/// a rebuild adds a few percent to a step, where a fixed skin of 0.1 diameter rebuilt a
-/// discharging silo every few steps.
-pub const SKIN_STEPS: f64 = 40.0;
+/// lasts until a disc may have crossed half its skin). Counted (callgrind, the pile of
+/// `pile_10k.data` collapsing and discharging, one thread): a step costs about 200
+/// instructions per disc, a rebuild 1,300 at a skin of 0.1 diameter and 3,000 at 1.0, a sift
+/// 26; so a list that serves 200 steps adds 2 to 3% to the step, where a skin of 0.1 diameter
+/// rebuilt every 20 steps adds a third.
+pub const SKIN_STEPS: f64 = 200.0;
 
 /// Which broad phase builds the list.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -96,7 +96,7 @@ impl World {
         }
         let lanes = input.lanes_kernel();
         let sift = (lanes && near.stale(margin, builds, parts))
-            .then(|| near.next_cutoff(margin, self.neighbours.skin));
+            .then(|| near.next_cutoff(margin, self.settings.skin, self.neighbours.skin));
         if let Some(cutoff) = sift {
             near.sift(&mut links, cutoff, builds, split.bases(parts));
         }
