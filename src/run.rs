@@ -89,7 +89,7 @@ impl Cuts<'_> {
 
     /// True when origin-relative `at` ends one of the periods.
     fn cuts_at(&self, at: u64) -> bool {
-        self.periods.iter().any(|&p| p > 0 && at % p == 0)
+        self.periods.iter().any(|&p| p > 0 && at.is_multiple_of(p))
     }
 }
 
@@ -181,7 +181,7 @@ impl Probing<'_> {
     /// At the end of a stretch that reached `at` steps (origin-relative): a sample when `at` is
     /// one of `every`'s multiples, the walls' impulses taken from the World's own sums.
     pub fn at(&mut self, world: &World, at: u64) {
-        if at % self.every.max(1) == 0 {
+        if at.is_multiple_of(self.every.max(1)) {
             self.recorder.sample_stretch(world);
         }
     }

@@ -222,18 +222,18 @@ pub fn race(pile: &Pile, cases: &[(Case, u64, usize)], run_lammps: bool) -> Tabl
         let mut sand: [Vec<Outcome>; 2] = Default::default();
         let mut lmp: [Vec<Outcome>; 2] = Default::default();
         for _ in 0..repeats.max(1) {
-            for k in 0..2 {
+            for (k, runs) in sand.iter_mut().enumerate() {
                 if let Some(o) = path
                     .as_ref()
                     .filter(|_| written)
                     .and_then(|p| sand_run(p, steps, k + 1))
                 {
-                    sand[k].push(o);
+                    runs.push(o);
                 }
             }
-            for k in 0..2 {
+            for (k, runs) in lmp.iter_mut().enumerate() {
                 if let Some(o) = run_lammps.then(|| lammps_run(case, steps, k + 1)).flatten() {
-                    lmp[k].push(o);
+                    runs.push(o);
                 }
             }
         }
