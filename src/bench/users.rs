@@ -95,7 +95,8 @@ pub fn sand_run(scene: &Path, steps: u64, threads: usize) -> Option<Outcome> {
 /// LAMMPS's input for a case: `in.bench_10k` reading the data file in place of the restart,
 /// with the front (`max(x + radius)`, through `property/atom`: this LAMMPS's atom variables
 /// know no `radius`) and `ke` printed at the end; the flow opens the box to
-/// 1 m (and its top to 0.5 m, where no disc goes) and drops the upper x wall.
+/// 1 m (and its top to 0.5 m, where no disc goes), drops the upper x wall and balances the
+/// ranks' share of the discs once at the start.
 fn lammps_input(src: &Path, case: Case) -> Option<String> {
     let deck = std::fs::read_to_string(src.join("in.bench_10k")).ok()?;
     let deck = deck
@@ -111,7 +112,12 @@ fn lammps_input(src: &Path, case: Case) -> Option<String> {
         );
     Some(match case {
         Case::Pile => deck,
-        Case::Flow => deck.replace("xplane 0.0 ${Lx}", "xplane 0.0 NULL"),
+        // The box split in x at the pile's median (`balance`), not at 0.5 m: two ranks
+        // would otherwise leave the second empty.
+        Case::Flow => deck.replace("xplane 0.0 ${Lx}", "xplane 0.0 NULL").replace(
+            "read_data pile_10k.data",
+            "read_data pile_10k.data\nbalance 1.0 shift x 20 1.0",
+        ),
     })
 }
 
@@ -196,8 +202,8 @@ pub fn race(pile: &Pile, cases: &[(Case, u64, usize)], run_lammps: bool) -> Tabl
             "the discs of {} as a scene file run by `sand --threads T run FILE --steps N` in a \
              fresh process (figure: its summary's particle-steps/s), each disc of LAMMPS's \
              sphere's mass (density 2500 * 4/3 r); LAMMPS: in.bench_10k reading the same data \
-             file (the flow: box opened to 1 m, the upper x wall dropped; its two ranks split \
-             the box in x, so the second starts empty); runs interleaved, median [min - max] \
+             file (the flow: box opened to 1 m, the upper x wall dropped, the ranks' cut in x \
+             balanced on the discs at the start); runs interleaved, median [min - max] \
              over the repeats; front = max(x + r) and translational kinetic energy at the end",
             pile.source
         ),
