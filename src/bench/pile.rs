@@ -18,6 +18,12 @@ pub struct Atom {
     pub y: f64,
     /// Radius.
     pub r: f64,
+    /// Velocity x (m/s), as LAMMPS left it (0 for a lattice).
+    pub vx: f64,
+    /// Velocity y (m/s).
+    pub vy: f64,
+    /// Spin about z (rad/s).
+    pub w: f64,
 }
 
 /// The settled pile: discs and box width.
@@ -31,29 +37,52 @@ pub struct Pile {
     pub source: String,
 }
 
-/// Reads LAMMPS's `Atoms # sphere` rows (id type diameter density x y z ...).
+/// Reads LAMMPS's `Atoms # sphere` rows (id type diameter density x y z ...) and the
+/// `Velocities` rows (id vx vy vz wx wy wz) of a data file: the pile as LAMMPS left it.
 pub fn read_data(path: &Path) -> Option<Pile> {
     let text = std::fs::read_to_string(path).ok()?;
     let mut width = None;
-    let mut atoms = Vec::new();
-    let mut in_atoms = false;
+    let mut atoms: Vec<(u64, Atom)> = Vec::new();
+    let mut velocities = std::collections::HashMap::new();
+    let mut section = "";
     for line in text.lines() {
         let f: Vec<&str> = line.split_whitespace().collect();
         if line.contains("xlo xhi") {
             width = Some(f[1].parse::<f64>().ok()? - f[0].parse::<f64>().ok()?);
         } else if line.starts_with("Atoms") {
-            in_atoms = true;
-        } else if in_atoms && f.len() >= 7 {
+            section = "atoms";
+        } else if line.starts_with("Velocities") {
+            section = "velocities";
+        } else if f
+            .first()
+            .is_some_and(|w| w.starts_with(char::is_alphabetic))
+        {
+            section = "";
+        } else if section == "atoms" && f.len() >= 7 {
             let d: f64 = f[2].parse().ok()?;
-            atoms.push(Atom {
+            let atom = Atom {
                 x: f[4].parse().ok()?,
                 y: f[5].parse().ok()?,
                 r: 0.5 * d,
-            });
-        } else if in_atoms && !atoms.is_empty() && !line.trim().is_empty() {
-            break;
+                vx: 0.0,
+                vy: 0.0,
+                w: 0.0,
+            };
+            atoms.push((f[0].parse().ok()?, atom));
+        } else if section == "velocities" && f.len() >= 7 {
+            let v: Vec<f64> = f[1..7].iter().filter_map(|x| x.parse().ok()).collect();
+            if v.len() == 6 {
+                velocities.insert(f[0].parse::<u64>().ok()?, (v[0], v[1], v[5]));
+            }
         }
     }
+    let mut atoms: Vec<Atom> = atoms
+        .into_iter()
+        .map(|(id, a)| {
+            let (vx, vy, w) = velocities.get(&id).copied().unwrap_or_default();
+            Atom { vx, vy, w, ..a }
+        })
+        .collect();
     atoms.sort_by(|a, b| a.y.total_cmp(&b.y));
     Some(Pile {
         atoms,
@@ -62,17 +91,21 @@ pub fn read_data(path: &Path) -> Option<Pile> {
     })
 }
 
-/// The pile of the data file beside the project (`../shared/bench/lammps/pile_10k.data`), or a
-/// lattice of 10,000 equal discs (1 mm) touching, when the file is not there.
-pub fn reference() -> Pile {
+/// The folder of LAMMPS's inputs and `pile_10k.data`: `shared/bench/lammps` beside the project
+/// (the main checkout) or one level above it (a worktree), if there.
+pub fn shared_dir() -> Option<std::path::PathBuf> {
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for p in [
-        here.join("../shared/bench/lammps/pile_10k.data"),
-        here.join("shared/bench/lammps/pile_10k.data"),
-    ] {
-        if let Some(pile) = read_data(&p) {
-            return pile;
-        }
+    ["../shared", "../../shared", "shared"]
+        .iter()
+        .map(|s| here.join(s).join("bench/lammps"))
+        .find(|p| p.join("pile_10k.data").is_file())
+}
+
+/// The pile of the data file in [`shared_dir`], or a lattice of 10,000 equal discs (1 mm)
+/// touching, when the file is not there.
+pub fn reference() -> Pile {
+    if let Some(pile) = shared_dir().and_then(|d| read_data(&d.join("pile_10k.data"))) {
+        return pile;
     }
     let (n, r) = (100, 1e-3);
     let atoms = (0..10_000)
@@ -83,6 +116,9 @@ pub fn reference() -> Pile {
                 x: r + 2.0 * r * i as f64 + shift,
                 y: r + j as f64 * 3f64.sqrt() * r,
                 r,
+                vx: 0.0,
+                vy: 0.0,
+                w: 0.0,
             }
         })
         .collect();
@@ -116,13 +152,28 @@ impl Pile {
     }
 }
 
+/// LAMMPS's density of the pile's spheres (kg/m^3).
+pub const LAMMPS_DENSITY: f64 = 2500.0;
+
+/// The density that gives a disc of radius `r` (unit thickness, `rho pi r^2`) the mass of
+/// LAMMPS's sphere of that radius, `2500 * 4/3 pi r^3`: `2500 * 4/3 r` (kg/m^3). With it the
+/// two codes integrate the same masses (the pile of the data file is then LAMMPS's settled
+/// pile for sand too: the same weights on the same springs); the inertia stays a disc's,
+/// `m r^2 / 2` against the sphere's `2/5 m r^2`.
+pub fn matched_density(r: f64) -> f64 {
+    LAMMPS_DENSITY * 4.0 / 3.0 * r
+}
+
 /// The sand scene of a pile: LAMMPS's law (kn 1e5 N/m, kt 2/7 kn, restitution 0.5, friction
-/// 0.5, dt 1e-6 s), density 2500 (a disc's mass here, a sphere's in LAMMPS), floor and side
+/// 0.5, dt 1e-6 s), each disc of LAMMPS's sphere's mass ([`matched_density`]), floor and side
 /// walls. `edit` adjusts the JSON (terms on and off).
 pub fn scene(atoms: &[Atom], width: f64, edit: impl FnOnce(&mut Value)) -> Scene {
     let discs: Vec<Value> = atoms
         .iter()
-        .map(|a| json!({"pos": [a.x, a.y], "radius": a.r, "material": "grain"}))
+        .map(|a| {
+            json!({"pos": [a.x, a.y], "radius": a.r, "material": "grain",
+                   "density": matched_density(a.r), "vel": [a.vx, a.vy], "omega": a.w})
+        })
         .collect();
     let mut v = json!({
         "version": 1, "gravity": [0.0, -9.81],
@@ -153,11 +204,11 @@ pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
     for a in atoms {
         discs.push(DiscInit {
             pos: DVec2::new(a.x, a.y),
-            vel: DVec2::ZERO,
-            omega: 0.0,
+            vel: DVec2::new(a.vx, a.vy),
+            omega: a.w,
             angle: 0.0,
             radius: a.r,
-            density: 2500.0,
+            density: matched_density(a.r),
             material: 0,
             fixed: false,
             layer: 0,
@@ -178,4 +229,31 @@ pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
     .walls(empty.walls().to_vec())
     .build()
     .expect("the pile builds")
+}
+
+/// The flowing case: the pile with its right wall gone (a collapse: the discs run out along
+/// the floor, lists are rebuilt, contacts made and broken). LAMMPS's twin opens its box to
+/// 1 m and drops the upper x wall.
+pub fn flow_scene(atoms: &[Atom], width: f64) -> Scene {
+    scene(atoms, width, |v| {
+        let walls = v["walls"].as_array_mut().expect("the pile's walls");
+        walls.truncate(2);
+    })
+}
+
+/// The run-out of a world's discs: the farthest point of any disc along x (m).
+pub fn front(w: &World) -> f64 {
+    let d = w.discs();
+    (0..d.len())
+        .map(|i| d.pos[i].x + d.radius[i])
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The translational kinetic energy of a world's discs (J): what LAMMPS's `ke` counts.
+pub fn translational_energy(w: &World) -> f64 {
+    let d = w.discs();
+    (0..d.len())
+        .filter(|&i| !d.is_fixed(i))
+        .map(|i| 0.5 * d.mass[i] * d.vel[i].length_squared())
+        .fold(0.0, |a, b| a + b)
 }
