@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
 use sand::io::{FrameFormat, Frames, series};
 use sand::run::{Goal, run_until};
-use sand::scene::{Scene, SceneError, WallKind, build, build_with, probes, spline, state};
+use sand::scene::{Scene, SceneError, WallShape, build, build_with, probes, spline, state};
 use sand::sim::probes::Recorder;
 use sand::sim::{Kernel, SimError};
 use std::io::IsTerminal;
@@ -387,10 +387,10 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         e => Failure::BadInput(anyhow::anyhow!("{name}: {e}")),
     })?;
     for (k, w) in scene.walls.iter().enumerate() {
-        if w.kind == WallKind::Spline {
+        if let WallShape::Spline(curve) = &w.shape {
             let at = format!("walls[{k}]");
-            if let Ok(n) = spline::segment_count(&at, w) {
-                let points = w.points.as_ref().map_or(0, Vec::len);
+            if let Ok(n) = spline::segment_count(&at, curve) {
+                let points = curve.points.len();
                 println!("{at}: spline of {points} control points, {n} segments");
             }
         }

@@ -12,7 +12,15 @@ use sand::app::SandApp;
 use sand::app::canvas::Drawn;
 use sand::app::runner::Command;
 use sand::app::tools::{Selection, Tool, fill_discs};
-use sand::scene::{Scene, WallKind};
+use sand::scene::{Scene, SplineWallSpec, WallKind, WallShape, WallSpec};
+
+/// The ends of a segment wall; `None` for another type.
+fn ends(w: &WallSpec) -> Option<(DVec2, DVec2)> {
+    match w.shape {
+        WallShape::Segment { a, b } => Some((a, b)),
+        _ => None,
+    }
+}
 use sand::sim::DVec2;
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
@@ -232,15 +240,15 @@ fn segment_by_drag_then_undo_and_redo() {
     let walls = &h.state().doc.walls;
     assert_eq!(walls.len(), before.walls.len() + 1, "the drag adds a wall");
     let added = walls.last().expect("a wall").clone();
-    assert_eq!(added.kind, WallKind::Segment);
+    assert_eq!(added.kind(), WallKind::Segment);
     assert_near(
-        added.a.expect("end a"),
+        ends(&added).expect("a segment").0,
         wa,
         tol,
         "the segment starts at the press",
     );
     assert_near(
-        added.b.expect("end b"),
+        ends(&added).expect("a segment").1,
         wb,
         tol,
         "the segment ends at the release",
@@ -300,8 +308,8 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     assert_eq!(walls.len(), before.walls.len() + 1, "Enter adds the spline");
     let spline = walls.last().expect("a wall").clone();
     let index = walls.len() - 1;
-    assert_eq!(spline.kind, WallKind::Spline);
-    let pts = spline.points.clone().expect("control points");
+    assert_eq!(spline.kind(), WallKind::Spline);
+    let pts = spline.shape.points().cloned().expect("control points");
     assert_eq!(pts.len(), 4);
     for (k, (p, q)) in pts.iter().zip(&expected).enumerate() {
         assert_near(*p, *q, tol, &format!("control point {k}"));
@@ -334,8 +342,9 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     let to = c + vec2(-80.0, -30.0);
     drag(&mut h, screen[1], to);
     let moved = h.state().doc.walls[index]
-        .points
-        .clone()
+        .shape
+        .points()
+        .cloned()
         .expect("control points");
     assert_eq!(moved.len(), 4);
     assert_near(
@@ -350,7 +359,7 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     assert!(h.state_mut().document_problem().is_none());
     undo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls[index].points.as_ref(),
+        h.state().doc.walls[index].shape.points(),
         Some(&pts),
         "Ctrl+Z puts the control point back"
     );
@@ -1069,13 +1078,13 @@ fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
 fn an_initial_overlap_names_the_wall_and_its_segment() {
     let _serial = serial();
     let mut scene = small_scene();
-    let mut spline = sand::scene::WallSpec::new(WallKind::Spline, "sand");
-    spline.points = Some(vec![
+    let curve = SplineWallSpec::through(vec![
         DVec2::new(0.0, 0.06),
         DVec2::new(0.03, 0.05),
         DVec2::new(0.06, 0.055),
         DVec2::new(0.1, 0.05),
     ]);
+    let mut spline = WallSpec::new(WallShape::Spline(curve), "sand");
     spline.name = Some("bed".into());
     scene.walls.push(spline);
     // A saved state (as after an edit while paused): the loader's start check does not apply.
@@ -1121,9 +1130,13 @@ fn an_initial_overlap_names_the_wall_and_its_segment() {
 fn a_plane_is_hatched_on_its_solid_side() {
     let _serial = serial();
     let mut scene = small_scene();
-    let mut plane = sand::scene::WallSpec::new(WallKind::Plane, "sand");
-    plane.point = Some(DVec2::new(0.0, 0.0));
-    plane.normal = Some(DVec2::Y);
+    let plane = WallSpec::new(
+        WallShape::Plane {
+            point: DVec2::new(0.0, 0.0),
+            normal: DVec2::Y,
+        },
+        "sand",
+    );
     scene.walls.push(plane);
     let mut h = harness(scene);
     h.step();
@@ -1374,7 +1387,7 @@ fn snapping_catches_a_wall_corner_unless_alt_is_held() {
     drag(&mut h, near, far);
     let w = h.state().doc.walls.last().unwrap().clone();
     assert_eq!(
-        w.a,
+        ends(&w).map(|e| e.0),
         Some(DVec2::new(0.1, 0.0)),
         "the end snapped to the box's corner"
     );
@@ -1391,7 +1404,7 @@ fn snapping_catches_a_wall_corner_unless_alt_is_held() {
     h.step();
     let w = h.state().doc.walls.last().unwrap().clone();
     assert_near(
-        w.a.unwrap(),
+        ends(&w).unwrap().0,
         world(&h, near),
         tiny(&h),
         "Alt holds snapping off",
@@ -1433,9 +1446,13 @@ fn the_measure_tool_places_a_measurement_circle() {
 fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     let _serial = serial();
     let mut scene = small_scene();
-    let mut seg = sand::scene::WallSpec::new(WallKind::Segment, "sand");
-    seg.a = Some(DVec2::new(0.0123, 0.07));
-    seg.b = Some(DVec2::new(0.0877, 0.07));
+    let seg = WallSpec::new(
+        WallShape::Segment {
+            a: DVec2::new(0.0123, 0.07),
+            b: DVec2::new(0.0877, 0.07),
+        },
+        "sand",
+    );
     scene.walls.push(seg);
     let mut h = harness(scene);
     let mid = screen(&h, DVec2::new(0.05, 0.07));
@@ -1452,7 +1469,7 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     h.step();
     h.step();
     assert_eq!(
-        h.state().doc.walls[1].a,
+        ends(&h.state().doc.walls[1]).map(|e| e.0),
         Some(DVec2::new(0.0234, 0.07)),
         "a.x typed"
     );
@@ -1461,19 +1478,19 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     h.step();
     h.step();
     assert_eq!(
-        h.state().doc.walls[1].b,
+        ends(&h.state().doc.walls[1]).map(|e| e.1),
         Some(DVec2::new(0.09, 0.07)),
         "b.x typed"
     );
     undo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls[1].b,
+        ends(&h.state().doc.walls[1]).map(|e| e.1),
         Some(DVec2::new(0.0877, 0.07)),
         "undone"
     );
     undo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls[1].a,
+        ends(&h.state().doc.walls[1]).map(|e| e.0),
         Some(DVec2::new(0.0123, 0.07)),
         "undone"
     );

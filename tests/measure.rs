@@ -3,7 +3,7 @@
 //! of a pile at rest against its weight; the "run until ratio" goal headless, from the CLI
 //! and from Lua.
 
-use sand::scene::{DampingSpec, DiscSpec, Scene, WallKind, WallSpec, build};
+use sand::scene::{DampingSpec, DiscSpec, Scene, WallShape, WallSpec, build};
 use sand::sim::DVec2;
 use sand::sim::probes::{lens_area, measure_circle, unbalanced_ratio};
 use std::f64::consts::PI;
@@ -108,9 +108,13 @@ fn a_regular_lattice_has_the_porosity_and_coordination_of_its_closed_form() {
 fn the_stress_of_a_pile_at_rest_balances_its_weight() {
     let mut sc = scene();
     sc.gravity = DVec2::new(0.0, -9.81);
-    let mut floor = WallSpec::new(WallKind::Segment, "sand");
-    floor.a = Some(DVec2::new(-0.2, 0.0));
-    floor.b = Some(DVec2::new(0.2, 0.0));
+    let floor = WallSpec::new(
+        WallShape::Segment {
+            a: DVec2::new(-0.2, 0.0),
+            b: DVec2::new(0.2, 0.0),
+        },
+        "sand",
+    );
     sc.walls.push(floor);
     let (r, s) = (0.003, 0.0062);
     for j in 0..4 {
@@ -175,9 +179,13 @@ fn the_stress_of_a_pile_at_rest_balances_its_weight() {
 fn sand_run_until_ratio_stops_when_settled() {
     let mut sc = scene();
     sc.gravity = DVec2::new(0.0, -9.81);
-    let mut floor = WallSpec::new(WallKind::Segment, "sand");
-    floor.a = Some(DVec2::new(-0.1, 0.0));
-    floor.b = Some(DVec2::new(0.1, 0.0));
+    let floor = WallSpec::new(
+        WallShape::Segment {
+            a: DVec2::new(-0.1, 0.0),
+            b: DVec2::new(0.1, 0.0),
+        },
+        "sand",
+    );
     sc.walls.push(floor);
     for i in 0..6 {
         sc.discs.push(DiscSpec::new(

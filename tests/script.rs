@@ -5,7 +5,7 @@
 
 mod common;
 use glam::DVec2;
-use sand::scene::{Scene, SplineEndSpec, WallKind, build, validate::validate};
+use sand::scene::{Scene, SplineEndSpec, WallKind, WallShape, build, validate::validate};
 use sand::script::{ErrorKind, Limits, ScriptError, ScriptHost, StopReason, empty_scene};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -203,19 +203,32 @@ fn every_wall_kind() {
     );
     assert_eq!(out, vec!["1", "6", "6"]);
     let w = h.scene().walls;
-    assert_eq!(w[0].kind, WallKind::Segment);
-    assert_eq!((w[0].a, w[0].b), (Some(DVec2::ZERO), Some(DVec2::X)));
+    assert_eq!(
+        w[0].shape,
+        WallShape::Segment {
+            a: DVec2::ZERO,
+            b: DVec2::X
+        }
+    );
     assert_eq!(w[0].name.as_deref(), Some("floor"));
-    assert_eq!((w[1].kind, w[1].closed), (WallKind::Polyline, Some(true)));
-    assert_eq!(w[1].points.as_ref().unwrap().len(), 3);
-    assert_eq!((w[2].kind, w[2].radius), (WallKind::Arc, Some(0.2)));
-    assert_eq!(w[2].sweep, Some(std::f64::consts::PI));
-    assert_eq!((w[3].kind, w[3].from), (WallKind::Plane, Some(0.1)));
-    assert_eq!(w[3].normal, Some(DVec2::new(0.0, 2.0)));
-    assert_eq!(w[4].kind, WallKind::Spline);
-    assert_eq!(w[4].start_condition, Some(SplineEndSpec::Clamped));
-    assert_eq!(w[4].end_condition, None);
-    assert_eq!(w[4].tolerance, Some(1e-3));
+    assert_eq!(w[1].kind(), WallKind::Polyline);
+    assert!(w[1].shape.closed());
+    assert_eq!(w[1].shape.points().unwrap().len(), 3);
+    assert!(matches!(
+        w[2].shape,
+        WallShape::Arc { radius: 0.2, sweep, .. } if sweep == std::f64::consts::PI
+    ));
+    assert_eq!(w[3].from, Some(0.1));
+    assert!(matches!(
+        w[3].shape,
+        WallShape::Plane { normal, .. } if normal == DVec2::new(0.0, 2.0)
+    ));
+    let WallShape::Spline(spline) = &w[4].shape else {
+        panic!("walls[4] is a spline: {:?}", w[4]);
+    };
+    assert_eq!(spline.start_condition, Some(SplineEndSpec::Clamped));
+    assert_eq!(spline.end_condition, None);
+    assert_eq!(spline.tolerance, Some(1e-3));
     assert_eq!(w[5].until, Some(0.4));
     let m = w[5].motion.as_ref().unwrap();
     assert_eq!(

@@ -60,7 +60,10 @@ fn rolling_on_a_spline_matches_the_exact_arc() {
         "end_condition": "clamped", "end_tangent": [-a1.sin(), a1.cos()],
         "tolerance": 1e-6});
     let spec: sand::scene::WallSpec = serde_json::from_value(spline.clone()).unwrap();
-    let segments = sand::scene::spline::segment_count("spline", &spec).unwrap();
+    let sand::scene::WallShape::Spline(curve) = &spec.shape else {
+        panic!("a spline wall reads as a spline");
+    };
+    let segments = sand::scene::spline::segment_count("spline", curve).unwrap();
     println!("the spline became {segments} segments");
     assert!(segments > 50, "a fine linearisation: {segments}");
     let (v_arc, jump_arc) = roll(arc);

@@ -2,7 +2,7 @@
 //! evaluation finds too deep in a wall or in another disc is an initial overlap, named with
 //! the wall (and the spline or polyline segment) or the disc it overlaps, not a divergence.
 
-use crate::scene::{Scene, SceneError, WallKind, build};
+use crate::scene::{Scene, SceneError, WallShape, build};
 use crate::sim::{SimError, walls};
 
 /// The message for `err`, the reason `doc` does not build.
@@ -43,9 +43,9 @@ fn initial_overlap(doc: &Scene, disc: usize) -> Option<String> {
                 .as_ref()
                 .map(|n| format!(" \"{n}\""))
                 .unwrap_or_default();
-            let kind = format!("{:?}", w.kind).to_lowercase();
-            let part = match w.kind {
-                WallKind::Spline | WallKind::Polyline => {
+            let kind = format!("{:?}", w.kind()).to_lowercase();
+            let part = match w.shape {
+                WallShape::Spline(_) | WallShape::Polyline { .. } => {
                     format!(", segment {s} of {}", prims.len())
                 }
                 _ => String::new(),

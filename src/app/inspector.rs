@@ -3,7 +3,7 @@
 
 use super::SandApp;
 use super::tools::{Selection, Tool};
-use crate::scene::{MaterialSpec, WallKind, WallSpec};
+use crate::scene::{MaterialSpec, SplineWallSpec, WallShape, WallSpec};
 use crate::sim::DVec2;
 use egui::{DragValue, Ui};
 
@@ -45,58 +45,49 @@ fn point(ui: &mut Ui, label: &str, p: &mut DVec2) -> bool {
 /// The fields of a wall's geometry, by kind; true when one changed.
 fn geometry(ui: &mut Ui, w: &mut WallSpec) -> bool {
     let mut changed = false;
-    match w.kind {
-        WallKind::Segment => {
-            if let Some(a) = &mut w.a {
-                changed |= point(ui, "a (m)", a);
-            }
-            if let Some(b) = &mut w.b {
-                changed |= point(ui, "b (m)", b);
-            }
+    match &mut w.shape {
+        WallShape::Segment { a, b } => {
+            changed |= point(ui, "a (m)", a);
+            changed |= point(ui, "b (m)", b);
         }
-        WallKind::Polyline | WallKind::Spline => {
-            if let Some(pts) = &mut w.points {
-                let n = pts.len();
-                egui::CollapsingHeader::new(format!("{n} points (m)"))
-                    .default_open(n <= 12)
-                    .show(ui, |ui| {
-                        for (k, p) in pts.iter_mut().enumerate().take(500) {
-                            changed |= point(ui, &format!("{k}"), p);
-                        }
-                    });
-            }
+        WallShape::Polyline { points: pts, .. }
+        | WallShape::Spline(SplineWallSpec { points: pts, .. }) => {
+            let n = pts.len();
+            egui::CollapsingHeader::new(format!("{n} points (m)"))
+                .default_open(n <= 12)
+                .show(ui, |ui| {
+                    for (k, p) in pts.iter_mut().enumerate().take(500) {
+                        changed |= point(ui, &format!("{k}"), p);
+                    }
+                });
         }
-        WallKind::Arc => {
-            if let Some(c) = &mut w.center {
-                changed |= point(ui, "centre (m)", c);
-            }
-            if let Some(r) = &mut w.radius {
-                changed |= number(ui, "radius (m)", r, 1e-4);
-                *r = r.max(1e-9);
-            }
-            if let Some(a) = &mut w.start {
-                changed |= number(ui, "start angle (rad)", a, 1e-3);
-            }
-            if let Some(s) = &mut w.sweep {
-                changed |= number(ui, "sweep (rad)", s, 1e-3);
-            }
+        WallShape::Arc {
+            center,
+            radius,
+            start,
+            sweep,
+        } => {
+            changed |= point(ui, "centre (m)", center);
+            changed |= number(ui, "radius (m)", radius, 1e-4);
+            *radius = radius.max(1e-9);
+            changed |= number(ui, "start angle (rad)", start, 1e-3);
+            changed |= number(ui, "sweep (rad)", sweep, 1e-3);
         }
-        WallKind::Plane => {
-            if let Some(p) = &mut w.point {
-                changed |= point(ui, "point (m)", p);
+        WallShape::Plane {
+            point: p,
+            normal: n,
+        } => {
+            changed |= point(ui, "point (m)", p);
+            // Kept a unit vector: the field is a direction.
+            let mut angle = n.to_angle();
+            if number(ui, "normal angle (rad)", &mut angle, 1e-3) {
+                *n = DVec2::from_angle(angle);
+                changed = true;
             }
-            if let Some(n) = &mut w.normal {
-                // Kept a unit vector: the field is a direction.
-                let mut angle = n.to_angle();
-                if number(ui, "normal angle (rad)", &mut angle, 1e-3) {
-                    *n = DVec2::from_angle(angle);
-                    changed = true;
-                }
-                ui.label(format!(
-                    "normal ({:.4}, {:.4}), towards the free side",
-                    n.x, n.y
-                ));
-            }
+            ui.label(format!(
+                "normal ({:.4}, {:.4}), towards the free side",
+                n.x, n.y
+            ));
         }
     }
     changed
@@ -153,7 +144,7 @@ impl SandApp {
                 let mut spec = self.doc.walls[w].clone();
                 ui.label(format!(
                     "wall {w}: {}",
-                    format!("{:?}", spec.kind).to_lowercase()
+                    format!("{:?}", spec.kind()).to_lowercase()
                 ));
                 let mut changed = false;
                 let mut name = spec.name.clone().unwrap_or_default();
@@ -172,20 +163,20 @@ impl SandApp {
                 if let Some(t) = &mut spec.until {
                     changed |= number(ui, "until (s)", t, 1e-3);
                 }
-                if matches!(spec.kind, WallKind::Polyline | WallKind::Spline) {
-                    let mut closed = spec.closed.unwrap_or(false);
+                if let Some(flag) = spec.shape.closed_mut() {
+                    let mut closed = flag.unwrap_or(false);
                     if ui.checkbox(&mut closed, "closed").changed() {
-                        spec.closed = Some(closed);
+                        *flag = Some(closed);
                         changed = true;
                     }
                 }
-                if spec.kind == WallKind::Spline {
-                    let mut tol = spec.tolerance.unwrap_or(1e-3);
+                if let WallShape::Spline(spline) = &mut spec.shape {
+                    let mut tol = spline.tolerance.unwrap_or(1e-3);
                     if number(ui, "largest gap (m)", &mut tol, 1e-5) {
-                        spec.tolerance = Some(tol.max(1e-9));
+                        spline.tolerance = Some(tol.max(1e-9));
                         changed = true;
                     }
-                    match crate::scene::spline::segment_count("spline", &spec) {
+                    match crate::scene::spline::segment_count("spline", spline) {
                         Ok(n) => ui.label(format!("{n} segments")),
                         Err(e) => ui.colored_label(egui::Color32::LIGHT_RED, e.to_string()),
                     };

@@ -2,7 +2,7 @@
 //! centres, plane points), then to the walls, then to the grid, each within a few pixels of
 //! the cursor. A toggle turns it on; holding Alt holds it off for one gesture.
 
-use crate::scene::{Scene, WallKind};
+use crate::scene::{Scene, WallShape};
 use crate::sim::DVec2;
 use crate::sim::walls::PrimShape;
 
@@ -38,17 +38,22 @@ impl Snapped {
 fn points(doc: &Scene, skip: Option<(usize, usize)>) -> Vec<DVec2> {
     let mut out = Vec::new();
     for (k, w) in doc.walls.iter().enumerate() {
-        out.extend(w.a.iter().chain(&w.b).chain(&w.point).copied());
-        if let Some(c) = w.center {
-            out.push(c);
-            if w.kind == WallKind::Arc
-                && let (Some(r), Some(a), Some(s)) = (w.radius, w.start, w.sweep)
-            {
+        match w.shape {
+            WallShape::Segment { a, b } => out.extend([a, b]),
+            WallShape::Plane { point, .. } => out.push(point),
+            WallShape::Arc {
+                center: c,
+                radius: r,
+                start: a,
+                sweep: s,
+            } => {
+                out.push(c);
                 out.push(c + DVec2::from_angle(a) * r);
                 out.push(c + DVec2::from_angle(a + s) * r);
             }
+            WallShape::Polyline { .. } | WallShape::Spline(_) => {}
         }
-        if let Some(pts) = &w.points {
+        if let Some(pts) = w.shape.points() {
             out.extend(
                 pts.iter()
                     .enumerate()

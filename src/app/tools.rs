@@ -1,7 +1,7 @@
 //! The editing tools: what a click or a drag on the canvas does to the document.
 
 use super::SandApp;
-use crate::scene::{DiscSpec, SplineEndSpec, WallKind, WallSpec};
+use crate::scene::{DiscSpec, SplineEndSpec, SplineWallSpec, WallShape, WallSpec};
 use crate::sim::DVec2;
 use crate::sim::lattice::{Lattice, LatticeKind};
 use egui::{Color32, Painter, Pos2, Rect, Response, Stroke};
@@ -201,10 +201,6 @@ impl ToolSettings {
     }
 }
 
-fn wall(kind: WallKind, material: &str) -> WallSpec {
-    WallSpec::new(kind, material)
-}
-
 /// The discs of a lattice filling the rectangle `[lo, hi]`, or none if it is too small.
 pub fn fill_discs(s: &ToolSettings, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
     let rmax = s.radius[1];
@@ -301,22 +297,27 @@ impl SandApp {
         let material = self.material_for_tools();
         match self.tool {
             Tool::Polyline if pts.len() >= 2 => {
-                let mut w = wall(WallKind::Polyline, &material);
-                w.closed = Some(self.tools.closed && pts.len() >= 3);
-                w.points = Some(pts);
+                let closed = Some(self.tools.closed && pts.len() >= 3);
+                let w = WallSpec::new(
+                    WallShape::Polyline {
+                        points: pts,
+                        closed,
+                    },
+                    &material,
+                );
                 self.edit("add polyline", |s| s.walls.push(w));
             }
             Tool::Spline if pts.len() >= 2 => {
-                let w = self.spline_wall(pts, &material);
+                let w = WallSpec::new(WallShape::Spline(self.spline_wall(pts)), &material);
                 self.edit("add spline", |s| s.walls.push(w));
             }
             _ => {}
         }
     }
 
-    fn spline_wall(&self, pts: Vec<DVec2>, material: &str) -> WallSpec {
-        let mut w = wall(WallKind::Spline, material);
+    fn spline_wall(&self, pts: Vec<DVec2>) -> SplineWallSpec {
         let closed = self.tools.closed && pts.len() >= 3;
+        let mut w = SplineWallSpec::through(pts.clone());
         w.closed = Some(closed);
         w.tolerance = Some(self.tools.spline_tolerance);
         if self.tools.clamped && !closed {
@@ -326,7 +327,6 @@ impl SandApp {
             w.end_condition = Some(SplineEndSpec::Clamped);
             w.end_tangent = Some(pts[n - 1] - pts[n - 2]);
         }
-        w.points = Some(pts);
         w
     }
 
@@ -401,7 +401,11 @@ impl SandApp {
                 }
                 Drag::MovePoint { wall, point } => {
                     let to = self.snapped(here, Some((wall, point)));
-                    if let Some(pts) = self.doc.walls.get_mut(wall).and_then(|w| w.points.as_mut())
+                    if let Some(pts) = self
+                        .doc
+                        .walls
+                        .get_mut(wall)
+                        .and_then(|w| w.shape.points_mut())
                         && let Some(q) = pts.get_mut(point)
                     {
                         *q = to;
@@ -440,7 +444,7 @@ impl SandApp {
     /// or else the view. The edit is recorded once, here; the drag then moves it live.
     fn select_drag(&mut self, start: DVec2, reach: f64) -> Drag {
         if let Selection::Wall(w) = self.selection
-            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.points.as_ref())
+            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.shape.points())
             && let Some(k) = (0..pts.len()).find(|&k| pts[k].distance(start) <= 2.0 * reach)
         {
             self.edit("move control point", |_| {});
@@ -526,11 +530,13 @@ impl SandApp {
                         if sweep == 0.0 {
                             sweep = std::f64::consts::TAU;
                         }
-                        let mut w = wall(WallKind::Arc, &material);
-                        w.center = Some(c);
-                        w.radius = Some(radius);
-                        w.start = Some(start);
-                        w.sweep = Some(sweep);
+                        let shape = WallShape::Arc {
+                            center: c,
+                            radius,
+                            start,
+                            sweep,
+                        };
+                        let w = WallSpec::new(shape, &material);
                         self.edit("add arc", |s| s.walls.push(w));
                     }
                 }
@@ -564,9 +570,8 @@ impl SandApp {
                 }
             }
             Tool::Segment if start != end => {
-                let mut w = wall(WallKind::Segment, &material);
-                w.a = Some(start);
-                w.b = Some(end);
+                let shape = WallShape::Segment { a: start, b: end };
+                let w = WallSpec::new(shape, &material);
                 self.edit("add segment", |s| s.walls.push(w));
             }
             Tool::Probe if start != end => {
@@ -598,9 +603,11 @@ impl SandApp {
                 self.edit("add measurement circle", |s| s.probes.push(p));
             }
             Tool::Plane if start != end => {
-                let mut w = wall(WallKind::Plane, &material);
-                w.point = Some(start);
-                w.normal = Some((end - start).normalize());
+                let shape = WallShape::Plane {
+                    point: start,
+                    normal: (end - start).normalize(),
+                };
+                let w = WallSpec::new(shape, &material);
                 self.edit("add plane", |s| s.walls.push(w));
             }
             _ => {}
@@ -625,8 +632,7 @@ impl SandApp {
                 painter.add(egui::Shape::line(screen, stroke));
             }
             Tool::Spline if pts.len() >= 2 => {
-                let material = self.material_for_tools();
-                let w = self.spline_wall(pts, &material);
+                let w = self.spline_wall(pts);
                 match crate::scene::spline::polyline("spline", &w) {
                     Ok(mut line) => {
                         if w.closed == Some(true) {
@@ -696,7 +702,7 @@ impl SandApp {
         }
         // Control points of a selected spline or polyline, to drag.
         if let super::Selection::Wall(w) = self.selection
-            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.points.as_ref())
+            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.shape.points())
         {
             for p in pts {
                 painter.circle_filled(self.view.to_screen(rect, *p), 4.0, Color32::YELLOW);
@@ -729,15 +735,7 @@ impl SandApp {
 
 /// Moves a wall rigidly by `d`.
 fn translate(w: &mut WallSpec, d: DVec2) {
-    for p in [&mut w.a, &mut w.b, &mut w.center, &mut w.point]
-        .into_iter()
-        .flatten()
-    {
+    for p in w.shape.anchors_mut() {
         *p += d;
-    }
-    if let Some(pts) = &mut w.points {
-        for p in pts {
-            *p += d;
-        }
     }
 }

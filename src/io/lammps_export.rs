@@ -1085,7 +1085,7 @@ fn sample(shape: &PrimShape, spacing: f64) -> Vec<DVec2> {
 /// A wall for the deck's comments.
 fn describe(scene: &Scene, w: usize) -> String {
     let spec = &scene.walls[w];
-    let kind = match spec.kind {
+    let kind = match spec.kind() {
         WallKind::Segment => "segment: region block, wall/gran/region",
         WallKind::Plane => "plane: wall/gran or region plane",
         WallKind::Polyline => "polyline: frozen wall atoms",

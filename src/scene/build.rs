@@ -4,7 +4,7 @@
 use super::error::num;
 use super::overlaps::{check_crowding, check_overlaps};
 use super::validate::validate;
-use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
+use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallShape, WallSpec};
 use crate::sim::detect::Broad;
 use crate::sim::integrate::timestep::critical_step;
 use crate::sim::walls::{Motion, compile};
@@ -185,28 +185,31 @@ pub fn discs(scene: &Scene, index: &BTreeMap<&str, u16>) -> Discs {
 
 /// The core's wall for a (validated) wall of the scene; `at` names it in errors.
 pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
-    let shape = match w.kind {
-        WallKind::Spline => Shape::Polyline {
-            points: super::spline::polyline(at, w)?,
-            closed: w.closed.unwrap_or(false),
+    let shape = match &w.shape {
+        WallShape::Spline(spline) => Shape::Polyline {
+            points: super::spline::polyline(at, spline)?,
+            closed: w.shape.closed(),
         },
-        WallKind::Segment => Shape::Segment {
-            a: w.a.unwrap_or_default(),
-            b: w.b.unwrap_or_default(),
+        WallShape::Segment { a, b } => Shape::Segment { a: *a, b: *b },
+        WallShape::Polyline { points, .. } => Shape::Polyline {
+            points: points.clone(),
+            closed: w.shape.closed(),
         },
-        WallKind::Polyline => Shape::Polyline {
-            points: w.points.clone().unwrap_or_default(),
-            closed: w.closed.unwrap_or(false),
+        &WallShape::Arc {
+            center,
+            radius,
+            start,
+            sweep,
+        } => Shape::Arc {
+            center,
+            radius,
+            start,
+            sweep,
         },
-        WallKind::Arc => Shape::Arc {
-            center: w.center.unwrap_or_default(),
-            radius: w.radius.unwrap_or_default(),
-            start: w.start.unwrap_or_default(),
-            sweep: w.sweep.unwrap_or_default(),
-        },
-        WallKind::Plane => Shape::Plane {
-            point: w.point.unwrap_or_default(),
-            normal: super::validate::unit_normal(w.normal.unwrap_or(DVec2::Y)).unwrap_or(DVec2::Y),
+        WallShape::Plane { point, normal } => Shape::Plane {
+            point: *point,
+            normal: super::validate::unit_normal(*normal)
+                .ok_or_else(|| SceneError::invalid(format!("{at}.normal"), "is zero"))?,
         },
     };
     Ok(Wall {

@@ -84,7 +84,7 @@ const NAMES: [(&str, &str); 26] = [
     ("struct MaterialSpec", "a material object"),
     ("struct PairSpec", "a pair object"),
     ("struct DiscSpec", "a disc object"),
-    ("struct WallSpec", "a wall object"),
+    ("struct WallFields", "a wall object"),
     ("struct MotionSpec", "a motion object"),
     ("struct GeneratorSpec", "a generator object"),
     ("struct StateSpec", "a state object"),
@@ -185,7 +185,7 @@ mod tests {
             "invalid type: string \"a\", expected a non-negative integer"
         );
         assert_eq!(
-            plain_message("invalid type: integer `3`, expected struct WallSpec"),
+            plain_message("invalid type: integer `3`, expected struct WallFields"),
             "invalid type: integer `3`, expected a wall object"
         );
         assert_eq!(

@@ -14,9 +14,11 @@ pub mod probes;
 pub mod spline;
 pub mod state;
 pub mod validate;
+mod wall;
 
 pub use build::{build, build_with};
 pub use error::SceneError;
+pub use wall::{SplineWallSpec, WallShape, WallSpec};
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
@@ -356,81 +358,6 @@ pub enum ParametrisationSpec {
     FunctionOfX,
 }
 
-/// One wall. The fields that apply depend on `type`; the others must be absent.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WallSpec {
-    /// The kind of wall.
-    #[serde(rename = "type")]
-    pub kind: WallKind,
-    /// Material name.
-    pub material: String,
-    /// A name for the user (probes refer to walls by index or name).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub name: Option<String>,
-    /// Segment: first end.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub a: Option<DVec2>,
-    /// Segment: second end.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub b: Option<DVec2>,
-    /// Polyline: vertices.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub points: Option<Vec<DVec2>>,
-    /// Polyline, spline: closed into a polygon, or a periodic spline.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub closed: Option<bool>,
-    /// Spline: condition at the first point (open splines; default natural).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start_condition: Option<SplineEndSpec>,
-    /// Spline: condition at the last point (open splines; default natural).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub end_condition: Option<SplineEndSpec>,
-    /// Spline: tangent at the first point, for a clamped start.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start_tangent: Option<DVec2>,
-    /// Spline: tangent at the last point, for a clamped end.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub end_tangent: Option<DVec2>,
-    /// Spline: parametrisation (default chord length).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub parametrisation: Option<ParametrisationSpec>,
-    /// Spline: largest gap between the curve and its segments (m).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tolerance: Option<f64>,
-    /// Spline: largest turning of the tangent along one segment (rad), SAND's curvature bound;
-    /// instead of `tolerance`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub curvature: Option<f64>,
-    /// Arc: centre.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub center: Option<DVec2>,
-    /// Arc: radius.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius: Option<f64>,
-    /// Arc: start angle (rad).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub start: Option<f64>,
-    /// Arc: angular extent (rad), counter-clockwise, in (0, 2 pi].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sweep: Option<f64>,
-    /// Plane: a point on it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub point: Option<DVec2>,
-    /// Plane: normal towards the free side.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub normal: Option<DVec2>,
-    /// The wall exists from this time (s).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub from: Option<f64>,
-    /// The wall exists until this time (s): a gate removed then.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub until: Option<f64>,
-    /// Prescribed motion.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub motion: Option<MotionSpec>,
-}
-
 /// Prescribed rigid motion of a wall.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -572,38 +499,6 @@ impl MaterialSpec {
     }
 }
 
-impl WallSpec {
-    /// A wall of `kind` and `material` with no geometry yet: the caller fills in the fields of
-    /// its kind.
-    pub fn new(kind: WallKind, material: &str) -> Self {
-        Self {
-            kind,
-            material: material.to_string(),
-            name: None,
-            a: None,
-            b: None,
-            points: None,
-            closed: None,
-            start_condition: None,
-            end_condition: None,
-            start_tangent: None,
-            end_tangent: None,
-            parametrisation: None,
-            tolerance: None,
-            curvature: None,
-            center: None,
-            radius: None,
-            start: None,
-            sweep: None,
-            point: None,
-            normal: None,
-            from: None,
-            until: None,
-            motion: None,
-        }
-    }
-}
-
 impl GeneratorSpec {
     /// The core's lattice of this generator; `material_density` stands in for an absent
     /// density range.
@@ -674,7 +569,7 @@ impl Scene {
                 Some((m, _)) => m.to_string(),
                 None => message,
             };
-            let at = locate::path_at(text, e.line(), e.column());
+            let at = wall::field_path(locate::path_at(text, e.line(), e.column()), &message);
             SceneError::Parse {
                 line: e.line(),
                 column: e.column().max(1),

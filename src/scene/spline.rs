@@ -5,7 +5,7 @@
 //! its segments (default [`DEFAULT_GAP_FRACTION`] of the control points' extent), or SAND's
 //! bound on how far the tangent may turn along one segment.
 
-use super::{ParametrisationSpec, SceneError, SplineEndSpec, WallSpec};
+use super::{ParametrisationSpec, SceneError, SplineEndSpec, SplineWallSpec};
 use crate::sim::walls::spline::{
     CubicSpline, EndCondition, Parametrisation, SplineSpec, Tolerance,
 };
@@ -35,13 +35,9 @@ fn end(
 }
 
 /// The spline of a spline wall, checked.
-pub fn curve(at: &str, w: &WallSpec) -> Result<CubicSpline, SceneError> {
-    let points = w
-        .points
-        .clone()
-        .ok_or_else(|| SceneError::invalid(format!("{at}.points"), "missing field"))?;
+pub fn curve(at: &str, w: &SplineWallSpec) -> Result<CubicSpline, SceneError> {
     let spec = SplineSpec {
-        points,
+        points: w.points.clone(),
         closed: w.closed.unwrap_or(false),
         start: end(at, "start", w.start_condition, w.start_tangent)?,
         end: end(at, "end", w.end_condition, w.end_tangent)?,
@@ -55,7 +51,7 @@ pub fn curve(at: &str, w: &WallSpec) -> Result<CubicSpline, SceneError> {
 }
 
 /// The tolerance of a spline wall.
-pub fn tolerance(at: &str, w: &WallSpec) -> Result<Tolerance, SceneError> {
+pub fn tolerance(at: &str, w: &SplineWallSpec) -> Result<Tolerance, SceneError> {
     match (w.tolerance, w.curvature) {
         (Some(_), Some(_)) => Err(SceneError::invalid(
             format!("{at}.curvature"),
@@ -64,7 +60,7 @@ pub fn tolerance(at: &str, w: &WallSpec) -> Result<Tolerance, SceneError> {
         (Some(g), None) => Ok(Tolerance::MaxGap(g)),
         (None, Some(k)) => Ok(Tolerance::Curvature(k)),
         (None, None) => {
-            let pts = w.points.as_deref().unwrap_or_default();
+            let pts = &w.points;
             let (lo, hi) = pts.iter().fold(
                 (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
                 |(lo, hi), p| (lo.min(*p), hi.max(*p)),
@@ -75,7 +71,7 @@ pub fn tolerance(at: &str, w: &WallSpec) -> Result<Tolerance, SceneError> {
 }
 
 /// The polyline vertices of a spline wall (a closed spline does not repeat its first point).
-pub fn polyline(at: &str, w: &WallSpec) -> Result<Vec<DVec2>, SceneError> {
+pub fn polyline(at: &str, w: &SplineWallSpec) -> Result<Vec<DVec2>, SceneError> {
     let field = if w.curvature.is_some() {
         "curvature"
     } else {
@@ -88,7 +84,7 @@ pub fn polyline(at: &str, w: &WallSpec) -> Result<Vec<DVec2>, SceneError> {
 }
 
 /// Number of straight segments a spline wall becomes.
-pub fn segment_count(at: &str, w: &WallSpec) -> Result<usize, SceneError> {
+pub fn segment_count(at: &str, w: &SplineWallSpec) -> Result<usize, SceneError> {
     let n = polyline(at, w)?.len();
     Ok(if w.closed.unwrap_or(false) { n } else { n - 1 })
 }

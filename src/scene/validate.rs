@@ -1,10 +1,11 @@
-//! Checks of a parsed scene: every value in range, every name defined, every wall complete.
+//! Checks of a parsed scene: every value in range, every name defined, every wall's
+//! shape sound (that a wall has the fields of its type is said by its type).
 //! Each error names the element and the field (`walls[2].radius`).
 
 use super::DampingSpec;
 use super::error::num;
 use super::{
-    DiscSpec, GeneratorSpec, MaterialSpec, Scene, SceneError, VERSION, WallKind, WallSpec,
+    DiscSpec, GeneratorSpec, MaterialSpec, Scene, SceneError, VERSION, WallShape, WallSpec,
 };
 use glam::DVec2;
 use std::f64::consts::TAU;
@@ -175,72 +176,14 @@ fn generator(scene: &Scene, at: &str, g: &GeneratorSpec) -> Check {
     material_name(scene, &format!("{at}.material"), &g.material)
 }
 
-/// The fields each kind of wall takes, beyond the common ones.
-fn wall_fields(kind: WallKind) -> &'static [&'static str] {
-    match kind {
-        WallKind::Segment => &["a", "b"],
-        WallKind::Polyline => &["points", "closed"],
-        WallKind::Arc => &["center", "radius", "start", "sweep"],
-        WallKind::Plane => &["point", "normal"],
-        WallKind::Spline => &[
-            "points",
-            "closed",
-            "start_condition",
-            "end_condition",
-            "start_tangent",
-            "end_tangent",
-            "parametrisation",
-            "tolerance",
-            "curvature",
-        ],
-    }
-}
-
-fn require<'a, T>(at: &str, field: &str, v: &'a Option<T>) -> Result<&'a T, SceneError> {
-    v.as_ref()
-        .ok_or_else(|| SceneError::invalid(format!("{at}.{field}"), "missing field"))
-}
-
+/// What the wall's type cannot say: finite coordinates, a known material, a non-degenerate
+/// shape.
 fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
-    let given = [
-        ("a", w.a.is_some()),
-        ("b", w.b.is_some()),
-        ("points", w.points.is_some()),
-        ("closed", w.closed.is_some()),
-        ("center", w.center.is_some()),
-        ("radius", w.radius.is_some()),
-        ("start", w.start.is_some()),
-        ("sweep", w.sweep.is_some()),
-        ("point", w.point.is_some()),
-        ("normal", w.normal.is_some()),
-        ("start_condition", w.start_condition.is_some()),
-        ("end_condition", w.end_condition.is_some()),
-        ("start_tangent", w.start_tangent.is_some()),
-        ("end_tangent", w.end_tangent.is_some()),
-        ("parametrisation", w.parametrisation.is_some()),
-        ("tolerance", w.tolerance.is_some()),
-        ("curvature", w.curvature.is_some()),
-    ];
-    let allowed = wall_fields(w.kind);
-    for (field, present) in given {
-        if present && !allowed.contains(&field) {
-            return Err(SceneError::invalid(
-                format!("{at}.{field}"),
-                format!(
-                    "does not belong to a wall of type {} (its fields: {})",
-                    format!("{:?}", w.kind).to_lowercase(),
-                    allowed.join(", ")
-                ),
-            ));
-        }
-    }
     material_name(scene, &format!("{at}.material"), &w.material)?;
-    match w.kind {
-        WallKind::Segment => {
-            let a = *require(at, "a", &w.a)?;
-            let b = *require(at, "b", &w.b)?;
-            point(&format!("{at}.a"), a)?;
-            point(&format!("{at}.b"), b)?;
+    match &w.shape {
+        WallShape::Segment { a, b } => {
+            point(&format!("{at}.a"), *a)?;
+            point(&format!("{at}.b"), *b)?;
             if a == b {
                 return Err(SceneError::invalid(
                     format!("{at}.b"),
@@ -248,9 +191,8 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
                 ));
             }
         }
-        WallKind::Polyline => {
-            let pts = require(at, "points", &w.points)?;
-            let closed = w.closed.unwrap_or(false);
+        WallShape::Polyline { points: pts, .. } => {
+            let closed = w.shape.closed();
             let least = if closed { 3 } else { 2 };
             if pts.len() < least {
                 return Err(SceneError::invalid(
@@ -269,27 +211,30 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
                 }
             }
         }
-        WallKind::Arc => {
-            point(&format!("{at}.center"), *require(at, "center", &w.center)?)?;
-            positive(&format!("{at}.radius"), *require(at, "radius", &w.radius)?)?;
-            finite(&format!("{at}.start"), *require(at, "start", &w.start)?)?;
-            let sweep = *require(at, "sweep", &w.sweep)?;
-            positive(&format!("{at}.sweep"), sweep)?;
-            if sweep > TAU * (1.0 + 1e-12) {
+        WallShape::Arc {
+            center,
+            radius,
+            start,
+            sweep,
+        } => {
+            point(&format!("{at}.center"), *center)?;
+            positive(&format!("{at}.radius"), *radius)?;
+            finite(&format!("{at}.start"), *start)?;
+            positive(&format!("{at}.sweep"), *sweep)?;
+            if *sweep > TAU * (1.0 + 1e-12) {
                 return Err(SceneError::invalid(
                     format!("{at}.sweep"),
-                    format!("must be at most 2 pi, got {}", num(sweep)),
+                    format!("must be at most 2 pi, got {}", num(*sweep)),
                 ));
             }
         }
-        WallKind::Spline => {
-            super::spline::polyline(at, w)?;
+        WallShape::Spline(spline) => {
+            super::spline::polyline(at, spline)?;
         }
-        WallKind::Plane => {
-            point(&format!("{at}.point"), *require(at, "point", &w.point)?)?;
-            let n = *require(at, "normal", &w.normal)?;
-            point(&format!("{at}.normal"), n)?;
-            if unit_normal(n).is_none() {
+        WallShape::Plane { point: p, normal } => {
+            point(&format!("{at}.point"), *p)?;
+            point(&format!("{at}.normal"), *normal)?;
+            if unit_normal(*normal).is_none() {
                 return Err(SceneError::invalid(format!("{at}.normal"), "is zero"));
             }
         }

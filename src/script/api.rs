@@ -5,7 +5,7 @@
 use super::args::{Args, api_err, type_of};
 use super::{Ctx, settings, walls};
 use crate::scene::validate::validate;
-use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, WallKind};
+use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, WallShape};
 use glam::DVec2;
 use mlua::{Lua, Table, Value, Variadic};
 use std::cell::Cell;
@@ -331,20 +331,24 @@ pub fn bounds_of(scene: &Scene, of: &str) -> Option<[DVec2; 2]> {
     }
     if of != "discs" {
         for (k, w) in scene.walls.iter().enumerate() {
-            match w.kind {
-                WallKind::Segment => {
-                    w.a.into_iter().chain(w.b).for_each(|p| add(p, 0.0));
+            match &w.shape {
+                &WallShape::Segment { a, b } => {
+                    add(a, 0.0);
+                    add(b, 0.0);
                 }
-                WallKind::Polyline => w.points.iter().flatten().for_each(|&p| add(p, 0.0)),
-                WallKind::Spline => {
+                WallShape::Polyline { points, .. } => points.iter().for_each(|&p| add(p, 0.0)),
+                WallShape::Spline(spline) => {
                     // The curve may bulge past its control points: take its segments.
-                    let pts = crate::scene::spline::polyline(&format!("walls[{k}]"), w)
-                        .unwrap_or_else(|_| w.points.clone().unwrap_or_default());
+                    let pts = crate::scene::spline::polyline(&format!("walls[{k}]"), spline)
+                        .unwrap_or_else(|_| spline.points.clone());
                     pts.into_iter().for_each(|p| add(p, 0.0));
                 }
-                WallKind::Arc => {
-                    let (c, r) = (w.center.unwrap_or_default(), w.radius.unwrap_or_default());
-                    let (a0, sweep) = (w.start.unwrap_or_default(), w.sweep.unwrap_or_default());
+                &WallShape::Arc {
+                    center: c,
+                    radius: r,
+                    start: a0,
+                    sweep,
+                } => {
                     let at = |a: f64| c + r * DVec2::new(a.cos(), a.sin());
                     add(at(a0), 0.0);
                     add(at(a0 + sweep), 0.0);
@@ -356,7 +360,7 @@ pub fn bounds_of(scene: &Scene, of: &str) -> Option<[DVec2; 2]> {
                         q += 1;
                     }
                 }
-                WallKind::Plane => {}
+                WallShape::Plane { .. } => {}
             }
         }
     }

@@ -54,7 +54,7 @@ fn wall(w: &WallSpec) -> usize {
     size_of::<WallSpec>()
         + text(&w.material)
         + w.name.as_deref().map_or(0, text)
-        + w.points.as_ref().map_or(0, |p| 16 * p.len() + 16)
+        + w.shape.points().map_or(0, |p| 16 * p.len() + 16)
 }
 
 fn generator(g: &GeneratorSpec) -> usize {

@@ -5,7 +5,8 @@ use super::Ctx;
 use super::api::{check, material_or_default, scratch};
 use super::args::{Args, api_err};
 use crate::scene::{
-    MotionSpec, ParametrisationSpec, Scene, SceneError, SplineEndSpec, WallKind, WallSpec,
+    MotionSpec, ParametrisationSpec, Scene, SceneError, SplineEndSpec, SplineWallSpec, WallShape,
+    WallSpec,
 };
 use glam::DVec2;
 use mlua::Value;
@@ -15,7 +16,7 @@ fn point_count(scene: &Scene) -> usize {
     scene
         .walls
         .iter()
-        .map(|w| 1 + w.points.as_ref().map_or(0, Vec::len))
+        .map(|w| 1 + w.shape.points().map_or(0, Vec::len))
         .sum()
 }
 
@@ -54,15 +55,24 @@ fn motion(func: &str, v: Value) -> mlua::Result<Option<MotionSpec>> {
     }))
 }
 
-/// A wall of `kind` with the common fields of `a` and nothing else set.
-fn wall_base(ctx: &Ctx, kind: WallKind, a: &Args) -> mlua::Result<WallSpec> {
+/// A wall with the common fields of `a` and the shape that `shape` reads from `a` (after the
+/// common fields, which are checked first).
+fn wall_base(
+    ctx: &Ctx,
+    a: &Args,
+    shape: impl FnOnce(&Args) -> mlua::Result<WallShape>,
+) -> mlua::Result<WallSpec> {
     let material = material_or_default(a.func(), &ctx.scene.borrow(), a.string("material")?)?;
+    let name = a.string("name")?;
+    let from = a.num("from")?;
+    let until = until(a)?;
+    let motion = motion(a.func(), a.value("motion")?)?;
     Ok(WallSpec {
-        name: a.string("name")?,
-        from: a.num("from")?,
-        until: until(a)?,
-        motion: motion(a.func(), a.value("motion")?)?,
-        ..WallSpec::new(kind, &material)
+        name,
+        from,
+        until,
+        motion,
+        ..WallSpec::new(shape(a)?, &material)
     })
 }
 
@@ -72,8 +82,8 @@ fn add_wall(ctx: &Ctx, func: &str, w: WallSpec) -> mlua::Result<usize> {
     let mut s = scratch(&ctx.scene.borrow());
     s.walls.push(w.clone());
     check(func, &s, "walls[0]", &[])?;
-    if w.kind == WallKind::Spline {
-        crate::scene::spline::segment_count("walls[0]", &w).map_err(|e| match e {
+    if let WallShape::Spline(spline) = &w.shape {
+        crate::scene::spline::segment_count("walls[0]", spline).map_err(|e| match e {
             SceneError::Invalid { at, message } => {
                 let field = at.trim_start_matches("walls[0]").trim_start_matches('.');
                 if field.is_empty() {
@@ -86,7 +96,7 @@ fn add_wall(ctx: &Ctx, func: &str, w: WallSpec) -> mlua::Result<usize> {
         })?;
     }
     let mut scene = ctx.scene.borrow_mut();
-    let points = 1 + w.points.as_ref().map_or(0, Vec::len);
+    let points = 1 + w.shape.points().map_or(0, Vec::len);
     if point_count(&scene) + points > ctx.limits.max_points {
         return Err(api_err(format!(
             "{func}: the walls would pass the limit of {} points",
@@ -111,9 +121,12 @@ pub fn segment(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         &fields(&["a", "b"]),
         "sand.segment{a={0, 0}, b={1, 0}, material=\"steel\"}",
     )?;
-    let mut w = wall_base(ctx, WallKind::Segment, &a)?;
-    w.a = Some(a.req_point("a")?);
-    w.b = Some(a.req_point("b")?);
+    let w = wall_base(ctx, &a, |a| {
+        Ok(WallShape::Segment {
+            a: a.req_point("a")?,
+            b: a.req_point("b")?,
+        })
+    })?;
     add_wall(ctx, F, w)
 }
 
@@ -125,9 +138,12 @@ pub fn polyline(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         &fields(&["points", "closed"]),
         "sand.polyline{points={{0, 0.3}, {0, 0}, {0.2, 0}}, material=\"steel\"}",
     )?;
-    let mut w = wall_base(ctx, WallKind::Polyline, &a)?;
-    w.points = Some(a.req_points("points", ctx.limits.max_points)?);
-    w.closed = a.bool("closed")?;
+    let w = wall_base(ctx, &a, |a| {
+        Ok(WallShape::Polyline {
+            points: a.req_points("points", ctx.limits.max_points)?,
+            closed: a.bool("closed")?,
+        })
+    })?;
     add_wall(ctx, F, w)
 }
 
@@ -139,11 +155,14 @@ pub fn arc(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         &fields(&["center", "radius", "start", "sweep"]),
         "sand.arc{center={0.1, 0.2}, radius=0.05, start=math.pi, sweep=math.pi, material=\"steel\"}",
     )?;
-    let mut w = wall_base(ctx, WallKind::Arc, &a)?;
-    w.center = Some(a.req_point("center")?);
-    w.radius = Some(a.req_num("radius")?);
-    w.start = Some(a.num("start")?.unwrap_or(0.0));
-    w.sweep = Some(a.num("sweep")?.unwrap_or(std::f64::consts::TAU));
+    let w = wall_base(ctx, &a, |a| {
+        Ok(WallShape::Arc {
+            center: a.req_point("center")?,
+            radius: a.req_num("radius")?,
+            start: a.num("start")?.unwrap_or(0.0),
+            sweep: a.num("sweep")?.unwrap_or(std::f64::consts::TAU),
+        })
+    })?;
     add_wall(ctx, F, w)
 }
 
@@ -155,9 +174,12 @@ pub fn plane(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         &fields(&["point", "normal"]),
         "sand.plane{point={0, 0}, normal={0, 1}, material=\"steel\"}",
     )?;
-    let mut w = wall_base(ctx, WallKind::Plane, &a)?;
-    w.point = Some(a.req_point("point")?);
-    w.normal = Some(a.req_point("normal")?);
+    let w = wall_base(ctx, &a, |a| {
+        Ok(WallShape::Plane {
+            point: a.req_point("point")?,
+            normal: a.req_point("normal")?,
+        })
+    })?;
     add_wall(ctx, F, w)
 }
 
@@ -191,15 +213,21 @@ pub fn spline(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         ]),
         "sand.spline{points={{0, 0.3}, {0.3, 0.1}, {0.8, 0}}, material=\"steel\"}",
     )?;
-    let mut w = wall_base(ctx, WallKind::Spline, &a)?;
-    w.points = Some(a.req_points("points", ctx.limits.max_points)?);
+    let w = wall_base(ctx, &a, |a| spline_shape(ctx, a))?;
+    add_wall(ctx, F, w)
+}
+
+/// The spline of `sand.spline`'s arguments.
+fn spline_shape(ctx: &Ctx, a: &Args) -> mlua::Result<WallShape> {
+    const F: &str = "sand.spline";
+    let mut w = SplineWallSpec::through(a.req_points("points", ctx.limits.max_points)?);
     w.closed = a.bool("closed")?;
     w.start_tangent = a.point("start_tangent")?;
     w.end_tangent = a.point("end_tangent")?;
     // A tangent given means a clamped end, unless the condition says otherwise (and is refused).
     let clamped = |t: Option<DVec2>| t.map(|_| SplineEndSpec::Clamped);
-    w.start_condition = end_condition(&a, "start_condition")?.or(clamped(w.start_tangent));
-    w.end_condition = end_condition(&a, "end_condition")?.or(clamped(w.end_tangent));
+    w.start_condition = end_condition(a, "start_condition")?.or(clamped(w.start_tangent));
+    w.end_condition = end_condition(a, "end_condition")?.or(clamped(w.end_tangent));
     w.parametrisation = match a.string("parametrisation")?.as_deref() {
         None => None,
         Some("chord") => Some(ParametrisationSpec::Chord),
@@ -213,5 +241,5 @@ pub fn spline(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
     };
     w.tolerance = a.num("tolerance")?;
     w.curvature = a.num("curvature")?;
-    add_wall(ctx, F, w)
+    Ok(WallShape::Spline(w))
 }

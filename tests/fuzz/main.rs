@@ -49,13 +49,14 @@ pub(crate) fn pick<'a, T>(r: &mut ChaCha8Rng, xs: &'a [T]) -> &'a T {
 }
 
 /// Words that must not reach the user: Rust's names of types.
-const LEAKS: [&str; 8] = [
+const LEAKS: [&str; 9] = [
     "struct ",
     "u32",
     "u64",
     "usize",
     "f64",
     "WallSpec",
+    "WallFields",
     "DiscSpec",
     "GeneratorSpec",
 ];
