@@ -6,7 +6,7 @@ use super::Ctx;
 use super::api::{check, material_or_default, room_for_discs, scratch};
 use super::args::{Args, api_err, number, type_of};
 use crate::scene::{DiscSpec, GeneratorSpec, LatticeKindSpec};
-use crate::sim::lattice::{Lattice, LatticeKind};
+use crate::sim::lattice::{Lattice, LatticeDisc};
 use glam::DVec2;
 use mlua::{Function, Value};
 
@@ -52,6 +52,25 @@ fn rule_number(
     number(F, &format!("{what} rule (at i = {i}, j = {j})"), &v)
 }
 
+/// What `sand.lattice` was asked for: the generator's values and the rules.
+struct Request {
+    kind: LatticeKindSpec,
+    n: usize,
+    m: usize,
+    origin: DVec2,
+    rmin: f64,
+    rmax: f64,
+    radius_rule: Option<Function>,
+    /// `[min, max]`, or `None` for the material's.
+    density: Option<[f64; 2]>,
+    density_rule: Option<Function>,
+    material: PerDisc<String>,
+    layer: PerDisc<u64>,
+    keep: Option<Function>,
+    seed: u64,
+    vel: DVec2,
+}
+
 /// Adds the lattice's discs to the scene; returns how many.
 pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
     let a = Args::new(
@@ -78,6 +97,23 @@ pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         ],
         "sand.lattice{kind=\"dense\", n=10, m=5, x0=0.01, y0=0.01, rmin=0.004, rmax=0.005, material=\"sand\"}",
     )?;
+    let req = request(ctx, &a)?;
+    let core = checked_lattice(ctx, &req)?;
+    // No borrow of the scene is held while a rule runs: rules may call `sand` functions.
+    let mut out = Vec::with_capacity(if req.keep.is_some() { 0 } else { req.n * req.m });
+    for d in core.discs() {
+        if let Some(disc) = disc_at(ctx, &req, &d)? {
+            out.push(disc);
+        }
+    }
+    let added = out.len();
+    room_for_discs(F, ctx, added)?;
+    ctx.scene.borrow_mut().discs.extend(out);
+    Ok(added)
+}
+
+/// Reads the arguments, in the order their errors are reported.
+fn request(ctx: &Ctx, a: &Args) -> mlua::Result<Request> {
     let kind = match a.string("kind")?.as_deref() {
         Some("dense") | None => LatticeKindSpec::Dense,
         Some("regular") => LatticeKindSpec::Regular,
@@ -90,41 +126,8 @@ pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
     let n = a.req_uint("n")? as usize;
     let m = a.req_uint("m")? as usize;
     let origin = DVec2::new(a.req_num("x0")?, a.req_num("y0")?);
-
-    // Radius: a range, one number, or a rule over the range.
-    let radius_rule = a.function("radius")?;
-    let fixed_radius = match (&radius_rule, a.value("radius")?) {
-        (None, Value::Nil) | (Some(_), _) => None,
-        (None, v) => Some(number(F, "radius", &v)?),
-    };
-    let (rmin, rmax) = match (a.num("rmin")?, a.num("rmax")?, fixed_radius) {
-        (Some(lo), Some(hi), None) => (lo, hi),
-        (None, None, Some(r)) => (r, r),
-        (None, Some(hi), None) if radius_rule.is_some() => (hi, hi),
-        _ => {
-            return Err(api_err(format!(
-                "{F}: give `rmin` and `rmax` (or one `radius`; with a radius rule, at least `rmax`)"
-            )));
-        }
-    };
-
-    // Density: a range, one number, a rule, or the material's.
-    let density_rule = a.function("density")?;
-    let fixed_density = match (&density_rule, a.value("density")?) {
-        (None, Value::Nil) | (Some(_), _) => None,
-        (None, v) => Some(number(F, "density", &v)?),
-    };
-    let density = match (a.num("density_min")?, a.num("density_max")?, fixed_density) {
-        (Some(lo), Some(hi), None) => Some([lo, hi]),
-        (None, None, Some(d)) => Some([d, d]),
-        (None, None, None) => None,
-        _ => {
-            return Err(api_err(format!(
-                "{F}: give both `density_min` and `density_max`, or one `density`"
-            )));
-        }
-    };
-
+    let (radius_rule, rmin, rmax) = radius_range(a)?;
+    let (density_rule, density) = density_range(a)?;
     let material = match a.value("material")? {
         Value::Function(f) => PerDisc::Rule(f),
         Value::Nil => PerDisc::Fixed(material_or_default(F, &ctx.scene.borrow(), None)?),
@@ -140,12 +143,68 @@ pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         Value::Function(f) => PerDisc::Rule(f),
         _ => PerDisc::Fixed(a.uint("layer")?.unwrap_or(0)),
     };
-    let keep = a.rule("keep")?;
-    let seed = a.uint("seed")?.unwrap_or(0);
-    let vel = DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0));
+    Ok(Request {
+        kind,
+        n,
+        m,
+        origin,
+        rmin,
+        rmax,
+        radius_rule,
+        density,
+        density_rule,
+        material,
+        layer,
+        keep: a.rule("keep")?,
+        seed: a.uint("seed")?.unwrap_or(0),
+        vel: DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0)),
+    })
+}
 
-    // The core's own checks, on the generator this is (with the first material for a rule).
-    let base = match &material {
+/// The radius: a range, one number, or a rule over the range (`rmax` at least).
+fn radius_range(a: &Args) -> mlua::Result<(Option<Function>, f64, f64)> {
+    let rule = a.function("radius")?;
+    let fixed = match (&rule, a.value("radius")?) {
+        (None, Value::Nil) | (Some(_), _) => None,
+        (None, v) => Some(number(F, "radius", &v)?),
+    };
+    let (rmin, rmax) = match (a.num("rmin")?, a.num("rmax")?, fixed) {
+        (Some(lo), Some(hi), None) => (lo, hi),
+        (None, None, Some(r)) => (r, r),
+        (None, Some(hi), None) if rule.is_some() => (hi, hi),
+        _ => {
+            return Err(api_err(format!(
+                "{F}: give `rmin` and `rmax` (or one `radius`; with a radius rule, at least `rmax`)"
+            )));
+        }
+    };
+    Ok((rule, rmin, rmax))
+}
+
+/// The density: a range, one number, a rule, or the material's (`None`).
+fn density_range(a: &Args) -> mlua::Result<(Option<Function>, Option<[f64; 2]>)> {
+    let rule = a.function("density")?;
+    let fixed = match (&rule, a.value("density")?) {
+        (None, Value::Nil) | (Some(_), _) => None,
+        (None, v) => Some(number(F, "density", &v)?),
+    };
+    let range = match (a.num("density_min")?, a.num("density_max")?, fixed) {
+        (Some(lo), Some(hi), None) => Some([lo, hi]),
+        (None, None, Some(d)) => Some([d, d]),
+        (None, None, None) => None,
+        _ => {
+            return Err(api_err(format!(
+                "{F}: give both `density_min` and `density_max`, or one `density`"
+            )));
+        }
+    };
+    Ok((rule, range))
+}
+
+/// The core's lattice of the request, after the core's own checks of the generator it is (with
+/// the first material for a material rule) and of the room left for its discs.
+fn checked_lattice(ctx: &Ctx, req: &Request) -> mlua::Result<Lattice> {
+    let base = match &req.material {
         PerDisc::Fixed(name) => name.clone(),
         PerDisc::Rule(_) => material_or_default(F, &ctx.scene.borrow(), None).or_else(|_| {
             ctx.scene
@@ -158,19 +217,19 @@ pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         })?,
     };
     let g = GeneratorSpec {
-        kind,
-        n,
-        m,
-        origin,
-        radius: [rmin, rmax],
-        density,
+        kind: req.kind,
+        n: req.n,
+        m: req.m,
+        origin: req.origin,
+        radius: [req.rmin, req.rmax],
+        density: req.density,
         material: base.clone(),
-        seed,
-        vel,
+        seed: req.seed,
+        vel: req.vel,
         layer: 0,
     };
     let mut s = scratch(&ctx.scene.borrow());
-    s.generators.push(g);
+    s.generators.push(g.clone());
     check(
         F,
         &s,
@@ -186,105 +245,98 @@ pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
             ("n", "n, m"),
         ],
     )?;
-    room_for_discs(F, ctx, n * m)?;
-
+    room_for_discs(F, ctx, req.n * req.m)?;
     let rho = ctx.scene.borrow().materials[&base].density;
-    let core = Lattice {
-        kind: match kind {
-            LatticeKindSpec::Regular => LatticeKind::Regular,
-            LatticeKindSpec::Dense => LatticeKind::Dense,
-        },
-        n,
-        m,
-        origin,
-        radius: [rmin, rmax],
-        density: density.unwrap_or([rho, rho]),
-        seed,
-    };
-    // No borrow of the scene is held while a rule runs: rules may call `sand` functions.
-    let mut out = Vec::with_capacity(if keep.is_some() { 0 } else { n * m });
-    for d in core.discs() {
-        let (i, j, p) = (d.i, d.j, d.pos);
-        if let Some(k) = &keep {
-            match call(k, "keep", i, j, p, None)? {
-                Value::Nil | Value::Boolean(false) => continue,
-                _ => {}
-            }
+    Ok(g.lattice(rho))
+}
+
+/// The disc of the lattice's site `d`, as the rules make it; `None` where `keep` leaves the
+/// site empty.
+fn disc_at(ctx: &Ctx, req: &Request, d: &LatticeDisc) -> mlua::Result<Option<DiscSpec>> {
+    let (i, j, p) = (d.i, d.j, d.pos);
+    if let Some(k) = &req.keep {
+        match call(k, "keep", i, j, p, None)? {
+            Value::Nil | Value::Boolean(false) => return Ok(None),
+            _ => {}
         }
-        let radius = match &radius_rule {
-            None => d.radius,
-            Some(r) => {
-                let r = rule_number(r, "radius", i, j, p, d.radius)?;
-                if !(r > 0.0 && r <= rmax) {
-                    return Err(api_err(format!(
-                        "{F}: the radius rule gave {r} at i = {i}, j = {j}: it must be in (0, rmax = {rmax}] (sites are 2 rmax apart)"
-                    )));
-                }
-                r
-            }
-        };
-        let density = match &density_rule {
-            None => density.map(|_| d.density),
-            Some(r) => {
-                let rho = rule_number(r, "density", i, j, p, d.density)?;
-                if rho <= 0.0 {
-                    return Err(api_err(format!(
-                        "{F}: the density rule gave {rho} at i = {i}, j = {j}: it must be positive"
-                    )));
-                }
-                Some(rho)
-            }
-        };
-        let material = match &material {
-            PerDisc::Fixed(name) => name.clone(),
-            PerDisc::Rule(r) => match call(r, "material", i, j, p, None)? {
-                Value::String(s) => {
-                    let s = s.to_str()?.to_string();
-                    if !ctx.scene.borrow().materials.contains_key(&s) {
-                        return Err(api_err(format!(
-                            "{F}: the material rule gave `{s}` at i = {i}, j = {j}, which is not defined"
-                        )));
-                    }
-                    s
-                }
-                v => {
-                    return Err(api_err(format!(
-                        "{F}: the material rule must return a material name, got {} at i = {i}, j = {j}",
-                        type_of(&v)
-                    )));
-                }
-            },
-        };
-        let layer = match &layer {
-            PerDisc::Fixed(l) => *l,
-            PerDisc::Rule(r) => {
-                let v = call(r, "layer", i, j, p, None)?;
-                let l = number(F, &format!("layer rule (at i = {i}, j = {j})"), &v)?;
-                if !(l >= 0.0 && l.fract() == 0.0 && l <= u32::MAX as f64) {
-                    return Err(api_err(format!(
-                        "{F}: the layer rule gave {l} at i = {i}, j = {j}: it must be an integer >= 0"
-                    )));
-                }
-                l as u64
-            }
-        };
-        out.push(DiscSpec {
-            pos: p,
-            radius,
-            material,
-            density,
-            vel,
-            omega: 0.0,
-            angle: 0.0,
-            fixed: false,
-            layer: u32::try_from(layer)
-                .map_err(|_| api_err(format!("{F}: `layer` is too large: {layer}")))?,
-            force: None,
-            torque: None,
-        });
     }
-    let added = out.len();
-    room_for_discs(F, ctx, added)?;
-    ctx.scene.borrow_mut().discs.extend(out);
-    Ok(added)
+    let radius = match &req.radius_rule {
+        None => d.radius,
+        Some(r) => {
+            let r = rule_number(r, "radius", i, j, p, d.radius)?;
+            let rmax = req.rmax;
+            if !(r > 0.0 && r <= rmax) {
+                return Err(api_err(format!(
+                    "{F}: the radius rule gave {r} at i = {i}, j = {j}: it must be in (0, rmax = {rmax}] (sites are 2 rmax apart)"
+                )));
+            }
+            r
+        }
+    };
+    let density = match &req.density_rule {
+        None => req.density.map(|_| d.density),
+        Some(r) => {
+            let rho = rule_number(r, "density", i, j, p, d.density)?;
+            if rho <= 0.0 {
+                return Err(api_err(format!(
+                    "{F}: the density rule gave {rho} at i = {i}, j = {j}: it must be positive"
+                )));
+            }
+            Some(rho)
+        }
+    };
+    let material = material_at(ctx, &req.material, i, j, p)?;
+    let layer = layer_at(&req.layer, i, j, p)?;
+    Ok(Some(DiscSpec {
+        density,
+        vel: req.vel,
+        layer: u32::try_from(layer)
+            .map_err(|_| api_err(format!("{F}: `layer` is too large: {layer}")))?,
+        ..DiscSpec::new(p, radius, &material)
+    }))
+}
+
+/// The material of site `(i, j)`: the fixed one, or the rule's, which must be defined.
+fn material_at(
+    ctx: &Ctx,
+    material: &PerDisc<String>,
+    i: usize,
+    j: usize,
+    p: DVec2,
+) -> mlua::Result<String> {
+    match material {
+        PerDisc::Fixed(name) => Ok(name.clone()),
+        PerDisc::Rule(r) => match call(r, "material", i, j, p, None)? {
+            Value::String(s) => {
+                let s = s.to_str()?.to_string();
+                if !ctx.scene.borrow().materials.contains_key(&s) {
+                    return Err(api_err(format!(
+                        "{F}: the material rule gave `{s}` at i = {i}, j = {j}, which is not defined"
+                    )));
+                }
+                Ok(s)
+            }
+            v => Err(api_err(format!(
+                "{F}: the material rule must return a material name, got {} at i = {i}, j = {j}",
+                type_of(&v)
+            ))),
+        },
+    }
+}
+
+/// The layer of site `(i, j)`: the fixed one, or the rule's, a non-negative integer.
+fn layer_at(layer: &PerDisc<u64>, i: usize, j: usize, p: DVec2) -> mlua::Result<u64> {
+    match layer {
+        PerDisc::Fixed(l) => Ok(*l),
+        PerDisc::Rule(r) => {
+            let v = call(r, "layer", i, j, p, None)?;
+            let l = number(F, &format!("layer rule (at i = {i}, j = {j})"), &v)?;
+            if !(l >= 0.0 && l.fract() == 0.0 && l <= u32::MAX as f64) {
+                return Err(api_err(format!(
+                    "{F}: the layer rule gave {l} at i = {i}, j = {j}: it must be an integer >= 0"
+                )));
+            }
+            Ok(l as u64)
+        }
+    }
 }
