@@ -305,6 +305,9 @@ fn index_file(path: &Path, out: &mut Vec<FrameRef>) -> Result<(), DumpError> {
 }
 
 /// Reads the atoms of one frame.
+///
+/// Long for LAMMPS's dump layout read in order (header items, the columns' names, one row per
+/// atom), each item's error placed at its line.
 fn read_frame(f: &FrameRef) -> Result<Frame, DumpError> {
     let mut file = std::fs::File::open(&f.path).map_err(|e| io_err(&f.path, e))?;
     file.seek(SeekFrom::Start(f.offset))

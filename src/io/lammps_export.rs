@@ -271,6 +271,10 @@ enum WallOut {
 }
 
 /// Builds the export of `scene`; `world` is the scene built (`scene::build`).
+///
+/// Long (not yet split): the deck is written top to bottom in LAMMPS's order, its sections
+/// (atom types, wall atoms, groups, regions, the run in segments, the data file) sharing the
+/// types and atom ids; each section is marked by a comment.
 pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Export, SceneError> {
     let d = &world.discs();
     let dt = world.settings().dt;

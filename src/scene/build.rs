@@ -337,7 +337,6 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
         None => s.dt_safety * critical,
     };
     check_step_motion(scene, &discs, &walls, dt, s.max_step_motion)?;
-    let state = scene.state.clone().unwrap_or_default();
     if scene.state.is_none() {
         check_overlaps(&discs, &walls, 0.0, s.max_initial_overlap)?;
     } else {
@@ -354,20 +353,35 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
         max_overlap: s.max_overlap,
         max_step_motion: s.max_step_motion,
         max_speed: s.max_speed.unwrap_or(f64::INFINITY),
-        damping: match s.damping {
-            None => Damping::None,
-            Some(DampingSpec::Local { alpha }) => Damping::Local { alpha },
-            Some(DampingSpec::Viscous { c }) => Damping::Viscous { c },
-            Some(DampingSpec::Rayleigh { mass, stiffness }) => {
-                Damping::Rayleigh { mass, stiffness }
-            }
-            Some(DampingSpec::AutoGlobal { ratio }) => Damping::AutoGlobal { ratio },
-            Some(DampingSpec::AutoLocal { ratio }) => Damping::AutoLocal { ratio },
-        },
+        damping: damping(s.damping),
         skin: s.neighbour_skin * 2.0 * mean_radius(&discs),
         broad: broad_phase(s.broad_phase, &discs),
     };
-    let (_, ranges) = compile(&walls);
+    let saved = saved_state(scene, &walls)?;
+    Ok(WorldBuilder::new(discs, mats, pairs, settings)
+        .walls(walls)
+        .resume(saved)
+        .kernel(kernel)
+        .build()?)
+}
+
+/// The core's damping scheme for the one written.
+fn damping(spec: Option<DampingSpec>) -> Damping {
+    match spec {
+        None => Damping::None,
+        Some(DampingSpec::Local { alpha }) => Damping::Local { alpha },
+        Some(DampingSpec::Viscous { c }) => Damping::Viscous { c },
+        Some(DampingSpec::Rayleigh { mass, stiffness }) => Damping::Rayleigh { mass, stiffness },
+        Some(DampingSpec::AutoGlobal { ratio }) => Damping::AutoGlobal { ratio },
+        Some(DampingSpec::AutoLocal { ratio }) => Damping::AutoLocal { ratio },
+    }
+}
+
+/// What a saved run continues from (nothing for a fresh scene): its time, steps, and the
+/// contacts' history, a wall contact placed on its wall's primitive.
+fn saved_state(scene: &Scene, walls: &[Wall]) -> Result<SavedState, SceneError> {
+    let state = scene.state.clone().unwrap_or_default();
+    let (_, ranges) = compile(walls);
     let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64, fn_: f64| Contact {
         i: i as u32,
         j: j as u32,
@@ -405,18 +419,13 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
     // A saved state carries the forces of its last evaluation: the integrator continues from
     // them exactly. A fresh scene evaluates them.
     let forces_evaluated = scene.state.is_some() && scene.discs.iter().all(|d| d.force.is_some());
-    let saved = SavedState {
+    Ok(SavedState {
         time: state.time,
         steps: state.step,
         disc_contacts,
         wall_contacts,
         forces_evaluated,
-    };
-    Ok(WorldBuilder::new(discs, mats, pairs, settings)
-        .walls(walls)
-        .resume(saved)
-        .kernel(kernel)
-        .build()?)
+    })
 }
 
 /// Mean radius of the discs (0 without discs).

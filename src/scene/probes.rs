@@ -100,6 +100,8 @@ impl ProbeSpec {
 }
 
 /// The core's probes of `scene`, checked; `discs` is the number of discs the scene builds.
+///
+/// Long for one arm per kind of probe, each its own field checks in the file's order.
 pub fn probes(scene: &Scene, discs: usize) -> Result<Vec<Probe>, SceneError> {
     let mut out = Vec::new();
     for (k, p) in scene.probes.iter().enumerate() {

@@ -5,7 +5,8 @@
 use super::DampingSpec;
 use super::error::num;
 use super::{
-    DiscSpec, GeneratorSpec, MaterialSpec, Scene, SceneError, VERSION, WallShape, WallSpec,
+    DiscSpec, GeneratorSpec, MaterialSpec, PairSpec, RunSettings, Scene, SceneError, StateSpec,
+    VERSION, WallShape, WallSpec,
 };
 use glam::DVec2;
 use std::f64::consts::TAU;
@@ -239,6 +240,11 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
             }
         }
     }
+    times_and_motion(at, w)
+}
+
+/// When the wall is present, and how it moves.
+fn times_and_motion(at: &str, w: &WallSpec) -> Check {
     for (field, t) in [("from", w.from), ("until", w.until)] {
         if let Some(t) = t {
             finite(&format!("{at}.{field}"), t)?;
@@ -270,16 +276,8 @@ fn wall(scene: &Scene, at: &str, w: &WallSpec) -> Check {
     Ok(())
 }
 
-/// Checks every value of `scene`; the first problem found is returned.
-pub fn validate(scene: &Scene) -> Check {
-    if scene.version != VERSION {
-        return Err(SceneError::invalid(
-            "version",
-            format!("this build reads version {VERSION}, got {}", scene.version),
-        ));
-    }
-    point("gravity", scene.gravity)?;
-    let s = &scene.settings;
+/// The run settings, but `probe_every` (checked after the discs, as it always was).
+fn settings(s: &RunSettings) -> Check {
     if let Some(dt) = s.dt {
         positive("settings.dt", dt)?;
     }
@@ -333,6 +331,67 @@ pub fn validate(scene: &Scene) -> Check {
         }
         None => {}
     }
+    Ok(())
+}
+
+/// An explicit pair of materials.
+fn pair(scene: &Scene, at: &str, p: &PairSpec) -> Check {
+    for (q, name) in p.materials.iter().enumerate() {
+        material_name(scene, &format!("{at}.materials[{q}]"), name)?;
+    }
+    for (field, v) in [("kn", p.kn), ("kt", p.kt)] {
+        if let Some(v) = v {
+            positive(&format!("{at}.{field}"), v)?;
+        }
+    }
+    for (field, v) in [
+        ("friction", p.friction),
+        ("rolling_friction", p.rolling_friction),
+    ] {
+        if let Some(v) = v {
+            non_negative(&format!("{at}.{field}"), v)?;
+        }
+    }
+    if let Some(e) = p.restitution {
+        restitution(&format!("{at}.restitution"), e)?;
+    }
+    Ok(())
+}
+
+/// The state of a saved run: its contacts between discs and walls that exist.
+fn state(scene: &Scene, st: &StateSpec) -> Check {
+    finite("state.time", st.time)?;
+    let n = scene.discs.len();
+    for (k, c) in st.contacts.iter().enumerate() {
+        if c.i >= n || c.j >= n || c.i >= c.j {
+            return Err(SceneError::invalid(
+                format!("state.contacts[{k}]"),
+                format!("discs {} and {} are not a pair of the {n} discs", c.i, c.j),
+            ));
+        }
+    }
+    for (k, c) in st.wall_contacts.iter().enumerate() {
+        if c.disc >= n || c.wall >= scene.walls.len() {
+            return Err(SceneError::invalid(
+                format!("state.wall_contacts[{k}]"),
+                format!("disc {} or wall {} does not exist", c.disc, c.wall),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks every value of `scene`; the first problem found is returned.
+pub fn validate(scene: &Scene) -> Check {
+    if scene.version != VERSION {
+        return Err(SceneError::invalid(
+            "version",
+            format!("this build reads version {VERSION}, got {}", scene.version),
+        ));
+    }
+    point("gravity", scene.gravity)?;
+    let s = &scene.settings;
+    settings(s)?;
     if scene.materials.len() > u16::MAX as usize {
         return Err(SceneError::invalid("materials", "too many materials"));
     }
@@ -340,26 +399,7 @@ pub fn validate(scene: &Scene) -> Check {
         material(&format!("materials.{name}"), m)?;
     }
     for (k, p) in scene.pairs.iter().enumerate() {
-        let at = format!("pairs[{k}]");
-        for (q, name) in p.materials.iter().enumerate() {
-            material_name(scene, &format!("{at}.materials[{q}]"), name)?;
-        }
-        for (field, v) in [("kn", p.kn), ("kt", p.kt)] {
-            if let Some(v) = v {
-                positive(&format!("{at}.{field}"), v)?;
-            }
-        }
-        for (field, v) in [
-            ("friction", p.friction),
-            ("rolling_friction", p.rolling_friction),
-        ] {
-            if let Some(v) = v {
-                non_negative(&format!("{at}.{field}"), v)?;
-            }
-        }
-        if let Some(e) = p.restitution {
-            restitution(&format!("{at}.restitution"), e)?;
-        }
+        pair(scene, &format!("pairs[{k}]"), p)?;
     }
     for (k, d) in scene.discs.iter().enumerate() {
         disc(scene, &format!("discs[{k}]"), d)?;
@@ -394,24 +434,7 @@ pub fn validate(scene: &Scene) -> Check {
     }
     super::probes::probes(scene, total)?;
     if let Some(st) = &scene.state {
-        finite("state.time", st.time)?;
-        let n = scene.discs.len();
-        for (k, c) in st.contacts.iter().enumerate() {
-            if c.i >= n || c.j >= n || c.i >= c.j {
-                return Err(SceneError::invalid(
-                    format!("state.contacts[{k}]"),
-                    format!("discs {} and {} are not a pair of the {n} discs", c.i, c.j),
-                ));
-            }
-        }
-        for (k, c) in st.wall_contacts.iter().enumerate() {
-            if c.disc >= n || c.wall >= scene.walls.len() {
-                return Err(SceneError::invalid(
-                    format!("state.wall_contacts[{k}]"),
-                    format!("disc {} or wall {} does not exist", c.disc, c.wall),
-                ));
-            }
-        }
+        state(scene, st)?;
     }
     Ok(())
 }

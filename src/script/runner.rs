@@ -28,6 +28,8 @@ impl From<SimError> for RunEnd {
     }
 }
 
+/// `sand.run`. Long for its sequence (arguments, build, goal, the run under the script's
+/// guard, the summary table), each step short and used once.
 fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
     const F: &str = "sand.run";
     let a = Args::new(

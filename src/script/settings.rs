@@ -16,6 +16,8 @@ fn optional(a: &Args, field: &str, current: Option<f64>) -> mlua::Result<Option<
     }
 }
 
+/// `sand.settings`: sets the settings given, returns them all. Long for one line per setting,
+/// read and then written back (data, not logic).
 pub fn settings(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
     const F: &str = "sand.settings";
     if !v.is_nil() {

@@ -172,6 +172,7 @@ impl Recorder {
         }
     }
 
+    /// The row of probe `k` now. Long for one arm per kind of probe, each its own measure.
     fn measure(&self, k: usize, w: &World) -> Vec<f64> {
         let d = &w.discs;
         match self.probes[k] {

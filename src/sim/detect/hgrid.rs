@@ -249,6 +249,7 @@ impl HGrid {
     }
 
     /// Sorts discs into levels, lays each level's grid and bins all discs by one counting sort.
+    /// Long for the three passes of that one counting sort, which share its counts.
     fn build(&mut self, input: &DetectInput) {
         let n = input.pos.len();
         let rmax = input.radius.iter().copied().fold(0.0, f64::max);
