@@ -215,6 +215,7 @@ fn bench(args: &BenchArgs) -> Result<(), Failure> {
             .max_n
             .unwrap_or(if args.quick { 10_000 } else { 1_000_000 }),
         lammps: args.lammps,
+        kernel: kernel_from_env(),
     };
     let start = std::time::Instant::now();
     let tables = sand::bench::run(opts, |what| eprintln!("bench: {what}…"));

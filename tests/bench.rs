@@ -1,12 +1,15 @@
 //! `sand bench --quick` on a tiny size, so that the bench's code path cannot rot: every table
 //! printed, every CSV and the report written. (Speed itself is not judged here.)
 
+mod common;
+
+use common::Scratch;
 use std::process::Command;
 
 #[test]
 fn quick_bench_prints_and_writes_every_table() {
-    let out = std::env::temp_dir().join(format!("sand-bench-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let scratch = Scratch::new("bench");
+    let out = scratch.path("out");
     let run = Command::new(env!("CARGO_BIN_EXE_sand"))
         .args([
             "bench",
@@ -56,5 +59,4 @@ fn quick_bench_prints_and_writes_every_table() {
         .count();
     assert!(csvs >= 10, "{csvs} CSV files");
     assert!(out.join("report.md").exists());
-    let _ = std::fs::remove_dir_all(&out);
 }

@@ -5,6 +5,9 @@
 //! take the CPU from another test's frames. No verdict depends on how long anything takes:
 //! a test that needs the runner mid-batch holds it there with a channel.
 
+mod common;
+
+use common::Scratch;
 use egui::{Event, Key, Modifiers, PointerButton, Pos2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -22,7 +25,6 @@ fn ends(w: &WallSpec) -> Option<(DVec2, DVec2)> {
     }
 }
 use sand::sim::DVec2;
-use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
@@ -476,12 +478,6 @@ fn overlays_paint_when_toggled() {
     assert!(h.state().drawn.displacements > 0, "toggled on again");
 }
 
-fn temp_dir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sand-gui-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a temporary directory");
-    dir
-}
-
 const PATH_HINT: &str = "type a path when no file dialog is available";
 
 /// Types `path` into the file bar's path field and presses "Open path".
@@ -502,7 +498,8 @@ fn open_typed(h: &mut Harness<'_, SandApp>, path: &str) {
 #[test]
 fn opening_a_bad_file_reports_and_keeps_the_document() {
     let _serial = serial();
-    let dir = temp_dir();
+    let scratch = Scratch::new("bad_file");
+    let dir = scratch.dir();
     let bad_json = dir.join("bad_syntax.json");
     std::fs::write(
         &bad_json,
@@ -557,7 +554,6 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
     );
     assert_eq!(h.state().doc, edited, "the edited document is intact");
     assert!(h.state().dirty, "and still unsaved");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The runner is held inside a command (on its thread) until the test lets it go: frames
@@ -685,7 +681,8 @@ fn saving_during_a_run_writes_its_state() {
         let s = h.state().snapshot.clone().unwrap();
         (s.time, s.pos.clone())
     };
-    let path = temp_dir().join("running.json");
+    let scratch = Scratch::new("running");
+    let path = scratch.path("running.json");
     h.state_mut().save_to(path.clone());
     assert!(
         wait_until(&mut h, Duration::from_secs(5), |_| path.exists()),
@@ -1005,7 +1002,8 @@ fn probe_export_says_what_it_did_in_the_status_bar() {
     let notice = h.state().notice.clone().unwrap_or_default();
     assert!(notice.contains("no path given"), "{notice}");
     assert!(h.state().messages.is_empty());
-    let dir = temp_dir().join("export");
+    let scratch = Scratch::new("export");
+    let dir = scratch.path("export");
     h.state_mut().typed_path = dir.display().to_string();
     click(&mut h, "Export probes (CSV)");
     let notice = h.state().notice.clone().unwrap_or_default();
@@ -1018,7 +1016,6 @@ fn probe_export_says_what_it_did_in_the_status_bar() {
     );
     assert!(h.query_by_label("Problems").is_none());
     assert!(std::fs::read_dir(&dir).unwrap().count() >= 1);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Defect 5: a disc placed while paused keeps the contact history of the others, and Reset
@@ -1058,7 +1055,8 @@ fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
         "Reset names its target: {label}"
     );
     // The state saves with its contacts, and plays on.
-    let path = temp_dir().join("edited_paused.json");
+    let scratch = Scratch::new("edited_paused");
+    let path = scratch.path("edited_paused.json");
     h.state_mut().save_to(path.clone());
     let saved = Scene::load(&path).unwrap();
     assert_eq!(saved.state.unwrap().contacts.len(), links);

@@ -3,7 +3,7 @@
 //! closed form and the wall time per simulated second.
 
 use super::report::{Table, num};
-use crate::scene::{DEFAULT_DT_SAFETY, Scene, build};
+use crate::scene::{DEFAULT_DT_SAFETY, Scene, build_with};
 use crate::sim::World;
 use crate::sim::particles::material::{duration_tension, restitution_tension};
 use serde_json::{Value, json};
@@ -19,7 +19,7 @@ fn mass() -> f64 {
 
 fn world(v: Value) -> World {
     let scene: Scene = serde_json::from_value(v).expect("bench scene parses");
-    build(&scene).expect("bench scene builds")
+    build_with(&scene, super::kernel()).expect("bench scene builds")
 }
 
 fn material(kn: f64, mu: f64, e: f64) -> Value {

@@ -8,6 +8,7 @@ pub mod report;
 mod scaling;
 mod sizes;
 
+use crate::sim::Kernel;
 use report::Table;
 
 /// What to run.
@@ -19,11 +20,30 @@ pub struct Options {
     pub max_n: usize,
     /// Run LAMMPS too, if installed (`lmp`, and `mpirun` for two ranks).
     pub lammps: bool,
+    /// The hot loops' kernels of every world the bench builds (the CLI's `SAND_LANES`).
+    pub kernel: Kernel,
+}
+
+/// The kernel of [`Options::kernel`], set by [`run`] for the worlds its tables build (a
+/// setting of the whole bench, as the thread count of its pools is).
+static KERNEL: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// The kernel the bench's worlds take.
+fn kernel() -> Kernel {
+    if KERNEL.load(std::sync::atomic::Ordering::Relaxed) {
+        Kernel::Portable
+    } else {
+        Kernel::Auto
+    }
 }
 
 /// Runs the bench, calling `progress` with the title of each table as it starts. Every table
 /// but the threads' and the race's runs on one thread.
 pub fn run(opts: Options, mut progress: impl FnMut(&str) + Send) -> Vec<Table> {
+    KERNEL.store(
+        opts.kernel == Kernel::Portable,
+        std::sync::atomic::Ordering::Relaxed,
+    );
     let pile = pile::reference();
     let sizes: Vec<usize> = [1_000, 10_000, 100_000, 1_000_000]
         .into_iter()

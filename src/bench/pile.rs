@@ -2,7 +2,7 @@
 //! sand scene with the same discs and law; tiled side by side for larger N, cut to its lowest
 //! rows for smaller N. Without the data file, a hexagonal lattice of the same size stands in.
 
-use crate::scene::{Scene, build};
+use crate::scene::{Scene, build_with};
 use crate::sim::DiscInit;
 use crate::sim::detect::Broad;
 use crate::sim::{DVec2, Discs, Settings, World, WorldBuilder};
@@ -142,7 +142,7 @@ pub fn scene(atoms: &[Atom], width: f64, edit: impl FnOnce(&mut Value)) -> Scene
 
 /// The world of a pile scene.
 pub fn world(scene: &Scene) -> World {
-    build(scene).expect("the pile builds")
+    build_with(scene, super::kernel()).expect("the pile builds")
 }
 
 /// The world of the plain pile scene, its discs pushed straight into the core (no scene
@@ -176,6 +176,7 @@ pub fn world_direct(atoms: &[Atom], width: f64, broad: Broad) -> World {
         settings,
     )
     .walls(empty.walls().to_vec())
+    .kernel(super::kernel())
     .build()
     .expect("the pile builds")
 }
