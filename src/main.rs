@@ -522,7 +522,7 @@ const MIN_MEMORY_LIMIT_MIB: usize = 2;
 
 /// Runs a script, writes and runs the scene it built.
 fn script(args: &ScriptArgs) -> Result<(), Failure> {
-    use sand::script::{ErrorKind, Limits, ScriptHost, empty_scene};
+    use sand::script::{ErrorKind, Limits, ScriptHost};
     let name = args.script.display().to_string();
     let bad = |m: String| Failure::BadInput(anyhow::anyhow!(m));
     // A time a Duration cannot hold (above 1.8e19 s) is refused, not a panic.
@@ -572,7 +572,7 @@ fn script(args: &ScriptArgs) -> Result<(), Failure> {
         time: Some(time),
         ..Limits::default()
     };
-    let mut host = ScriptHost::new(empty_scene(), limits)
+    let mut host = ScriptHost::new(Scene::empty(), limits)
         .map_err(|e| Failure::Other(anyhow::anyhow!("{e}")))?;
     host.set_print_sink(Some(Box::new(|line: &str| println!("{line}"))));
     if let Err(e) = host.run_chunk(&name, &code) {

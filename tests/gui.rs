@@ -813,8 +813,7 @@ fn example_script_runs_from_the_console() {
     );
     let code = std::fs::read_to_string(&file).unwrap();
     let mut host =
-        sand::script::ScriptHost::new(sand::script::empty_scene(), sand::script::Limits::default())
-            .unwrap();
+        sand::script::ScriptHost::new(Scene::empty(), sand::script::Limits::default()).unwrap();
     host.set_scene(small_scene());
     host.run_chunk("lattice.lua", &code).unwrap();
     assert_eq!(

@@ -223,8 +223,7 @@ fn sand_run_until_ratio_stops_when_settled() {
     assert!(time < 20.0, "{time}");
     // Lua: the same goal, and the circle placed and measured.
     let mut host =
-        sand::script::ScriptHost::new(sand::script::empty_scene(), sand::script::Limits::default())
-            .unwrap();
+        sand::script::ScriptHost::new(Scene::empty(), sand::script::Limits::default()).unwrap();
     host.set_scene(sc);
     let lines = host
         .run_chunk(

@@ -6,7 +6,7 @@
 mod common;
 use glam::DVec2;
 use sand::scene::{Scene, SplineEndSpec, WallKind, WallShape, build, validate::validate};
-use sand::script::{ErrorKind, Limits, ScriptError, ScriptHost, StopReason, empty_scene};
+use sand::script::{ErrorKind, Limits, ScriptError, ScriptHost, StopReason};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::Ordering;
@@ -26,7 +26,7 @@ fn limits() -> Limits {
 }
 
 fn host() -> ScriptHost {
-    let mut h = ScriptHost::new(empty_scene(), limits()).expect("a host");
+    let mut h = ScriptHost::new(Scene::empty(), limits()).expect("a host");
     h.run_chunk("materials", MATERIALS).expect("materials");
     h
 }
@@ -78,7 +78,7 @@ fn lattice_equals_the_scene_generator() {
         );
         assert_eq!(out, vec!["35"]);
         let scripted = h.scene();
-        let mut file = empty_scene();
+        let mut file = Scene::empty();
         file.materials = scripted.materials.clone();
         let json = serde_json::json!({
             "kind": kind, "n": 7, "m": 5, "origin": [0.01, 0.02], "radius": [0.004, 0.006],
@@ -347,7 +347,7 @@ fn save_and_load() {
     );
     // Without file access, both are refused.
     let mut closed = ScriptHost::new(
-        empty_scene(),
+        Scene::empty(),
         Limits {
             files: false,
             ..limits()
@@ -430,7 +430,7 @@ fn example_scripts_build_valid_scenes() {
         ("debris_flow.lua", 500),
     ] {
         let code = std::fs::read_to_string(example(name)).unwrap();
-        let mut h = ScriptHost::new(empty_scene(), Limits::default()).unwrap();
+        let mut h = ScriptHost::new(Scene::empty(), Limits::default()).unwrap();
         if let Err(e) = h.run_chunk(name, &code) {
             panic!("{name}: {e}");
         }
@@ -458,7 +458,7 @@ fn stopped(code: &str, reason: StopReason) {
         },
         _ => limits(),
     };
-    let mut h = ScriptHost::new(empty_scene(), limits).expect("a host");
+    let mut h = ScriptHost::new(Scene::empty(), limits).expect("a host");
     h.run_chunk("materials", MATERIALS).expect("materials");
     let e = fails(&mut h, code);
     assert_eq!(e.kind, ErrorKind::Stopped(reason), "{e}\n{code}");
@@ -599,7 +599,7 @@ fn c_functions_that_would_not_return_are_refused() {
 #[test]
 fn stop_handle_stops_a_script_and_a_run() {
     let mut h = ScriptHost::new(
-        empty_scene(),
+        Scene::empty(),
         Limits {
             time: None,
             ..limits()

@@ -6,7 +6,8 @@
 //! apart from one that finished first by *where* it was stopped (the line of the call that
 //! would have run on), not by how long it took.
 
-use sand::script::{ErrorKind, Limits, ScriptError, ScriptHost, StopReason, empty_scene};
+use sand::scene::Scene;
+use sand::script::{ErrorKind, Limits, ScriptError, ScriptHost, StopReason};
 use std::time::Duration;
 
 const MATERIALS: &str = r#"
@@ -14,7 +15,7 @@ sand.material{name="sand", density=2650, kn=1e5, kt=5e4, friction=0.5, restituti
 "#;
 
 fn host_with(limits: Limits) -> ScriptHost {
-    let mut h = ScriptHost::new(empty_scene(), limits).expect("a host");
+    let mut h = ScriptHost::new(Scene::empty(), limits).expect("a host");
     h.run_chunk("materials", MATERIALS).expect("materials");
     h
 }

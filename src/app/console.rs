@@ -52,7 +52,7 @@ impl Worker {
                     time: Some(Duration::from_secs(60)),
                     ..Limits::default()
                 };
-                let Ok(mut host) = ScriptHost::new(crate::script::empty_scene(), limits) else {
+                let Ok(mut host) = ScriptHost::new(crate::scene::Scene::empty(), limits) else {
                     return;
                 };
                 let _ = stop_tx.send(host.stop_handle());

@@ -11,17 +11,12 @@ use mlua::{Lua, Table, Value, Variadic};
 use std::cell::Cell;
 use std::rc::Rc;
 
-/// An empty scene with the core's defaults: version, gravity and settings, nothing else.
-pub fn empty_scene() -> Scene {
-    Scene::empty()
-}
-
 /// A scene holding only `scene`'s materials, to check one new element with the core's
 /// validation.
 pub fn scratch(scene: &Scene) -> Scene {
     Scene {
         materials: scene.materials.clone(),
-        ..empty_scene()
+        ..Scene::empty()
     }
 }
 
@@ -138,7 +133,7 @@ fn material(ctx: &Ctx, v: Value) -> mlua::Result<String> {
         restitution: a.req_num("restitution")?,
         rolling_friction: a.num("rolling_friction")?.unwrap_or(0.0),
     };
-    let mut s = empty_scene();
+    let mut s = Scene::empty();
     s.materials.insert(name.clone(), m.clone());
     check(F, &s, &format!("materials.{name}"), &[])?;
     let mut scene = ctx.scene.borrow_mut();
@@ -420,7 +415,7 @@ fn clear(ctx: &Ctx, v: Value) -> mlua::Result<()> {
             scene.pairs.clear();
         }
         "state" => {}
-        _ => *scene = empty_scene(),
+        _ => *scene = Scene::empty(),
     }
     Ok(())
 }

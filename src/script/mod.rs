@@ -24,7 +24,7 @@ mod settings;
 mod show;
 mod walls;
 
-pub use api::{all_discs, bounds_of, empty_scene};
+pub use api::{all_discs, bounds_of};
 pub use sandbox::StopReason;
 
 use crate::scene::Scene;

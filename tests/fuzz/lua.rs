@@ -3,7 +3,8 @@
 use super::mutate::{EXTREMES, FIELDS, WORDS};
 use super::{Tally, below, chance, check_message, first_case, pick, rng};
 use rand_chacha::ChaCha8Rng;
-use sand::script::{ErrorKind, Limits, ScriptHost, empty_scene};
+use sand::scene::Scene;
+use sand::script::{ErrorKind, Limits, ScriptHost};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::time::{Duration, Instant};
@@ -209,7 +210,7 @@ fn lua_case(r: &mut ChaCha8Rng, dir: &Path, tally: &mut Tally) {
     }
     let mut overrun = Duration::ZERO;
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let mut h = ScriptHost::new(empty_scene(), lua_limits()).expect("a host");
+        let mut h = ScriptHost::new(Scene::empty(), lua_limits()).expect("a host");
         let start = Instant::now();
         let result = h.run_chunk("fuzz", &code);
         let took = start.elapsed();
