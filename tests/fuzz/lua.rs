@@ -239,12 +239,7 @@ fn lua_case(r: &mut ChaCha8Rng, dir: &Path, tally: &mut Tally) {
     match outcome {
         Ok(o) => tally.add(&o),
         Err(p) => {
-            let m = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            panic!("panicked: {m}\n{code}");
+            panic!("panicked: {}\n{code}", super::panic_message(&*p));
         }
     }
 }

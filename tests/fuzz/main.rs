@@ -22,6 +22,14 @@ use sand::scene::{Scene, SceneError, build, validate::disc_total, validate::vali
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// The message of a caught panic (a `String` or a `&str`; empty for another payload).
+pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+    p.downcast_ref::<String>()
+        .cloned()
+        .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default()
+}
 use std::time::{Duration, Instant};
 
 /// Largest scene (in discs) a case builds and steps; a larger one is only validated (a valid
@@ -144,12 +152,7 @@ fn scene_case(r: &mut ChaCha8Rng, scenes: &[(String, Value)], tally: &mut Tally)
     match outcome {
         Ok(o) => tally.add(&o),
         Err(p) => {
-            let m = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            panic!("{what}: panicked: {m}");
+            panic!("{what}: panicked: {}", panic_message(&*p));
         }
     }
 }
