@@ -270,6 +270,25 @@ enum WallOut {
     Atoms(usize, usize),
 }
 
+/// What makes the discs of one atom type: material, layer and whether they are fixed (ordered
+/// in that order, which numbers the types).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct DiscType {
+    material: u16,
+    layer: u32,
+    fixed: bool,
+}
+
+impl DiscType {
+    fn of(d: &crate::sim::Discs, i: usize) -> Self {
+        Self {
+            material: d.material[i],
+            layer: d.layer[i],
+            fixed: d.is_fixed(i),
+        }
+    }
+}
+
 /// Builds the export of `scene`; `world` is the scene built (`scene::build`).
 ///
 /// Long (not yet split): the deck is written top to bottom in LAMMPS's order, its sections
@@ -286,18 +305,18 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     let mut notes = Vec::new();
 
     // Atom types: one per (material, layer, fixed) of the discs, then one per wall material.
-    let mut disc_types: BTreeMap<(u16, u32, bool), u32> = BTreeMap::new();
+    let mut disc_types: BTreeMap<DiscType, u32> = BTreeMap::new();
     for i in 0..d.len() {
-        disc_types.insert((d.material[i], d.layer[i], d.is_fixed(i)), 0);
+        disc_types.insert(DiscType::of(d, i), 0);
     }
     let mut types = Vec::new();
     for (key, id) in disc_types.iter_mut() {
         *id = types.len() as u32 + 1;
         types.push(AtomType {
             id: *id,
-            material: world.materials()[key.0 as usize].name.clone(),
-            layer: key.1,
-            fixed: key.2,
+            material: world.materials()[key.material as usize].name.clone(),
+            layer: key.layer,
+            fixed: key.fixed,
             wall: false,
         });
     }
@@ -945,11 +964,7 @@ fn bounds(world: &World, atoms: &[(DVec2, u32, usize, usize)], rw: f64) -> [DVec
 
 /// What a data file of the discs needs: the world, the atom type of each (material, layer,
 /// fixed), the box bounds.
-type DiscsData<'a> = (
-    &'a World,
-    &'a BTreeMap<(u16, u32, bool), u32>,
-    &'a [DVec2; 2],
-);
+type DiscsData<'a> = (&'a World, &'a BTreeMap<DiscType, u32>, &'a [DVec2; 2]);
 
 /// A data file of the discs (when `discs` is given) and the wall `atoms`, with their ids.
 fn data_file(
@@ -986,7 +1001,7 @@ fn data_file(
     if let Some((w, disc_types, _)) = discs {
         let d = &w.discs();
         for i in 0..d.len() {
-            let ty = disc_types[&(d.material[i], d.layer[i], d.is_fixed(i))];
+            let ty = disc_types[&DiscType::of(d, i)];
             // The sphere's mass 4/3 pi r^3 rho' is the disc's rho pi r^2.
             let rho = 0.75 * d.density[i] / d.radius[i];
             let _ = writeln!(
