@@ -163,11 +163,13 @@ impl Near {
             || may_close(2.0 * self.travel, margin, self.cutoff)
     }
 
-    /// The cutoff of a sift now, for the step's `margin` and the list's `skin`.
-    pub fn next_cutoff(&self, margin: f64, skin: f64) -> f64 {
-        margin
-            + (2.0 * NEAR_STEPS * self.last_travel)
-                .clamp(NEAR_SKIN_MIN * skin, NEAR_SKIN_MAX * skin)
+    /// The cutoff of a sift now, for the step's `margin`, the setting's skin `base` and the
+    /// list's `skin` (wider where the skin adapted to fast discs): at least `NEAR_SKIN_MIN`
+    /// of `base` (of the list's skin, a slow flow under a wide list would evaluate ten times
+    /// the pairs it needs), at most `NEAR_SKIN_MAX` of `skin`.
+    pub fn next_cutoff(&self, margin: f64, base: f64, skin: f64) -> f64 {
+        let lo = NEAR_SKIN_MIN * base.min(skin);
+        margin + (2.0 * NEAR_STEPS * self.last_travel).clamp(lo, NEAR_SKIN_MAX * skin)
     }
 
     /// Starts a sift with gap `cutoff` of list build `builds`, into one near list per part of
@@ -224,6 +226,15 @@ fn may_close(closing: f64, margin: f64, cutoff: f64) -> bool {
     closing + margin > cutoff
 }
 
+/// The steps a list should serve before the discs' motion forces a rebuild: the adaptive
+/// skin is `2 SKIN_STEPS v`, `v` the largest displacement of a disc in the last step (a list
+/// lasts until a disc may have crossed half its skin). Counted (callgrind, the pile of
+/// `pile_10k.data` collapsing and discharging, one thread): a step costs about 200
+/// instructions per disc, a rebuild 1,300 at a skin of 0.1 diameter and 3,000 at 1.0, a sift
+/// 26; so a list that serves 200 steps adds 2 to 3% to the step, where a skin of 0.1 diameter
+/// rebuilt every 20 steps adds a third.
+pub const SKIN_STEPS: f64 = 200.0;
+
 /// Which broad phase builds the list.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Broad {
@@ -253,6 +264,11 @@ pub struct Neighbours {
     pub(crate) builds: u64,
     /// The links near contact, for the four-lane kernel.
     pub(crate) near: Near,
+    /// The skin of the last build (m): the setting's, or more where the discs move fast
+    /// ([`Neighbours::skin_for`]).
+    pub(crate) skin: f64,
+    /// True to build with the setting's skin alone (the bench's fixed skins).
+    pub(crate) fixed_skin: bool,
     cand: Candidates,
     nbs: Nbs,
     hgrid: HGrid,
@@ -290,6 +306,18 @@ impl Neighbours {
         !self.valid
             || may_close(2.0 * self.travel, margin, self.cutoff)
             || may_close(self.travel + self.wall_travel, margin, self.cutoff)
+    }
+
+    /// The skin of a build now (m): `base` (the setting) where the discs are slow, up to `cap`
+    /// where they move fast enough to cross it in fewer than [`SKIN_STEPS`] steps; `base`
+    /// alone when it is 0 (detection every step) or the skin is fixed. The skin decides which
+    /// pairs are listed, never a force: every listed pair is checked against the step's
+    /// margin, so the contacts and the bits are the same whatever it is.
+    pub fn skin_for(&self, base: f64, cap: f64) -> f64 {
+        if self.fixed_skin || base <= 0.0 {
+            return base;
+        }
+        (2.0 * SKIN_STEPS * self.near.last_travel).clamp(base, cap.max(base))
     }
 
     /// Counts a step in which no disc moved more than `travel`.
@@ -339,6 +367,7 @@ impl Neighbours {
         }
         std::mem::swap(&mut self.walls, &mut self.cand.walls);
         self.cutoff = cutoff;
+        self.skin = skin;
         self.travel = 0.0;
         self.wall_travel = 0.0;
         self.valid = true;
