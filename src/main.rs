@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
 use sand::io::{FrameFormat, Frames, series};
 use sand::run::{Cuts, Goal, Probing, run_cut};
-use sand::scene::{Scene, SceneError, WallKind, build, build_with, probes, spline, state};
+use sand::scene::{Scene, SceneError, WallShape, build, build_with, probes, spline, state};
 use sand::sim::probes::Recorder;
 use sand::sim::{Kernel, SimError};
 use std::io::IsTerminal;
@@ -225,6 +225,7 @@ fn bench(args: &BenchArgs) -> Result<(), Failure> {
             .max_n
             .unwrap_or(if args.quick { 10_000 } else { 1_000_000 }),
         lammps: args.lammps,
+        kernel: kernel_from_env(),
     };
     let start = std::time::Instant::now();
     let tables = if args.issue19 {
@@ -421,10 +422,10 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
     })?;
     world.set_fixed_skin(args.fixed_skin);
     for (k, w) in scene.walls.iter().enumerate() {
-        if w.kind == WallKind::Spline {
+        if let WallShape::Spline(curve) = &w.shape {
             let at = format!("walls[{k}]");
-            if let Ok(n) = spline::segment_count(&at, w) {
-                let points = w.points.as_ref().map_or(0, Vec::len);
+            if let Ok(n) = spline::segment_count(&at, curve) {
+                let points = curve.points.len();
                 println!("{at}: spline of {points} control points, {n} segments");
             }
         }
@@ -563,7 +564,7 @@ const MIN_MEMORY_LIMIT_MIB: usize = 2;
 
 /// Runs a script, writes and runs the scene it built.
 fn script(args: &ScriptArgs) -> Result<(), Failure> {
-    use sand::script::{ErrorKind, Limits, ScriptHost, empty_scene};
+    use sand::script::{ErrorKind, Limits, ScriptHost};
     let name = args.script.display().to_string();
     let bad = |m: String| Failure::BadInput(anyhow::anyhow!(m));
     // A time a Duration cannot hold (above 1.8e19 s) is refused, not a panic.
@@ -614,7 +615,7 @@ fn script(args: &ScriptArgs) -> Result<(), Failure> {
         time: Some(time),
         ..Limits::default()
     };
-    let mut host = ScriptHost::new(empty_scene(), limits)
+    let mut host = ScriptHost::new(Scene::empty(), limits)
         .map_err(|e| Failure::Other(anyhow::anyhow!("{e}")))?;
     host.set_print_sink(Some(Box::new(|line: &str| println!("{line}"))));
     if let Err(e) = host.run_chunk(&name, &code) {

@@ -5,6 +5,9 @@
 //! take the CPU from another test's frames. No verdict depends on how long anything takes:
 //! a test that needs the runner mid-batch holds it there with a channel.
 
+mod common;
+
+use common::Scratch;
 use egui::{Event, Key, Modifiers, PointerButton, Pos2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -12,9 +15,16 @@ use sand::app::SandApp;
 use sand::app::canvas::Drawn;
 use sand::app::runner::Command;
 use sand::app::tools::{Selection, Tool, fill_discs};
-use sand::scene::{Scene, WallKind};
+use sand::scene::{Scene, SplineWallSpec, WallKind, WallShape, WallSpec};
+
+/// The ends of a segment wall; `None` for another type.
+fn ends(w: &WallSpec) -> Option<(DVec2, DVec2)> {
+    match w.shape {
+        WallShape::Segment { a, b } => Some((a, b)),
+        _ => None,
+    }
+}
 use sand::sim::DVec2;
-use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
@@ -232,15 +242,15 @@ fn segment_by_drag_then_undo_and_redo() {
     let walls = &h.state().doc.walls;
     assert_eq!(walls.len(), before.walls.len() + 1, "the drag adds a wall");
     let added = walls.last().expect("a wall").clone();
-    assert_eq!(added.kind, WallKind::Segment);
+    assert_eq!(added.kind(), WallKind::Segment);
     assert_near(
-        added.a.expect("end a"),
+        ends(&added).expect("a segment").0,
         wa,
         tol,
         "the segment starts at the press",
     );
     assert_near(
-        added.b.expect("end b"),
+        ends(&added).expect("a segment").1,
         wb,
         tol,
         "the segment ends at the release",
@@ -300,8 +310,8 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     assert_eq!(walls.len(), before.walls.len() + 1, "Enter adds the spline");
     let spline = walls.last().expect("a wall").clone();
     let index = walls.len() - 1;
-    assert_eq!(spline.kind, WallKind::Spline);
-    let pts = spline.points.clone().expect("control points");
+    assert_eq!(spline.kind(), WallKind::Spline);
+    let pts = spline.shape.points().cloned().expect("control points");
     assert_eq!(pts.len(), 4);
     for (k, (p, q)) in pts.iter().zip(&expected).enumerate() {
         assert_near(*p, *q, tol, &format!("control point {k}"));
@@ -334,8 +344,9 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     let to = c + vec2(-80.0, -30.0);
     drag(&mut h, screen[1], to);
     let moved = h.state().doc.walls[index]
-        .points
-        .clone()
+        .shape
+        .points()
+        .cloned()
         .expect("control points");
     assert_eq!(moved.len(), 4);
     assert_near(
@@ -350,7 +361,7 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     assert!(h.state_mut().document_problem().is_none());
     undo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls[index].points.as_ref(),
+        h.state().doc.walls[index].shape.points(),
         Some(&pts),
         "Ctrl+Z puts the control point back"
     );
@@ -467,12 +478,6 @@ fn overlays_paint_when_toggled() {
     assert!(h.state().drawn.displacements > 0, "toggled on again");
 }
 
-fn temp_dir() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sand-gui-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("a temporary directory");
-    dir
-}
-
 const PATH_HINT: &str = "type a path when no file dialog is available";
 
 /// Types `path` into the file bar's path field and presses "Open path".
@@ -493,7 +498,8 @@ fn open_typed(h: &mut Harness<'_, SandApp>, path: &str) {
 #[test]
 fn opening_a_bad_file_reports_and_keeps_the_document() {
     let _serial = serial();
-    let dir = temp_dir();
+    let scratch = Scratch::new("bad_file");
+    let dir = scratch.dir();
     let bad_json = dir.join("bad_syntax.json");
     std::fs::write(
         &bad_json,
@@ -548,7 +554,6 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
     );
     assert_eq!(h.state().doc, edited, "the edited document is intact");
     assert!(h.state().dirty, "and still unsaved");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The runner is held inside a command (on its thread) until the test lets it go: frames
@@ -676,7 +681,8 @@ fn saving_during_a_run_writes_its_state() {
         let s = h.state().snapshot.clone().unwrap();
         (s.time, s.pos.clone())
     };
-    let path = temp_dir().join("running.json");
+    let scratch = Scratch::new("running");
+    let path = scratch.path("running.json");
     h.state_mut().save_to(path.clone());
     assert!(
         wait_until(&mut h, Duration::from_secs(5), |_| path.exists()),
@@ -807,8 +813,7 @@ fn example_script_runs_from_the_console() {
     );
     let code = std::fs::read_to_string(&file).unwrap();
     let mut host =
-        sand::script::ScriptHost::new(sand::script::empty_scene(), sand::script::Limits::default())
-            .unwrap();
+        sand::script::ScriptHost::new(Scene::empty(), sand::script::Limits::default()).unwrap();
     host.set_scene(small_scene());
     host.run_chunk("lattice.lua", &code).unwrap();
     assert_eq!(
@@ -996,7 +1001,8 @@ fn probe_export_says_what_it_did_in_the_status_bar() {
     let notice = h.state().notice.clone().unwrap_or_default();
     assert!(notice.contains("no path given"), "{notice}");
     assert!(h.state().messages.is_empty());
-    let dir = temp_dir().join("export");
+    let scratch = Scratch::new("export");
+    let dir = scratch.path("export");
     h.state_mut().typed_path = dir.display().to_string();
     click(&mut h, "Export probes (CSV)");
     let notice = h.state().notice.clone().unwrap_or_default();
@@ -1009,7 +1015,6 @@ fn probe_export_says_what_it_did_in_the_status_bar() {
     );
     assert!(h.query_by_label("Problems").is_none());
     assert!(std::fs::read_dir(&dir).unwrap().count() >= 1);
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Defect 5: a disc placed while paused keeps the contact history of the others, and Reset
@@ -1049,7 +1054,8 @@ fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
         "Reset names its target: {label}"
     );
     // The state saves with its contacts, and plays on.
-    let path = temp_dir().join("edited_paused.json");
+    let scratch = Scratch::new("edited_paused");
+    let path = scratch.path("edited_paused.json");
     h.state_mut().save_to(path.clone());
     let saved = Scene::load(&path).unwrap();
     assert_eq!(saved.state.unwrap().contacts.len(), links);
@@ -1069,13 +1075,13 @@ fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
 fn an_initial_overlap_names_the_wall_and_its_segment() {
     let _serial = serial();
     let mut scene = small_scene();
-    let mut spline = sand::scene::WallSpec::new(WallKind::Spline, "sand");
-    spline.points = Some(vec![
+    let curve = SplineWallSpec::through(vec![
         DVec2::new(0.0, 0.06),
         DVec2::new(0.03, 0.05),
         DVec2::new(0.06, 0.055),
         DVec2::new(0.1, 0.05),
     ]);
+    let mut spline = WallSpec::new(WallShape::Spline(curve), "sand");
     spline.name = Some("bed".into());
     scene.walls.push(spline);
     // A saved state (as after an edit while paused): the loader's start check does not apply.
@@ -1121,9 +1127,13 @@ fn an_initial_overlap_names_the_wall_and_its_segment() {
 fn a_plane_is_hatched_on_its_solid_side() {
     let _serial = serial();
     let mut scene = small_scene();
-    let mut plane = sand::scene::WallSpec::new(WallKind::Plane, "sand");
-    plane.point = Some(DVec2::new(0.0, 0.0));
-    plane.normal = Some(DVec2::Y);
+    let plane = WallSpec::new(
+        WallShape::Plane {
+            point: DVec2::new(0.0, 0.0),
+            normal: DVec2::Y,
+        },
+        "sand",
+    );
     scene.walls.push(plane);
     let mut h = harness(scene);
     h.step();
@@ -1374,7 +1384,7 @@ fn snapping_catches_a_wall_corner_unless_alt_is_held() {
     drag(&mut h, near, far);
     let w = h.state().doc.walls.last().unwrap().clone();
     assert_eq!(
-        w.a,
+        ends(&w).map(|e| e.0),
         Some(DVec2::new(0.1, 0.0)),
         "the end snapped to the box's corner"
     );
@@ -1391,7 +1401,7 @@ fn snapping_catches_a_wall_corner_unless_alt_is_held() {
     h.step();
     let w = h.state().doc.walls.last().unwrap().clone();
     assert_near(
-        w.a.unwrap(),
+        ends(&w).unwrap().0,
         world(&h, near),
         tiny(&h),
         "Alt holds snapping off",
@@ -1433,9 +1443,13 @@ fn the_measure_tool_places_a_measurement_circle() {
 fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     let _serial = serial();
     let mut scene = small_scene();
-    let mut seg = sand::scene::WallSpec::new(WallKind::Segment, "sand");
-    seg.a = Some(DVec2::new(0.0123, 0.07));
-    seg.b = Some(DVec2::new(0.0877, 0.07));
+    let seg = WallSpec::new(
+        WallShape::Segment {
+            a: DVec2::new(0.0123, 0.07),
+            b: DVec2::new(0.0877, 0.07),
+        },
+        "sand",
+    );
     scene.walls.push(seg);
     let mut h = harness(scene);
     let mid = screen(&h, DVec2::new(0.05, 0.07));
@@ -1452,7 +1466,7 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     h.step();
     h.step();
     assert_eq!(
-        h.state().doc.walls[1].a,
+        ends(&h.state().doc.walls[1]).map(|e| e.0),
         Some(DVec2::new(0.0234, 0.07)),
         "a.x typed"
     );
@@ -1461,19 +1475,19 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     h.step();
     h.step();
     assert_eq!(
-        h.state().doc.walls[1].b,
+        ends(&h.state().doc.walls[1]).map(|e| e.1),
         Some(DVec2::new(0.09, 0.07)),
         "b.x typed"
     );
     undo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls[1].b,
+        ends(&h.state().doc.walls[1]).map(|e| e.1),
         Some(DVec2::new(0.0877, 0.07)),
         "undone"
     );
     undo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls[1].a,
+        ends(&h.state().doc.walls[1]).map(|e| e.0),
         Some(DVec2::new(0.0123, 0.07)),
         "undone"
     );

@@ -795,8 +795,8 @@ fn polygons_export_as_vtk_polygon_cells() {
 /// reason under the Lua name; the scene then builds a world with it.
 #[test]
 fn lua_polygon_adds_a_polygon() {
-    use sand::script::{Limits, ScriptHost, empty_scene};
-    let mut h = ScriptHost::new(empty_scene(), Limits::default()).unwrap();
+    use sand::script::{Limits, ScriptHost};
+    let mut h = ScriptHost::new(sand::scene::Scene::empty(), Limits::default()).unwrap();
     h.run_chunk(
         "materials",
         r#"sand.material{name="rock", density=2500, kn=1e6, kt=5e5, friction=0.5, restitution=0.5}"#,

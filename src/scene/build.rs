@@ -4,7 +4,7 @@
 use super::error::num;
 use super::overlaps::{check_crowding, check_overlaps};
 use super::validate::validate;
-use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallKind, WallSpec};
+use super::{BroadPhaseSpec, DampingSpec, NormalModelSpec, Scene, SceneError, WallShape, WallSpec};
 use crate::sim::detect::Broad;
 use crate::sim::integrate::timestep::critical_step;
 use crate::sim::walls::{Motion, compile};
@@ -185,28 +185,31 @@ pub fn discs(scene: &Scene, index: &BTreeMap<&str, u16>) -> Discs {
 
 /// The core's wall for a (validated) wall of the scene; `at` names it in errors.
 pub fn wall(at: &str, w: &WallSpec, material: u16) -> Result<Wall, SceneError> {
-    let shape = match w.kind {
-        WallKind::Spline => Shape::Polyline {
-            points: super::spline::polyline(at, w)?,
-            closed: w.closed.unwrap_or(false),
+    let shape = match &w.shape {
+        WallShape::Spline(spline) => Shape::Polyline {
+            points: super::spline::polyline(at, spline)?,
+            closed: w.shape.closed(),
         },
-        WallKind::Segment => Shape::Segment {
-            a: w.a.unwrap_or_default(),
-            b: w.b.unwrap_or_default(),
+        WallShape::Segment { a, b } => Shape::Segment { a: *a, b: *b },
+        WallShape::Polyline { points, .. } => Shape::Polyline {
+            points: points.clone(),
+            closed: w.shape.closed(),
         },
-        WallKind::Polyline => Shape::Polyline {
-            points: w.points.clone().unwrap_or_default(),
-            closed: w.closed.unwrap_or(false),
+        &WallShape::Arc {
+            center,
+            radius,
+            start,
+            sweep,
+        } => Shape::Arc {
+            center,
+            radius,
+            start,
+            sweep,
         },
-        WallKind::Arc => Shape::Arc {
-            center: w.center.unwrap_or_default(),
-            radius: w.radius.unwrap_or_default(),
-            start: w.start.unwrap_or_default(),
-            sweep: w.sweep.unwrap_or_default(),
-        },
-        WallKind::Plane => Shape::Plane {
-            point: w.point.unwrap_or_default(),
-            normal: super::validate::unit_normal(w.normal.unwrap_or(DVec2::Y)).unwrap_or(DVec2::Y),
+        WallShape::Plane { point, normal } => Shape::Plane {
+            point: *point,
+            normal: super::validate::unit_normal(*normal)
+                .ok_or_else(|| SceneError::invalid(format!("{at}.normal"), "is zero"))?,
         },
     };
     Ok(Wall {
@@ -337,7 +340,6 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
         None => s.dt_safety * critical,
     };
     check_step_motion(scene, &discs, &walls, dt, s.max_step_motion)?;
-    let state = scene.state.clone().unwrap_or_default();
     if scene.state.is_none() {
         check_overlaps(&discs, &walls, 0.0, s.max_initial_overlap)?;
         let fraction = s.max_initial_overlap;
@@ -356,22 +358,44 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
         max_overlap: s.max_overlap,
         max_step_motion: s.max_step_motion,
         max_speed: s.max_speed.unwrap_or(f64::INFINITY),
-        damping: match s.damping {
-            None => Damping::None,
-            Some(DampingSpec::Local { alpha }) => Damping::Local { alpha },
-            Some(DampingSpec::Viscous { c }) => Damping::Viscous { c },
-            Some(DampingSpec::Rayleigh { mass, stiffness }) => {
-                Damping::Rayleigh { mass, stiffness }
-            }
-            Some(DampingSpec::AutoGlobal { ratio }) => Damping::AutoGlobal { ratio },
-            Some(DampingSpec::AutoLocal { ratio }) => Damping::AutoLocal { ratio },
-        },
+        damping: damping(s.damping),
         skin: s.neighbour_skin
             * 2.0
             * super::polygons::mean_radius(&discs, &polygons, mean_radius(&discs)),
         broad: broad_phase(s.broad_phase, &discs),
     };
-    let (_, ranges) = compile(&walls);
+    let saved = saved_state(scene, &walls, polygons.len(), discs.len())?;
+    Ok(WorldBuilder::new(discs, mats, pairs, settings)
+        .polygons(polygons)
+        .walls(walls)
+        .resume(saved)
+        .kernel(kernel)
+        .build()?)
+}
+
+/// The core's damping scheme for the one written.
+fn damping(spec: Option<DampingSpec>) -> Damping {
+    match spec {
+        None => Damping::None,
+        Some(DampingSpec::Local { alpha }) => Damping::Local { alpha },
+        Some(DampingSpec::Viscous { c }) => Damping::Viscous { c },
+        Some(DampingSpec::Rayleigh { mass, stiffness }) => Damping::Rayleigh { mass, stiffness },
+        Some(DampingSpec::AutoGlobal { ratio }) => Damping::AutoGlobal { ratio },
+        Some(DampingSpec::AutoLocal { ratio }) => Damping::AutoLocal { ratio },
+    }
+}
+
+/// What a saved run continues from (nothing for a fresh scene): its time, steps, and the
+/// contacts' history, a wall contact placed on its wall's primitive; `polygons` and `discs`
+/// count the bodies a polygon contact may name.
+fn saved_state(
+    scene: &Scene,
+    walls: &[Wall],
+    polygons: usize,
+    discs: usize,
+) -> Result<SavedState, SceneError> {
+    let state = scene.state.clone().unwrap_or_default();
+    let (_, ranges) = compile(walls);
     let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64, fn_: f64| Contact {
         i: i as u32,
         j: j as u32,
@@ -411,22 +435,15 @@ pub fn build_with(scene: &Scene, kernel: Kernel) -> Result<World, SceneError> {
     let forces_evaluated = scene.state.is_some()
         && scene.discs.iter().all(|d| d.force.is_some())
         && scene.polygons.iter().all(|p| p.force.is_some());
-    let polygon_contacts =
-        super::polygons::saved_contacts(scene, &ranges, polygons.len(), discs.len())?;
-    let saved = SavedState {
+    let polygon_contacts = super::polygons::saved_contacts(scene, &ranges, polygons, discs)?;
+    Ok(SavedState {
         time: state.time,
         steps: state.step,
         disc_contacts,
         wall_contacts,
         polygon_contacts,
         forces_evaluated,
-    };
-    Ok(WorldBuilder::new(discs, mats, pairs, settings)
-        .polygons(polygons)
-        .walls(walls)
-        .resume(saved)
-        .kernel(kernel)
-        .build()?)
+    })
 }
 
 /// Mean radius of the discs (0 without discs).

@@ -5,23 +5,18 @@
 use super::args::{Args, api_err, type_of};
 use super::{Ctx, polygons, settings, walls};
 use crate::scene::validate::validate;
-use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, WallKind};
+use crate::scene::{DiscSpec, MaterialSpec, PairSpec, Scene, SceneError, WallShape};
 use glam::DVec2;
 use mlua::{Lua, Table, Value, Variadic};
 use std::cell::Cell;
 use std::rc::Rc;
-
-/// An empty scene with the core's defaults: version, gravity and settings, nothing else.
-pub fn empty_scene() -> Scene {
-    Scene::empty()
-}
 
 /// A scene holding only `scene`'s materials, to check one new element with the core's
 /// validation.
 pub fn scratch(scene: &Scene) -> Scene {
     Scene {
         materials: scene.materials.clone(),
-        ..empty_scene()
+        ..Scene::empty()
     }
 }
 
@@ -138,7 +133,7 @@ fn material(ctx: &Ctx, v: Value) -> mlua::Result<String> {
         restitution: a.req_num("restitution")?,
         rolling_friction: a.num("rolling_friction")?.unwrap_or(0.0),
     };
-    let mut s = empty_scene();
+    let mut s = Scene::empty();
     s.materials.insert(name.clone(), m.clone());
     check(F, &s, &format!("materials.{name}"), &[])?;
     let mut scene = ctx.scene.borrow_mut();
@@ -360,20 +355,24 @@ pub fn bounds_of(scene: &Scene, of: &str) -> Option<[DVec2; 2]> {
     }
     if of != "discs" {
         for (k, w) in scene.walls.iter().enumerate() {
-            match w.kind {
-                WallKind::Segment => {
-                    w.a.into_iter().chain(w.b).for_each(|p| add(p, 0.0));
+            match &w.shape {
+                &WallShape::Segment { a, b } => {
+                    add(a, 0.0);
+                    add(b, 0.0);
                 }
-                WallKind::Polyline => w.points.iter().flatten().for_each(|&p| add(p, 0.0)),
-                WallKind::Spline => {
+                WallShape::Polyline { points, .. } => points.iter().for_each(|&p| add(p, 0.0)),
+                WallShape::Spline(spline) => {
                     // The curve may bulge past its control points: take its segments.
-                    let pts = crate::scene::spline::polyline(&format!("walls[{k}]"), w)
-                        .unwrap_or_else(|_| w.points.clone().unwrap_or_default());
+                    let pts = crate::scene::spline::polyline(&format!("walls[{k}]"), spline)
+                        .unwrap_or_else(|_| spline.points.clone());
                     pts.into_iter().for_each(|p| add(p, 0.0));
                 }
-                WallKind::Arc => {
-                    let (c, r) = (w.center.unwrap_or_default(), w.radius.unwrap_or_default());
-                    let (a0, sweep) = (w.start.unwrap_or_default(), w.sweep.unwrap_or_default());
+                &WallShape::Arc {
+                    center: c,
+                    radius: r,
+                    start: a0,
+                    sweep,
+                } => {
                     let at = |a: f64| c + r * DVec2::new(a.cos(), a.sin());
                     add(at(a0), 0.0);
                     add(at(a0 + sweep), 0.0);
@@ -385,7 +384,7 @@ pub fn bounds_of(scene: &Scene, of: &str) -> Option<[DVec2; 2]> {
                         q += 1;
                     }
                 }
-                WallKind::Plane => {}
+                WallShape::Plane { .. } => {}
             }
         }
     }
@@ -445,7 +444,7 @@ fn clear(ctx: &Ctx, v: Value) -> mlua::Result<()> {
             scene.pairs.clear();
         }
         "state" => {}
-        _ => *scene = empty_scene(),
+        _ => *scene = Scene::empty(),
     }
     Ok(())
 }
