@@ -1,12 +1,25 @@
-//! The live view's cost, measured (not a test): 2e4 discs settling in a box, played in the
-//! real app (kittest, no GPU) with force chains drawn. Prints the UI's CPU time per frame,
-//! the runner's steps per second while the UI draws, and the same scene's headless steps per
-//! second. Run: `cargo run --release --example gui_bench [DISCS]`.
+//! The live view's cost, measured (not a test): discs settling in a box, played in the real
+//! app (kittest, no GPU) with force chains drawn, against the same scene run headless over
+//! the same steps. Prints, for each disc count:
+//!
+//! - the headless steps per second from step `WARM` over `n` steps, and the GUI's over the
+//!   same steps while the UI draws at about 60 frames a second (the first goal: GUI / headless
+//!   at least 0.8; the two are measured one after the other in the same run, so the ratio
+//!   is what to read on a loaded machine);
+//! - the UI's CPU time per frame (the second goal: at most 8 ms with 2e4 discs): the mean
+//!   over all frames, and over the frames that built the canvas's meshes anew (a new
+//!   snapshot) apart, with the worst; and the time egui's tessellation of the frame takes,
+//!   which a window adds (kittest does not tessellate).
+//!
+//! Run: `cargo run --release --example gui_bench [DISCS...]` (default 20000 100000).
 
 use egui_kittest::Harness;
 use sand::app::SandApp;
 use sand::scene::Scene;
 use std::time::{Duration, Instant};
+
+/// Steps run before either measure starts (the lattice starts to fall and touch).
+const WARM: u64 = 300;
 
 fn scene(n: usize) -> Scene {
     // A dense lattice of about `n` discs in a box, 1.5 times as wide as high.
@@ -28,20 +41,59 @@ fn scene(n: usize) -> Scene {
     .expect("the bench scene parses")
 }
 
-fn main() {
-    let n: usize = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(20_000);
+/// Frame times, split by whether the frame built the canvas's meshes.
+#[derive(Default)]
+struct Frames {
+    all: Vec<Duration>,
+    rebuilt: Vec<Duration>,
+    tessellate: Vec<Duration>,
+}
+
+fn mean_ms(d: &[Duration]) -> f64 {
+    d.iter().sum::<Duration>().as_secs_f64() * 1e3 / d.len().max(1) as f64
+}
+
+fn worst_ms(d: &[Duration]) -> f64 {
+    d.iter().max().copied().unwrap_or_default().as_secs_f64() * 1e3
+}
+
+fn steps_of(h: &Harness<'_, SandApp>) -> u64 {
+    h.state().snapshot.as_ref().map_or(0, |s| s.steps)
+}
+
+/// One frame as a window would draw it, timed: the app's frame, then (timed apart) egui's
+/// tessellation of what it painted.
+fn frame(h: &mut Harness<'_, SandApp>, frames: &mut Frames) {
+    let before = h.state().canvas_rebuilds().0;
+    let t = Instant::now();
+    h.step();
+    let dt = t.elapsed();
+    frames.all.push(dt);
+    if h.state().canvas_rebuilds().0 > before {
+        frames.rebuilt.push(dt);
+    }
+    let shapes = h.output().shapes.clone();
+    let t = Instant::now();
+    let _ = h.ctx.tessellate(shapes, 1.0);
+    let tess = t.elapsed();
+    frames.tessellate.push(tess);
+    // About 60 frames a second, as a window would ask.
+    std::thread::sleep(Duration::from_millis(16).saturating_sub(dt + tess));
+}
+
+fn bench(n: usize) {
     let sc = scene(n);
-    // Headless: the same scene, the same number of steps per batch as the GUI's default.
+    // Fewer steps for more discs, so that each case takes seconds.
+    let steps = (30_000_000 / n as u64).clamp(200, 2000);
+    // Headless: the same scene, the same steps, in the GUI's batches of 50.
     let mut world = sand::scene::build(&sc).expect("the bench scene builds");
     let discs = world.discs().len();
-    world.advance(200).unwrap();
+    world.advance(WARM).unwrap();
     let start = Instant::now();
-    let steps = 1000;
-    world.advance(steps).unwrap();
-    let headless = steps as f64 / start.elapsed().as_secs_f64();
+    for _ in 0..steps / 50 {
+        world.advance(50).unwrap();
+    }
+    let headless = (steps / 50 * 50) as f64 / start.elapsed().as_secs_f64();
 
     let mut app = SandApp::new(sc);
     app.native_dialogs = false;
@@ -53,38 +105,59 @@ fn main() {
         .build_ui_state(|ui, app: &mut SandApp| app.show(ui), app);
     h.run_steps(3);
     h.state_mut().play();
-    // Warm up, then measure frames for a few seconds of wall-clock time.
-    let warm = Instant::now();
-    while warm.elapsed() < Duration::from_secs(2) {
-        h.step();
+    let mut warm = Frames::default();
+    while steps_of(&h) < WARM {
+        frame(&mut h, &mut warm);
     }
-    let s0 = h.state().snapshot.as_ref().map_or(0, |s| s.steps);
+    let s0 = steps_of(&h);
     let start = Instant::now();
-    let mut frames = 0;
-    let mut frame_time = Duration::ZERO;
-    let mut worst = Duration::ZERO;
-    while start.elapsed() < Duration::from_secs(10) {
-        let t = Instant::now();
-        h.step();
-        let dt = t.elapsed();
-        frame_time += dt;
-        worst = worst.max(dt);
-        frames += 1;
-        // About 60 frames a second, as a window would ask.
-        std::thread::sleep(Duration::from_millis(16).saturating_sub(dt));
+    let mut frames = Frames::default();
+    while steps_of(&h) < s0 + steps {
+        frame(&mut h, &mut frames);
     }
-    let s1 = h.state().snapshot.as_ref().map_or(0, |s| s.steps);
-    let gui = (s1 - s0) as f64 / start.elapsed().as_secs_f64();
+    let gui = (steps_of(&h) - s0) as f64 / start.elapsed().as_secs_f64();
+    h.state_mut().pause();
+    // Paused: every frame draws the meshes it kept.
+    let mut paused = Frames::default();
+    for _ in 0..60 {
+        frame(&mut h, &mut paused);
+    }
     let d = h.state().drawn.clone();
-    println!("discs {discs}, chains drawn {}", d.chains);
-    println!("headless steps/s {headless:.0}");
     println!(
-        "GUI steps/s {gui:.0} ({:.2} of headless)",
+        "discs {discs}: discs drawn {}, chains drawn {}",
+        d.discs, d.chains
+    );
+    println!(
+        "  steps {s0}..{}: headless {headless:.0} steps/s, GUI {gui:.0} steps/s, GUI/headless {:.2}",
+        s0 + steps,
         gui / headless.max(1e-9)
     );
     println!(
-        "UI frame CPU time: mean {:.2} ms, worst {:.2} ms over {frames} frames",
-        frame_time.as_secs_f64() * 1e3 / frames as f64,
-        worst.as_secs_f64() * 1e3
+        "  UI frame CPU while running: mean {:.2} ms over {} frames; the {} that built the meshes: mean {:.2} ms, worst {:.2} ms",
+        mean_ms(&frames.all),
+        frames.all.len(),
+        frames.rebuilt.len(),
+        mean_ms(&frames.rebuilt),
+        worst_ms(&frames.rebuilt),
     );
+    println!(
+        "  tessellation (a window adds it): mean {:.2} ms; paused frames: mean {:.2} ms",
+        mean_ms(&frames.tessellate),
+        mean_ms(&paused.all),
+    );
+}
+
+fn main() {
+    let counts: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let counts = if counts.is_empty() {
+        vec![20_000, 100_000]
+    } else {
+        counts
+    };
+    for n in counts {
+        bench(n);
+    }
 }

@@ -1,12 +1,18 @@
 //! Painting the scene: discs, walls and the overlays, batched into meshes and culled to the
-//! view, so that tens of thousands of discs and their force chains hold the frame rate.
+//! view, so that tens of thousands of discs and their force chains hold the frame rate. The
+//! meshes are kept in a [`PaintCache`] and built again only when the snapshot, the view or
+//! what is shown changes (a running view gets a new snapshot every few frames, a paused one
+//! none), into buffers of earlier frames.
 
+pub use super::keys::quantity;
+use super::keys::{self, Key, nice_below};
 use super::runner::Snapshot;
 use super::view::View;
 use crate::sim::DVec2;
 use crate::sim::walls::PrimShape;
 use egui::epaint::{Mesh, Vertex, WHITE_UV};
 use egui::{Color32, Painter, Pos2, Rect, Shape, Stroke, Vec2};
+use std::sync::Arc;
 
 /// How discs are coloured.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -139,34 +145,52 @@ pub const ROUND_TOLERANCE_PX: f32 = 0.25;
 
 /// Sides of the polygon drawn for a disc of `r` pixels: the fewest whose gap to the circle
 /// (the sagitta `r (1 - cos(pi / n))`) stays under [`ROUND_TOLERANCE_PX`], so a disc looks
-/// round at every zoom and a small one costs few vertices (ten at 5 px).
+/// round at every zoom and a small one costs few vertices (ten at 5 px, a square under
+/// 0.85 px: the level of detail that keeps 1e5 discs drawable at a small zoom).
 pub fn disc_sides(r: f32) -> u32 {
     if r <= ROUND_TOLERANCE_PX * 2.0 {
-        return 6;
+        return 4;
     }
     let n = std::f32::consts::PI / (1.0 - ROUND_TOLERANCE_PX / r).acos();
-    (n.ceil() as u32).clamp(6, 512)
+    (n.ceil() as u32).clamp(4, 512)
 }
 
-fn add_disc(mesh: &mut Mesh, c: Pos2, r: f32, colour: Color32) {
+/// Unit circles by number of sides, made once and kept: a disc then costs no sine, cosine
+/// or arc cosine.
+#[derive(Default)]
+struct Circles {
+    by_sides: Vec<Vec<Vec2>>,
+}
+
+impl Circles {
+    fn get(&mut self, sides: u32) -> &[Vec2] {
+        let n = sides as usize;
+        if self.by_sides.len() <= n {
+            self.by_sides.resize(n + 1, Vec::new());
+        }
+        let c = &mut self.by_sides[n];
+        if c.is_empty() {
+            c.extend((0..sides).map(|k| {
+                let a = k as f32 / sides as f32 * std::f32::consts::TAU;
+                Vec2::new(a.cos(), a.sin())
+            }));
+        }
+        c
+    }
+}
+
+/// A disc as a polygon of `unit.len()` sides: a fan from its first corner (two triangles
+/// fewer than a fan from the centre, and no centre vertex).
+fn add_disc(mesh: &mut Mesh, c: Pos2, r: f32, colour: Color32, unit: &[Vec2]) {
     let base = mesh.vertices.len() as u32;
-    let sides = disc_sides(r);
-    mesh.vertices.push(Vertex {
-        pos: c,
+    mesh.vertices.extend(unit.iter().map(|u| Vertex {
+        pos: c + *u * r,
         uv: WHITE_UV,
         color: colour,
-    });
-    for k in 0..sides {
-        let a = k as f32 / sides as f32 * std::f32::consts::TAU;
-        mesh.vertices.push(Vertex {
-            pos: c + Vec2::new(a.cos(), a.sin()) * r,
-            uv: WHITE_UV,
-            color: colour,
-        });
-    }
-    for k in 0..sides {
+    }));
+    for k in 1..unit.len() as u32 - 1 {
         mesh.indices
-            .extend_from_slice(&[base, base + 1 + k, base + 1 + (k + 1) % sides]);
+            .extend_from_slice(&[base, base + k, base + k + 1]);
     }
 }
 
@@ -189,7 +213,7 @@ fn add_line(mesh: &mut Mesh, a: Pos2, b: Pos2, width: f32, colour: Color32) {
         .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
 }
 
-fn add_arrow(mesh: &mut Mesh, a: Pos2, b: Pos2, width: f32, colour: Color32) {
+pub(super) fn add_arrow(mesh: &mut Mesh, a: Pos2, b: Pos2, width: f32, colour: Color32) {
     add_line(mesh, a, b, width, colour);
     let d = b - a;
     let len = d.length();
@@ -212,33 +236,6 @@ pub fn prim_points(p: &PrimShape, visible: (DVec2, DVec2)) -> Vec<DVec2> {
         _ => 0.0,
     };
     p.points(reach)
-}
-
-/// A quantity with its unit, readable: lengths in mm, cm or m; other units with three
-/// significant digits, in exponent form when very small or large.
-pub fn quantity(v: f64, unit: &str) -> String {
-    // Three decimals, without the trailing zeros.
-    let short = |x: f64| {
-        let s = format!("{x:.3}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        if s == "-0" {
-            "0".to_string()
-        } else {
-            s.to_string()
-        }
-    };
-    let a = v.abs();
-    if unit == "m" && a > 0.0 && a < 1.0 {
-        if a >= 1e-2 {
-            return format!("{} cm", short(v * 1e2));
-        }
-        return format!("{} mm", short(v * 1e3));
-    }
-    if a == 0.0 || (1e-2..1e4).contains(&a) {
-        format!("{} {unit}", short(v))
-    } else {
-        format!("{v:.2e} {unit}")
-    }
 }
 
 /// Thins a field of arrows to one per square of `cell` pixels (the first disc, by index, to
@@ -266,19 +263,6 @@ impl Thinning {
     }
 }
 
-/// 1, 2 or 5 times a power of ten, at most `x`.
-fn nice_below(x: f64) -> f64 {
-    let p = 10f64.powf(x.max(1e-300).log10().floor());
-    let m = x / p;
-    p * if m >= 5.0 {
-        5.0
-    } else if m >= 2.0 {
-        2.0
-    } else {
-        1.0
-    }
-}
-
 /// Pixels per unit of a vector field drawn as arrows: the largest value `max` is drawn
 /// `2.5` of the largest radii long, but never shorter than 14 px (unreadable) nor longer than
 /// 40 px (arrows of a dense flow would cover one another).
@@ -286,108 +270,12 @@ fn arrow_scale(max: f64, rmax_px: f64) -> f64 {
     (2.5 * rmax_px).clamp(14.0, 40.0) / max.max(1e-300)
 }
 
-/// The keys of one frame, stacked down the canvas's right edge.
-struct Keys<'p> {
-    painter: &'p Painter,
-    at: Pos2,
-    titles: Vec<String>,
-}
-
-const KEY_WIDTH: f32 = 210.0;
-const KEY_TEXT: Color32 = Color32::from_gray(235);
-
-impl Keys<'_> {
-    fn panel(&mut self, title: &str, height: f32) -> Rect {
-        let r = Rect::from_min_size(self.at, Vec2::new(KEY_WIDTH, 18.0 + height));
-        self.painter
-            .rect_filled(r, 3.0, Color32::from_rgba_unmultiplied(10, 10, 10, 200));
-        self.painter.text(
-            r.left_top() + Vec2::new(6.0, 3.0),
-            egui::Align2::LEFT_TOP,
-            title,
-            egui::FontId::proportional(12.0),
-            KEY_TEXT,
-        );
-        self.at.y += r.height() + 6.0;
-        self.titles.push(title.to_string());
-        r.shrink2(Vec2::new(6.0, 0.0))
-            .translate(Vec2::new(0.0, 18.0))
-    }
-
-    /// A colour bar of [`ramp`] from `lo` to `hi`.
-    fn ramp(&mut self, title: &str, lo: f64, hi: f64, unit: &str) {
-        let r = self.panel(title, 30.0);
-        let bar = Rect::from_min_size(r.left_top(), Vec2::new(r.width(), 10.0));
-        let mut mesh = Mesh::default();
-        let n = 16;
-        for k in 0..n {
-            let (t0, t1) = (k as f32 / n as f32, (k + 1) as f32 / n as f32);
-            let c = ramp(((t0 + t1) * 0.5) as f64);
-            let q = Rect::from_min_max(
-                Pos2::new(bar.left() + t0 * bar.width(), bar.top()),
-                Pos2::new(bar.left() + t1 * bar.width(), bar.bottom()),
-            );
-            mesh.add_colored_rect(q, c);
-        }
-        self.painter.add(Shape::mesh(mesh));
-        let font = egui::FontId::proportional(11.0);
-        self.painter.text(
-            bar.left_bottom() + Vec2::new(0.0, 2.0),
-            egui::Align2::LEFT_TOP,
-            quantity(lo, unit),
-            font.clone(),
-            KEY_TEXT,
-        );
-        self.painter.text(
-            bar.right_bottom() + Vec2::new(0.0, 2.0),
-            egui::Align2::RIGHT_TOP,
-            quantity(hi, unit),
-            font,
-            KEY_TEXT,
-        );
-    }
-
-    /// Colour swatches with their names.
-    fn swatches(&mut self, title: &str, entries: &[(Color32, String)]) {
-        let r = self.panel(title, 16.0 * entries.len() as f32);
-        for (k, (c, name)) in entries.iter().enumerate() {
-            let y = r.top() + 16.0 * k as f32;
-            self.painter.rect_filled(
-                Rect::from_min_size(Pos2::new(r.left(), y + 2.0), Vec2::splat(11.0)),
-                2.0,
-                *c,
-            );
-            self.painter.text(
-                Pos2::new(r.left() + 18.0, y),
-                egui::Align2::LEFT_TOP,
-                name,
-                egui::FontId::proportional(11.0),
-                KEY_TEXT,
-            );
-        }
-    }
-
-    /// An arrow of `px` pixels and the value it stands for.
-    fn arrow(&mut self, title: &str, px: f32, value: String, colour: Color32) {
-        let r = self.panel(title, 16.0);
-        let a = r.left_top() + Vec2::new(0.0, 7.0);
-        let mut mesh = Mesh::default();
-        add_arrow(&mut mesh, a, a + Vec2::new(px, 0.0), 2.0, colour);
-        self.painter.add(Shape::mesh(mesh));
-        self.painter.text(
-            a + Vec2::new(px + 8.0, 0.0),
-            egui::Align2::LEFT_CENTER,
-            value,
-            egui::FontId::proportional(11.0),
-            KEY_TEXT,
-        );
-    }
-}
-
 /// Colour of velocity arrows: light, to read on the dark canvas and over the discs.
 const VELOCITY: Color32 = Color32::from_rgb(120, 230, 255);
 /// Colour of displacement arrows.
 const DISPLACEMENT: Color32 = Color32::from_rgb(255, 140, 255);
+/// Colour of wall force arrows.
+const WALL_FORCE: Color32 = Color32::from_rgb(255, 70, 70);
 
 /// Draws a tracked disc's path (world points, in order) as a yellow line.
 pub fn paint_track<'a>(
@@ -402,156 +290,210 @@ pub fn paint_track<'a>(
     }
 }
 
-/// Paints `snap` on `painter` within `rect`, with a key for every colouring and overlay.
+/// What [`paint`] keeps from one frame to the next: the meshes of the discs and of the
+/// overlays with what they drew, and the buffers of meshes egui has let go, refilled rather
+/// than allocated.
+#[derive(Default)]
+pub struct PaintCache {
+    built: Option<Built>,
+    pool: Vec<Arc<Mesh>>,
+    circles: Circles,
+    /// How many frames built the meshes anew, since the cache was made (the bench reports it).
+    pub rebuilds: u64,
+    /// How many frames were painted, since the cache was made.
+    pub frames: u64,
+}
+
+/// Meshes built for one key.
+struct Built {
+    key: CacheKey,
+    discs: Arc<Mesh>,
+    over: Arc<Mesh>,
+    /// What they drew (the walls, drawn every frame, apart).
+    drawn: Drawn,
+    keys: Vec<Key>,
+}
+
+/// What the meshes depend on: the snapshot itself (not its address, which a new one may
+/// take), the view and what is shown; the per-disc inputs by a hash of what is read of them.
+struct CacheKey {
+    snap: Arc<Snapshot>,
+    rect: Rect,
+    center: DVec2,
+    scale: f64,
+    colour: ColourMode,
+    overlays: Overlays,
+    layer_band: f64,
+    inputs: u64,
+}
+
+impl PartialEq for CacheKey {
+    fn eq(&self, o: &Self) -> bool {
+        Arc::ptr_eq(&self.snap, &o.snap)
+            && self.rect == o.rect
+            && self.center == o.center
+            && self.scale == o.scale
+            && self.colour == o.colour
+            && self.overlays == o.overlays
+            && self.layer_band == o.layer_band
+            && self.inputs == o.inputs
+    }
+}
+
+/// A quick hash (the multiply-rotate of FxHash): the cache compares the inputs of two
+/// frames, it does not defend against crafted collisions.
+fn fold(h: u64, x: u64) -> u64 {
+    (h.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95)
+}
+
+impl CacheKey {
+    fn new(snap: &Arc<Snapshot>, rect: Rect, view: &View, input: &PaintInput) -> Self {
+        let mut h = fold(0, input.materials.len() as u64);
+        for m in input.materials {
+            h = m.bytes().fold(h, |h, b| fold(h, b as u64));
+        }
+        if input.colour == ColourMode::Layer {
+            h = fold(h, input.layers.len() as u64);
+            h = input.layers.iter().fold(h, |h, &l| fold(h, l as u64));
+        }
+        if input.overlays.displacements {
+            h = fold(h, input.reference.len() as u64);
+            h = input
+                .reference
+                .iter()
+                .fold(h, |h, p| fold(fold(h, p.x.to_bits()), p.y.to_bits()));
+        }
+        Self {
+            snap: snap.clone(),
+            rect,
+            center: view.center,
+            scale: view.scale,
+            colour: input.colour,
+            overlays: input.overlays,
+            layer_band: input.layer_band,
+            inputs: h,
+        }
+    }
+}
+
+impl PaintCache {
+    /// An empty mesh, in the buffers of one egui no longer holds when there is one.
+    fn fresh_mesh(&mut self) -> Mesh {
+        match self.pool.iter().position(|a| Arc::strong_count(a) == 1) {
+            Some(k) => {
+                let mut m = Arc::try_unwrap(self.pool.swap_remove(k)).unwrap_or_default();
+                m.clear();
+                m
+            }
+            None => Mesh::default(),
+        }
+    }
+
+    /// Builds the meshes, keys and notes for `key`.
+    fn rebuild(&mut self, key: CacheKey, rect: Rect, view: &View, input: &PaintInput) {
+        self.rebuilds += 1;
+        let snap = key.snap.clone();
+        let f = Frame::new(rect, view, &snap, input);
+        let mut drawn = Drawn::default();
+        let mut keys = Vec::new();
+        f.displacement_note(&mut drawn);
+        let mut discs = self.fresh_mesh();
+        f.discs(&mut discs, &mut self.circles, &mut drawn);
+        f.colour_key(&mut keys);
+        let mut over = self.fresh_mesh();
+        if input.overlays.links {
+            f.links(&mut over, &mut drawn);
+        }
+        if input.overlays.forces {
+            f.chains(&mut over, &mut drawn, &mut keys);
+        }
+        if input.overlays.velocities && !snap.pos.is_empty() {
+            f.velocity_arrows(&mut over, &mut drawn, &mut keys);
+        }
+        if f.reference.is_some() {
+            match input.overlays.displacement_mode {
+                DisplacementMode::Arrows => f.displacement_arrows(&mut over, &mut drawn, &mut keys),
+                DisplacementMode::Colour => {
+                    drawn.displacements = (0..snap.pos.len()).filter(|&i| f.on_screen(i)).count();
+                }
+            }
+        }
+        if input.overlays.wall_forces {
+            f.wall_forces(&mut over, &mut drawn, &mut keys);
+        }
+        drawn.keys = keys.iter().map(|k| k.title().to_string()).collect();
+        let built = Built {
+            key,
+            discs: Arc::new(discs),
+            over: Arc::new(over),
+            drawn,
+            keys,
+        };
+        if let Some(old) = self.built.replace(built) {
+            // Egui may still hold these for the frame it is drawing: they are reused once it
+            // lets them go. Two frames in flight at most: a few buffers are enough.
+            self.pool.push(old.discs);
+            self.pool.push(old.over);
+            let extra = self.pool.len().saturating_sub(6);
+            self.pool.drain(..extra);
+        }
+    }
+}
+
+/// Paints `snap` on `painter` within `rect`, with a key for every colouring and overlay;
+/// the meshes come from `cache` when nothing they show has changed since the last frame.
 pub fn paint(
+    painter: &Painter,
+    rect: Rect,
+    view: &View,
+    snap: &Arc<Snapshot>,
+    input: &PaintInput,
+    cache: &mut PaintCache,
+) -> Drawn {
+    cache.frames += 1;
+    let key = CacheKey::new(snap, rect, view, input);
+    if cache.built.as_ref().is_none_or(|b| b.key != key) {
+        cache.rebuild(key, rect, view, input);
+    }
+    let built = cache.built.as_ref().expect("just built");
+    painter.add(Shape::Mesh(built.discs.clone()));
+    paint_selected_disc(painter, rect, view, snap, input);
+    let mut drawn = built.drawn.clone();
+    paint_walls(painter, rect, view, snap, input, &mut drawn);
+    painter.add(Shape::Mesh(built.over.clone()));
+    keys::draw(painter, rect, &built.keys);
+    paint_notes(painter, rect, &drawn.notes);
+    drawn
+}
+
+/// Outlines the selected disc.
+fn paint_selected_disc(
     painter: &Painter,
     rect: Rect,
     view: &View,
     snap: &Snapshot,
     input: &PaintInput,
-) -> Drawn {
-    let mut drawn = Drawn::default();
-    let visible = view.visible(rect);
-    let scale = view.scale as f32;
-    let n = snap.pos.len();
-    let on_screen = |i: usize| {
-        let (p, r) = (snap.pos[i], snap.radius[i]);
-        p.x + r >= visible.0.x
-            && p.x - r <= visible.1.x
-            && p.y + r >= visible.0.y
-            && p.y - r <= visible.1.y
-    };
-    let mut keys = Keys {
-        painter,
-        at: rect.right_top() + Vec2::new(-KEY_WIDTH - 8.0, 8.0),
-        titles: Vec::new(),
-    };
-    // Displacements exist only against a reference of this scene's discs.
-    let reference = (input.overlays.displacements && input.reference.len() == n && n > 0)
-        .then_some(input.reference);
-    if input.overlays.displacements && reference.is_none() {
-        drawn.notes.push(if input.reference.is_empty() {
-            "displacements: no reference set (press Set reference)".to_string()
-        } else {
-            "displacements: the reference was taken with another number of discs (press Set reference)"
-                .to_string()
-        });
-    }
-    let displacement = |i: usize| reference.map_or(DVec2::ZERO, |r| snap.pos[i] - r[i]);
-    let dmax = reference.map_or(0.0, |_| {
-        (0..n).map(|i| displacement(i).length()).fold(0.0, f64::max)
-    });
-    let by_displacement =
-        reference.is_some() && input.overlays.displacement_mode == DisplacementMode::Colour;
-    // Discs.
-    let (rmin, rmax) = snap
-        .radius
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
-    let vmax = snap.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
-    let mut mesh = Mesh::default();
-    for i in 0..n {
-        if !on_screen(i) {
-            continue;
-        }
-        let colour = if by_displacement {
-            ramp(displacement(i).length() / dmax.max(1e-300))
-        } else {
-            match input.colour {
-                ColourMode::Material => PALETTE[snap.material[i] as usize % PALETTE.len()],
-                ColourMode::Speed => {
-                    ramp(snap.vel.get(i).map_or(0.0, |v| v.length()) / vmax.max(1e-300))
-                }
-                ColourMode::Radius => ramp((snap.radius[i] - rmin) / (rmax - rmin).max(1e-300)),
-                ColourMode::Layer => {
-                    LAYERS[*input.layers.get(i).unwrap_or(&0) as usize % LAYERS.len()]
-                }
-            }
-        };
-        add_disc(
-            &mut mesh,
-            view.to_screen(rect, snap.pos[i]),
-            (snap.radius[i] as f32 * scale).max(0.75),
-            colour,
-        );
-        drawn.discs += 1;
-    }
-    painter.add(Shape::mesh(mesh));
-    if n > 0 {
-        if by_displacement {
-            keys.ramp("displacement (m)", 0.0, dmax, "m");
-        } else {
-            match input.colour {
-                ColourMode::Material => {
-                    // The materials present, in one pass (not a sort of every disc's).
-                    let mut seen = vec![false; input.materials.len().max(1)];
-                    for &m in &snap.material {
-                        if let Some(s) = seen.get_mut(m as usize) {
-                            *s = true;
-                        }
-                    }
-                    let used: Vec<u16> = (0..seen.len() as u16)
-                        .filter(|&m| seen[m as usize])
-                        .collect();
-                    let entries: Vec<(Color32, String)> = used
-                        .iter()
-                        .take(8)
-                        .map(|&m| {
-                            (
-                                PALETTE[m as usize % PALETTE.len()],
-                                input
-                                    .materials
-                                    .get(m as usize)
-                                    .cloned()
-                                    .unwrap_or_else(|| format!("material {m}")),
-                            )
-                        })
-                        .collect();
-                    keys.swatches("material", &entries);
-                }
-                ColourMode::Speed => keys.ramp("speed (m/s)", 0.0, vmax, "m/s"),
-                ColourMode::Radius => keys.ramp("radius (m)", rmin, rmax, "m"),
-                ColourMode::Layer => {
-                    let band = input.layer_band;
-                    let repeats = |k: usize| {
-                        if k + 1 == LAYERS.len() {
-                            ", repeats"
-                        } else {
-                            ""
-                        }
-                    };
-                    let entries: Vec<(Color32, String)> = (0..LAYERS.len())
-                        .map(|k| {
-                            let name = if band > 0.0 {
-                                format!(
-                                    "band {k}, {} to {} up",
-                                    quantity(k as f64 * band, "m"),
-                                    quantity((k + 1) as f64 * band, "m")
-                                )
-                            } else {
-                                format!("layer {k}")
-                            };
-                            (LAYERS[k], format!("{name}{}", repeats(k)))
-                        })
-                        .collect();
-                    let title = if band > 0.0 {
-                        format!("layer (bands of {})", quantity(band, "m"))
-                    } else {
-                        "layer (as numbered in the file)".to_string()
-                    };
-                    keys.swatches(&title, &entries);
-                }
-            }
-        }
-    }
-    if let Some(i) = input.selected_disc.filter(|&i| i < n) {
+) {
+    if let Some(i) = input.selected_disc.filter(|&i| i < snap.pos.len()) {
         painter.circle_stroke(
             view.to_screen(rect, snap.pos[i]),
-            snap.radius[i] as f32 * scale + 2.0,
+            snap.radius[i] as f32 * view.scale as f32 + 2.0,
             Stroke::new(2.0, Color32::YELLOW),
         );
     }
-    // Walls.
+}
+
+/// The wall primitives (few: drawn every frame, with the selection's highlight), planes
+/// hatched on their solid side.
+fn paint_walls(
+    painter: &Painter,
+    rect: Rect,
+    view: &View,
+    snap: &Snapshot,
+    input: &PaintInput,
+    drawn: &mut Drawn,
+) {
+    let visible = view.visible(rect);
     for (k, (p, active)) in snap.prims.iter().enumerate() {
         let selected = input.selected_prims.contains(&k);
         let colour = match (active, selected) {
@@ -576,146 +518,12 @@ pub fn paint(
         painter.add(Shape::line(pts, stroke));
         drawn.walls += 1;
     }
-    let mut over = Mesh::default();
-    let link_visible = |i: usize, j: usize| on_screen(i) || on_screen(j);
-    if input.overlays.links {
-        for l in &snap.links {
-            let (i, j) = (l.i as usize, l.j as usize);
-            if link_visible(i, j) {
-                add_line(
-                    &mut over,
-                    view.to_screen(rect, snap.pos[i]),
-                    view.to_screen(rect, snap.pos[j]),
-                    1.0,
-                    Color32::from_rgb(40, 40, 40),
-                );
-                drawn.links += 1;
-            }
-        }
-    }
-    if input.overlays.forces {
-        let fmax = snap
-            .links
-            .iter()
-            .map(|l| l.fn_)
-            .chain(snap.wall_links.iter().map(|l| l.fn_))
-            .fold(0.0, f64::max);
-        let mut shown: Vec<usize> = (0..snap.links.len())
-            .filter(|&k| {
-                let l = &snap.links[k];
-                l.fn_ > 0.0 && link_visible(l.i as usize, l.j as usize)
-            })
-            .collect();
-        if shown.len() > MAX_CHAINS {
-            let total = shown.len();
-            shown.select_nth_unstable_by(MAX_CHAINS, |&a, &b| {
-                snap.links[b].fn_.total_cmp(&snap.links[a].fn_)
-            });
-            shown.truncate(MAX_CHAINS);
-            drawn.chains_subset = Some((MAX_CHAINS, total));
-        }
-        for k in shown {
-            let l = &snap.links[k];
-            let t = l.fn_ / fmax.max(1e-300);
-            add_line(
-                &mut over,
-                view.to_screen(rect, snap.pos[l.i as usize]),
-                view.to_screen(rect, snap.pos[l.j as usize]),
-                (0.5 + 5.0 * t as f32).min(snap.radius[l.i as usize] as f32 * scale),
-                ramp(t),
-            );
-            drawn.chains += 1;
-        }
-        keys.ramp("force chains: normal force (N)", 0.0, fmax, "N");
-    }
-    let rmax_px = rmax.max(0.0) * view.scale;
-    if input.overlays.velocities && n > 0 {
-        let px_per = arrow_scale(vmax, rmax_px);
-        let mut thin = Thinning::new((vmax * px_per) as f32);
-        for i in (0..n).filter(|&i| on_screen(i)) {
-            let v = snap.vel[i];
-            let len = (v.length() * px_per) as f32;
-            let a = view.to_screen(rect, snap.pos[i]);
-            if len < 1.0 || !thin.take(a) {
-                continue;
-            }
-            let b = a + Vec2::new(v.x as f32, -v.y as f32) / v.length() as f32 * len;
-            add_arrow(&mut over, a, b, 1.5, VELOCITY);
-            drawn.longest_arrow_px = drawn.longest_arrow_px.max(len);
-            drawn.arrows += 1;
-        }
-        let key = nice_below(vmax.max(1e-300));
-        keys.arrow(
-            "velocity arrows (m/s)",
-            (key * px_per) as f32,
-            quantity(key, "m/s"),
-            VELOCITY,
-        );
-    }
-    if let Some(r) = reference
-        && input.overlays.displacement_mode == DisplacementMode::Arrows
-    {
-        let px_per = arrow_scale(dmax, rmax_px);
-        let mut thin = Thinning::new((dmax * px_per) as f32);
-        for i in (0..n).filter(|&i| on_screen(i)) {
-            let d = snap.pos[i] - r[i];
-            let len = (d.length() * px_per) as f32;
-            let a = view.to_screen(rect, snap.pos[i]);
-            if len < 1.0 || !thin.take(a) {
-                continue;
-            }
-            let b = a + Vec2::new(d.x as f32, -d.y as f32) / d.length() as f32 * len;
-            add_arrow(&mut over, a, b, 1.5, DISPLACEMENT);
-            drawn.longest_arrow_px = drawn.longest_arrow_px.max(len);
-            drawn.displacements += 1;
-        }
-        if dmax > 0.0 {
-            let key = nice_below(dmax);
-            keys.arrow(
-                "displacement arrows (m)",
-                (key * px_per) as f32,
-                quantity(key, "m"),
-                DISPLACEMENT,
-            );
-        } else {
-            keys.arrow(
-                "displacement arrows (m)",
-                0.0,
-                "none yet".into(),
-                DISPLACEMENT,
-            );
-        }
-    } else if by_displacement {
-        drawn.displacements = (0..n).filter(|&i| on_screen(i)).count();
-    }
-    if input.overlays.wall_forces {
-        let fmax = snap.wall_links.iter().map(|l| l.fn_).fold(0.0, f64::max);
-        // Drawn as the push on the wall, the strongest three of the largest radii long.
-        let len_per = 3.0 * rmax / fmax.max(1e-300);
-        for l in &snap.wall_links {
-            if l.fn_ <= 0.0 {
-                continue;
-            }
-            add_arrow(
-                &mut over,
-                view.to_screen(rect, l.point + l.normal * len_per * l.fn_),
-                view.to_screen(rect, l.point),
-                1.5,
-                Color32::from_rgb(255, 70, 70),
-            );
-            drawn.wall_forces += 1;
-        }
-        let key = nice_below(fmax.max(1e-300));
-        keys.arrow(
-            "wall forces (N)",
-            (key * len_per * view.scale) as f32,
-            quantity(key, "N"),
-            Color32::from_rgb(255, 70, 70),
-        );
-    }
-    painter.add(Shape::mesh(over));
+}
+
+/// The canvas's notes (an overlay with nothing to show, and why), down its left edge.
+fn paint_notes(painter: &Painter, rect: Rect, notes: &[String]) {
     let mut y = rect.top() + 8.0;
-    for note in &drawn.notes {
+    for note in notes {
         painter.text(
             Pos2::new(rect.left() + 8.0, y + 18.0),
             egui::Align2::LEFT_TOP,
@@ -725,8 +533,349 @@ pub fn paint(
         );
         y += 18.0;
     }
-    drawn.keys = keys.titles;
-    drawn
+}
+
+/// One build of the meshes: the snapshot, where it is shown, and the extremes the colours
+/// and arrows are scaled by.
+struct Frame<'a> {
+    rect: Rect,
+    view: &'a View,
+    snap: &'a Snapshot,
+    input: &'a PaintInput<'a>,
+    visible: (DVec2, DVec2),
+    /// The reference, when displacements are shown and it fits this scene's discs.
+    reference: Option<&'a [DVec2]>,
+    rmin: f64,
+    rmax: f64,
+    vmax: f64,
+    dmax: f64,
+}
+
+impl<'a> Frame<'a> {
+    fn new(rect: Rect, view: &'a View, snap: &'a Snapshot, input: &'a PaintInput<'a>) -> Self {
+        let n = snap.pos.len();
+        let reference = (input.overlays.displacements && input.reference.len() == n && n > 0)
+            .then_some(input.reference);
+        let (rmin, rmax) = snap
+            .radius
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+        let vmax = snap.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let dmax = reference.map_or(0.0, |r| {
+            snap.pos
+                .iter()
+                .zip(r)
+                .map(|(p, q)| (*p - *q).length())
+                .fold(0.0, f64::max)
+        });
+        Self {
+            rect,
+            view,
+            snap,
+            input,
+            visible: view.visible(rect),
+            reference,
+            rmin,
+            rmax,
+            vmax,
+            dmax,
+        }
+    }
+
+    fn on_screen(&self, i: usize) -> bool {
+        let (p, r, v) = (self.snap.pos[i], self.snap.radius[i], self.visible);
+        p.x + r >= v.0.x && p.x - r <= v.1.x && p.y + r >= v.0.y && p.y - r <= v.1.y
+    }
+
+    fn screen(&self, p: DVec2) -> Pos2 {
+        self.view.to_screen(self.rect, p)
+    }
+
+    fn by_displacement(&self) -> bool {
+        self.reference.is_some()
+            && self.input.overlays.displacement_mode == DisplacementMode::Colour
+    }
+
+    /// Says why displacements, asked for, cannot be drawn.
+    fn displacement_note(&self, drawn: &mut Drawn) {
+        if self.input.overlays.displacements && self.reference.is_none() {
+            drawn.notes.push(if self.input.reference.is_empty() {
+                "displacements: no reference set (press Set reference)".to_string()
+            } else {
+                "displacements: the reference was taken with another number of discs (press Set reference)"
+                    .to_string()
+            });
+        }
+    }
+
+    fn disc_colour(&self, i: usize) -> Color32 {
+        let s = self.snap;
+        if let Some(r) = self.reference.filter(|_| self.by_displacement()) {
+            return ramp((s.pos[i] - r[i]).length() / self.dmax.max(1e-300));
+        }
+        match self.input.colour {
+            ColourMode::Material => PALETTE[s.material[i] as usize % PALETTE.len()],
+            ColourMode::Speed => {
+                ramp(s.vel.get(i).map_or(0.0, |v| v.length()) / self.vmax.max(1e-300))
+            }
+            ColourMode::Radius => {
+                ramp((s.radius[i] - self.rmin) / (self.rmax - self.rmin).max(1e-300))
+            }
+            ColourMode::Layer => {
+                LAYERS[*self.input.layers.get(i).unwrap_or(&0) as usize % LAYERS.len()]
+            }
+        }
+    }
+
+    /// The discs inside the view, each a polygon round to a quarter pixel.
+    fn discs(&self, mesh: &mut Mesh, circles: &mut Circles, drawn: &mut Drawn) {
+        let scale = self.view.scale as f32;
+        let px = |r: f64| (r as f32 * scale).max(0.75);
+        // One polygon for all when the radii's extremes take the same number of sides (the
+        // usual case), else one per disc.
+        let (lo, hi) = (disc_sides(px(self.rmin)), disc_sides(px(self.rmax)));
+        let n = self.snap.pos.len();
+        mesh.reserve_vertices(n * hi as usize);
+        mesh.reserve_triangles(n * (hi as usize - 2));
+        for i in (0..n).filter(|&i| self.on_screen(i)) {
+            let r = px(self.snap.radius[i]);
+            let sides = if lo == hi { lo } else { disc_sides(r) };
+            let c = self.screen(self.snap.pos[i]);
+            add_disc(mesh, c, r, self.disc_colour(i), circles.get(sides));
+            drawn.discs += 1;
+        }
+    }
+
+    /// The key of the discs' colouring.
+    fn colour_key(&self, keys: &mut Vec<Key>) {
+        if self.snap.pos.is_empty() {
+            return;
+        }
+        if self.by_displacement() {
+            keys.push(ramp_key("displacement (m)", 0.0, self.dmax, "m"));
+            return;
+        }
+        keys.push(match self.input.colour {
+            ColourMode::Material => self.material_key(),
+            ColourMode::Speed => ramp_key("speed (m/s)", 0.0, self.vmax, "m/s"),
+            ColourMode::Radius => ramp_key("radius (m)", self.rmin, self.rmax, "m"),
+            ColourMode::Layer => self.layer_key(),
+        });
+    }
+
+    fn material_key(&self) -> Key {
+        let materials = self.input.materials;
+        // The materials present, in one pass (not a sort of every disc's).
+        let mut seen = vec![false; materials.len().max(1)];
+        for &m in &self.snap.material {
+            if let Some(s) = seen.get_mut(m as usize) {
+                *s = true;
+            }
+        }
+        let entries = (0..seen.len())
+            .filter(|&m| seen[m])
+            .take(8)
+            .map(|m| {
+                (
+                    PALETTE[m % PALETTE.len()],
+                    materials
+                        .get(m)
+                        .cloned()
+                        .unwrap_or_else(|| format!("material {m}")),
+                )
+            })
+            .collect();
+        Key::Swatches {
+            title: "material".into(),
+            entries,
+        }
+    }
+
+    fn layer_key(&self) -> Key {
+        let band = self.input.layer_band;
+        let entries = (0..LAYERS.len())
+            .map(|k| {
+                let name = if band > 0.0 {
+                    format!(
+                        "band {k}, {} to {} up",
+                        quantity(k as f64 * band, "m"),
+                        quantity((k + 1) as f64 * band, "m")
+                    )
+                } else {
+                    format!("layer {k}")
+                };
+                let repeats = if k + 1 == LAYERS.len() {
+                    ", repeats"
+                } else {
+                    ""
+                };
+                (LAYERS[k], format!("{name}{repeats}"))
+            })
+            .collect();
+        let title = if band > 0.0 {
+            format!("layer (bands of {})", quantity(band, "m"))
+        } else {
+            "layer (as numbered in the file)".to_string()
+        };
+        Key::Swatches { title, entries }
+    }
+
+    fn link_visible(&self, i: u32, j: u32) -> bool {
+        self.on_screen(i as usize) || self.on_screen(j as usize)
+    }
+
+    /// A thin line between every two discs in contact.
+    fn links(&self, mesh: &mut Mesh, drawn: &mut Drawn) {
+        let s = self.snap;
+        for l in s.links.iter().filter(|l| self.link_visible(l.i, l.j)) {
+            let (a, b) = (s.pos[l.i as usize], s.pos[l.j as usize]);
+            add_line(
+                mesh,
+                self.screen(a),
+                self.screen(b),
+                1.0,
+                Color32::from_rgb(40, 40, 40),
+            );
+            drawn.links += 1;
+        }
+    }
+
+    /// Force chains: each contact's line as wide and as warm as its normal force, the
+    /// strongest [`MAX_CHAINS`] when there are more.
+    fn chains(&self, mesh: &mut Mesh, drawn: &mut Drawn, keys: &mut Vec<Key>) {
+        let s = self.snap;
+        let fmax = s
+            .links
+            .iter()
+            .map(|l| l.fn_)
+            .chain(s.wall_links.iter().map(|l| l.fn_))
+            .fold(0.0, f64::max);
+        let mut shown: Vec<usize> = (0..s.links.len())
+            .filter(|&k| {
+                let l = &s.links[k];
+                l.fn_ > 0.0 && self.link_visible(l.i, l.j)
+            })
+            .collect();
+        if shown.len() > MAX_CHAINS {
+            let total = shown.len();
+            shown.select_nth_unstable_by(MAX_CHAINS, |&a, &b| {
+                s.links[b].fn_.total_cmp(&s.links[a].fn_)
+            });
+            shown.truncate(MAX_CHAINS);
+            drawn.chains_subset = Some((MAX_CHAINS, total));
+        }
+        let scale = self.view.scale as f32;
+        mesh.reserve_vertices(4 * shown.len());
+        mesh.reserve_triangles(2 * shown.len());
+        for k in shown {
+            let l = &s.links[k];
+            let t = l.fn_ / fmax.max(1e-300);
+            add_line(
+                mesh,
+                self.screen(s.pos[l.i as usize]),
+                self.screen(s.pos[l.j as usize]),
+                (0.5 + 5.0 * t as f32).min(s.radius[l.i as usize] as f32 * scale),
+                ramp(t),
+            );
+            drawn.chains += 1;
+        }
+        keys.push(ramp_key("force chains: normal force (N)", 0.0, fmax, "N"));
+    }
+
+    fn rmax_px(&self) -> f64 {
+        self.rmax.max(0.0) * self.view.scale
+    }
+
+    /// Arrows of a vector field `v(i)` from the centres of the discs on screen, the largest
+    /// `max` drawn [`arrow_scale`] long, thinned so they do not cover one another; returns
+    /// how many were drawn and the pixels per unit.
+    fn arrows(
+        &self,
+        mesh: &mut Mesh,
+        drawn: &mut Drawn,
+        max: f64,
+        colour: Color32,
+        v: impl Fn(usize) -> DVec2,
+    ) -> (usize, f64) {
+        let px_per = arrow_scale(max, self.rmax_px());
+        let mut thin = Thinning::new((max * px_per) as f32);
+        let mut count = 0;
+        for i in (0..self.snap.pos.len()).filter(|&i| self.on_screen(i)) {
+            let d = v(i);
+            let len = (d.length() * px_per) as f32;
+            let a = self.screen(self.snap.pos[i]);
+            if len < 1.0 || !thin.take(a) {
+                continue;
+            }
+            let b = a + Vec2::new(d.x as f32, -d.y as f32) / d.length() as f32 * len;
+            add_arrow(mesh, a, b, 1.5, colour);
+            drawn.longest_arrow_px = drawn.longest_arrow_px.max(len);
+            count += 1;
+        }
+        (count, px_per)
+    }
+
+    fn velocity_arrows(&self, mesh: &mut Mesh, drawn: &mut Drawn, keys: &mut Vec<Key>) {
+        let (count, px_per) = self.arrows(mesh, drawn, self.vmax, VELOCITY, |i| self.snap.vel[i]);
+        drawn.arrows += count;
+        let key = nice_below(self.vmax.max(1e-300));
+        keys.push(Key::Arrow {
+            title: "velocity arrows (m/s)".into(),
+            px: (key * px_per) as f32,
+            value: quantity(key, "m/s"),
+            colour: VELOCITY,
+        });
+    }
+
+    fn displacement_arrows(&self, mesh: &mut Mesh, drawn: &mut Drawn, keys: &mut Vec<Key>) {
+        let Some(r) = self.reference else {
+            return;
+        };
+        let (count, px_per) = self.arrows(mesh, drawn, self.dmax, DISPLACEMENT, |i| {
+            self.snap.pos[i] - r[i]
+        });
+        drawn.displacements += count;
+        let (px, value) = if self.dmax > 0.0 {
+            let key = nice_below(self.dmax);
+            ((key * px_per) as f32, quantity(key, "m"))
+        } else {
+            (0.0, "none yet".into())
+        };
+        keys.push(Key::Arrow {
+            title: "displacement arrows (m)".into(),
+            px,
+            value,
+            colour: DISPLACEMENT,
+        });
+    }
+
+    /// The push of each disc on a wall, the strongest three of the largest radii long.
+    fn wall_forces(&self, mesh: &mut Mesh, drawn: &mut Drawn, keys: &mut Vec<Key>) {
+        let s = self.snap;
+        let fmax = s.wall_links.iter().map(|l| l.fn_).fold(0.0, f64::max);
+        let len_per = 3.0 * self.rmax / fmax.max(1e-300);
+        for l in s.wall_links.iter().filter(|l| l.fn_ > 0.0) {
+            let tail = self.screen(l.point + l.normal * len_per * l.fn_);
+            add_arrow(mesh, tail, self.screen(l.point), 1.5, WALL_FORCE);
+            drawn.wall_forces += 1;
+        }
+        let key = nice_below(fmax.max(1e-300));
+        keys.push(Key::Arrow {
+            title: "wall forces (N)".into(),
+            px: (key * len_per * self.view.scale) as f32,
+            value: quantity(key, "N"),
+            colour: WALL_FORCE,
+        });
+    }
+}
+
+fn ramp_key(title: &str, lo: f64, hi: f64, unit: &'static str) -> Key {
+    Key::Ramp {
+        title: title.into(),
+        lo,
+        hi,
+        unit,
+    }
 }
 
 /// Hatches the solid side of a plane drawn from `a` to `b` (screen points), whose `normal`

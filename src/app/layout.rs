@@ -258,6 +258,7 @@ impl SandApp {
                 layer_band: self.layer_band,
                 materials: &self.doc.materials.keys().cloned().collect::<Vec<_>>(),
             },
+            &mut self.paint_cache,
         );
         canvas::paint_track(&painter, rect, &self.view, &self.track_path);
         self.draw_tool_preview(&painter, rect);

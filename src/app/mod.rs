@@ -12,6 +12,7 @@ mod diagnose;
 mod files;
 pub mod history;
 mod inspector;
+mod keys;
 mod layout;
 pub mod plots;
 pub mod replay;
@@ -137,6 +138,8 @@ pub struct SandApp {
     probe_copy: Option<crate::sim::probes::Recorder>,
     /// What the last frame drew.
     pub drawn: Drawn,
+    /// The canvas's meshes, kept between frames.
+    paint_cache: canvas::PaintCache,
     /// Screen rectangle of the canvas in the last frame (for the tests' pointer events).
     pub canvas_rect: egui::Rect,
     /// Frames per second, smoothed.
@@ -203,6 +206,7 @@ impl SandApp {
             plotted: Vec::new(),
             probe_copy: None,
             drawn: Drawn::default(),
+            paint_cache: canvas::PaintCache::default(),
             canvas_rect: egui::Rect::NOTHING,
             fps: 0.0,
             last_frame: None,
@@ -492,6 +496,12 @@ impl SandApp {
             println!("paused at t = {:.6} s", s.time);
         }
         self.snapshot = Some(s);
+    }
+
+    /// How many of the frames painted so far built the canvas's meshes anew, and how many
+    /// frames were painted (the rest drew the meshes kept from the frame before).
+    pub fn canvas_rebuilds(&self) -> (u64, u64) {
+        (self.paint_cache.rebuilds, self.paint_cache.frames)
     }
 
     /// Colours every disc by the horizontal band of height `layer_band` it is in now.

@@ -45,6 +45,7 @@ pub struct ReplayPanel {
     /// Positions of the first frame, by atom: the displacements' reference.
     reference: Vec<DVec2>,
     last_advance: Option<Instant>,
+    paint_cache: canvas::PaintCache,
 }
 
 impl ReplayPanel {
@@ -70,6 +71,7 @@ impl ReplayPanel {
             loaded: None,
             reference: Vec::new(),
             last_advance: None,
+            paint_cache: canvas::PaintCache::default(),
         }
     }
 
@@ -266,7 +268,14 @@ impl ReplayPanel {
             materials: &[],
         };
         let painter = ui.painter_at(rect);
-        self.drawn = canvas::paint(&painter, rect, &self.view, &snap, &input);
+        self.drawn = canvas::paint(
+            &painter,
+            rect,
+            &self.view,
+            &snap,
+            &input,
+            &mut self.paint_cache,
+        );
         if let Some(i) = self.tracked.filter(|&i| i < snap.pos.len()) {
             self.track.insert(self.frame, snap.pos[i]);
             canvas::paint_track(&painter, rect, &self.view, self.track.values());

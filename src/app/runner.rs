@@ -1,10 +1,12 @@
 //! The runner thread: it owns the World, takes commands from the UI over a channel, and
-//! publishes a snapshot every K steps into a latest-wins slot that the UI reads without waiting.
+//! publishes a snapshot after a batch of K steps, when the UI asked for one, into a latest-wins
+//! slot that the UI reads without waiting.
 
 use crate::scene::{Scene, probes, state};
 use crate::sim::probes::Recorder;
 use crate::sim::walls::PrimShape;
 use crate::sim::{DVec2, World};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -103,46 +105,62 @@ pub struct Snapshot {
 impl Snapshot {
     /// The drawable state of `world`.
     pub fn of(world: &World) -> Self {
+        let mut s = Self::default();
+        s.fill(world);
+        s
+    }
+
+    /// Makes this the drawable state of `world`, reusing its buffers: a snapshot the UI has
+    /// let go is filled again rather than allocated anew (the runner's publishing). The fields
+    /// the runner sets itself (`playing`, `error`, the rate, the goal) are left as they are.
+    pub fn fill(&mut self, world: &World) {
         let d = world.discs();
-        Self {
-            time: world.time(),
-            steps: world.steps(),
-            dt: world.settings().dt,
-            pos: d.pos.clone(),
-            vel: d.vel.clone(),
-            radius: d.radius.clone(),
-            material: d.material.clone(),
-            links: world
-                .disc_contacts()
-                .iter()
-                .map(|c| DiscLink {
-                    i: c.i,
-                    j: c.j,
-                    fn_: c.fn_,
-                })
-                .collect(),
-            wall_links: world
-                .wall_contacts()
-                .iter()
-                .map(|c| WallLink {
-                    i: c.i,
-                    point: c.point,
-                    normal: c.normal,
-                    fn_: c.fn_,
-                })
-                .collect(),
-            prims: world
+        self.time = world.time();
+        self.steps = world.steps();
+        self.dt = world.settings().dt;
+        refill(&mut self.pos, d.pos.iter().copied());
+        refill(&mut self.vel, d.vel.iter().copied());
+        refill(&mut self.radius, d.radius.iter().copied());
+        refill(&mut self.material, d.material.iter().copied());
+        refill(
+            &mut self.links,
+            world.disc_contacts().iter().map(|c| DiscLink {
+                i: c.i,
+                j: c.j,
+                fn_: c.fn_,
+            }),
+        );
+        refill(
+            &mut self.wall_links,
+            world.wall_contacts().iter().map(|c| WallLink {
+                i: c.i,
+                point: c.point,
+                normal: c.normal,
+                fn_: c.fn_,
+            }),
+        );
+        refill(
+            &mut self.prims,
+            world
                 .prims()
                 .iter()
                 .zip(world.active())
-                .map(|(p, a)| (p.shape, *a))
-                .collect(),
-            kinetic_energy: d.kinetic_energy(),
-            unbalanced: crate::sim::probes::unbalanced_ratio(world),
-            ..Self::default()
-        }
+                .map(|(p, a)| (p.shape, *a)),
+        );
+        self.kinetic_energy = d.kinetic_energy();
+        self.unbalanced = crate::sim::probes::unbalanced_ratio(world);
     }
 }
+
+/// Replaces the contents of `v` with `items`, keeping its allocation.
+fn refill<T>(v: &mut Vec<T>, items: impl Iterator<Item = T>) {
+    v.clear();
+    v.extend(items);
+}
+
+/// Snapshots kept for reuse by the runner: the one in the slot, the one the UI draws, and
+/// one being filled are enough for a buffer to be free whenever the runner publishes.
+const SPARE_SNAPSHOTS: usize = 3;
 
 /// The latest snapshot, replaced by each new one (latest wins).
 pub type Slot = Arc<Mutex<Option<Arc<Snapshot>>>>;
@@ -156,6 +174,7 @@ pub type Probes = Arc<Mutex<Recorder>>;
 pub struct Runner {
     tx: Sender<Command>,
     slot: Slot,
+    wanted: Arc<AtomicBool>,
     probes: Probes,
     handle: Option<JoinHandle<()>>,
 }
@@ -171,20 +190,41 @@ struct Loop {
     interval: u64,
     until_ratio: Option<f64>,
     slot: Slot,
+    /// Set by the UI when it took the latest snapshot and will draw another frame: the
+    /// runner publishes after a batch only then (a command's effect is always published), so
+    /// a UI that draws slowly, or not at all, costs the run no copies.
+    wanted: Arc<AtomicBool>,
+    /// Snapshots published before, refilled when the UI has let them go.
+    spare: Vec<Arc<Snapshot>>,
     notify: Box<dyn Fn() + Send>,
     error: Option<String>,
     rate: f64,
 }
 
 impl Loop {
-    fn publish(&self) {
+    /// Puts the world's state in the slot, in a snapshot the UI no longer holds when there is
+    /// one (no allocation once warm), and asks the UI to repaint. The slot's lock is held
+    /// only to swap two `Arc`s: the runner never waits for the UI's frame.
+    fn publish(&mut self) {
         if let Some((w, _)) = &self.world {
-            let mut s = Snapshot::of(w);
+            let free = self
+                .spare
+                .iter_mut()
+                .position(|a| Arc::get_mut(a).is_some());
+            let mut arc = free.map_or_else(Arc::default, |k| self.spare.swap_remove(k));
+            let s = Arc::get_mut(&mut arc).expect("a snapshot no one else holds");
+            s.fill(w);
             s.playing = self.playing;
-            s.error = self.error.clone();
+            s.error.clone_from(&self.error);
             s.steps_per_second = self.rate;
             s.until_ratio = self.until_ratio;
-            *self.slot.lock().expect("snapshot slot") = Some(Arc::new(s));
+            let old = self.slot.lock().expect("snapshot slot").replace(arc);
+            if let Some(old) = old {
+                self.spare.push(old);
+                if self.spare.len() > SPARE_SNAPSHOTS {
+                    self.spare.remove(0);
+                }
+            }
         }
         (self.notify)();
     }
@@ -294,7 +334,10 @@ impl Loop {
         if !self.playing {
             self.rate = 0.0;
         }
-        self.publish();
+        // A run that stopped is always shown; a running one when the UI wants a frame.
+        if !self.playing || self.wanted.swap(false, Ordering::AcqRel) {
+            self.publish();
+        }
     }
 
     /// Ends a "run until ratio < x" goal once the ratio is below it.
@@ -339,6 +382,7 @@ impl Runner {
         let (tx, rx) = channel();
         let slot: Slot = Arc::default();
         let probes: Probes = Arc::default();
+        let wanted = Arc::new(AtomicBool::new(true));
         let state = Loop {
             world: None,
             probes: probes.clone(),
@@ -349,6 +393,8 @@ impl Runner {
             interval: 50,
             until_ratio: None,
             slot: slot.clone(),
+            wanted: wanted.clone(),
+            spare: Vec::new(),
             notify: Box::new(notify),
             error: None,
             rate: 0.0,
@@ -360,6 +406,7 @@ impl Runner {
         Self {
             tx,
             slot,
+            wanted,
             probes,
             handle: Some(handle),
         }
@@ -370,8 +417,10 @@ impl Runner {
         self.tx.send(cmd).is_ok()
     }
 
-    /// The latest snapshot, without waiting (the lock is held only to swap an `Arc`).
+    /// The latest snapshot, without waiting (the lock is held only to clone an `Arc`); taking
+    /// it asks the runner for the next one (published after its current batch).
     pub fn latest(&self) -> Option<Arc<Snapshot>> {
+        self.wanted.store(true, Ordering::Release);
         self.slot.lock().ok().and_then(|s| s.clone())
     }
 
