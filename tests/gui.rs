@@ -1478,3 +1478,54 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
         "undone"
     );
 }
+
+/// Issue 16: dragging a number of the inspector changes the document on every frame of the
+/// drag, and the whole drag is one undo step (not one per frame).
+#[test]
+fn dragging_an_inspector_value_is_one_undo_step() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    let p = screen(&h, DVec2::new(0.05, 0.085));
+    click_at(&mut h, p);
+    let Selection::Disc(i) = h.state().selection else {
+        panic!("the disc is selected: {:?}", h.state().selection);
+    };
+    h.step();
+    let x0 = h.state().doc.discs[i].pos.x;
+    let field = h.get_by(|n| n.numeric_value() == Some(x0)).rect().center();
+    let undo_before = h.state().history.next_undo().map(str::to_string);
+    h.hover_at(field);
+    button(&mut h, field, true);
+    let mut seen = Vec::new();
+    for k in 1..=6 {
+        h.hover_at(field + vec2(12.0 * k as f32, 0.0));
+        h.step();
+        seen.push(h.state().doc.discs[i].pos.x);
+    }
+    button(&mut h, field + vec2(72.0, 0.0), false);
+    h.step();
+    seen.dedup();
+    assert!(
+        seen.len() >= 3 && seen.iter().all(|&x| x > x0),
+        "the drag moved the disc on several frames: {x0} then {seen:?}"
+    );
+    assert_eq!(h.state().history.next_undo(), Some("edit disc"));
+    // One undo takes the whole drag back; the step before it is what it was before.
+    undo_key(&mut h);
+    assert_eq!(h.state().doc.discs[i].pos.x, x0, "one undo undoes the drag");
+    assert_eq!(
+        h.state().history.next_undo().map(str::to_string),
+        undo_before,
+        "and only the drag"
+    );
+    // A second drag is a step of its own (undo dropped the selection: select again).
+    click_at(&mut h, p);
+    h.step();
+    let field = h.get_by(|n| n.numeric_value() == Some(x0)).rect().center();
+    drag(&mut h, field, field + vec2(30.0, 0.0));
+    h.step();
+    let x1 = h.state().doc.discs[i].pos.x;
+    assert!(x1 > x0, "the second drag moved it: {x1}");
+    undo_key(&mut h);
+    assert_eq!(h.state().doc.discs[i].pos.x, x0);
+}

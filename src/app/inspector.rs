@@ -102,8 +102,36 @@ fn geometry(ui: &mut Ui, w: &mut WallSpec) -> bool {
     changed
 }
 
+/// The inspector's widget whose drag (or typing) goes on: its edits, one each frame, make one
+/// undo step.
+fn continuing(ui: &Ui) -> Option<egui::Id> {
+    ui.ctx().dragged_id().or_else(|| ui.memory(|m| m.focused()))
+}
+
 impl SandApp {
+    /// An edit from a field of the inspector: while the same field is dragged or typed into,
+    /// the edits of the frames after the first join the first's undo step (a drag is one
+    /// edit, not one per frame).
+    fn inspector_edit(&mut self, ui: &Ui, what: &str, f: impl FnOnce(&mut crate::scene::Scene)) {
+        let id = continuing(ui);
+        let goes_on = id.is_some()
+            && self
+                .field_edit
+                .as_ref()
+                .is_some_and(|(i, w)| Some(*i) == id && w == what);
+        if goes_on {
+            self.edit_again(f);
+        } else {
+            self.edit(what, f);
+            self.field_edit = id.map(|i| (i, what.to_string()));
+        }
+    }
+
     pub(super) fn inspector(&mut self, ui: &mut Ui) {
+        // A press starts a new gesture; nothing dragged or focused ends the last.
+        if continuing(ui).is_none() || ui.input(|i| i.pointer.any_pressed()) {
+            self.field_edit = None;
+        }
         ui.heading("Selection");
         self.selection_panel(ui);
         ui.separator();
@@ -143,7 +171,7 @@ impl SandApp {
                 changed |= ui.checkbox(&mut d.fixed, "fixed").changed();
                 changed |= self.material_combo(ui, "disc material", &mut d.material);
                 if changed && editing {
-                    self.edit("edit disc", |s| s.discs[i] = d);
+                    self.inspector_edit(ui, "edit disc", |s| s.discs[i] = d);
                 }
                 if ui.button("Delete").clicked() {
                     self.delete_selection();
@@ -191,7 +219,7 @@ impl SandApp {
                     };
                 }
                 if changed && editing {
-                    self.edit("edit wall", |s| s.walls[w] = spec);
+                    self.inspector_edit(ui, "edit wall", |s| s.walls[w] = spec);
                 }
                 if ui.button("Delete").clicked() {
                     self.delete_selection();
@@ -292,7 +320,7 @@ impl SandApp {
                 changed |= number(ui, "rolling friction", &mut m.rolling_friction, 0.001);
             });
             if changed && !self.loaded {
-                self.edit("edit material", |s| {
+                self.inspector_edit(ui, "edit material", |s| {
                     s.materials.insert(name, m);
                 });
             }
@@ -338,7 +366,7 @@ impl SandApp {
             }
         }
         if let Some((k, p)) = edited {
-            self.edit("edit measurement circle", |s| s.probes[k] = p);
+            self.inspector_edit(ui, "edit measurement circle", |s| s.probes[k] = p);
         }
         if let Some(k) = remove {
             self.edit("remove probe", |s| {
@@ -394,7 +422,7 @@ impl SandApp {
                 )
                 .changed()
             {
-                self.edit("probe interval", |s| s.settings.probe_every = every);
+                self.inspector_edit(ui, "probe interval", |s| s.settings.probe_every = every);
             }
         });
     }
@@ -408,7 +436,7 @@ impl SandApp {
         changed |= number(ui, "gravity x", &mut g.x, 0.01);
         changed |= number(ui, "gravity y", &mut g.y, 0.01);
         if changed && !self.loaded {
-            self.edit("edit settings", |d| {
+            self.inspector_edit(ui, "edit settings", |d| {
                 d.settings = s;
                 d.gravity = g;
             });

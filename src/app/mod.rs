@@ -147,6 +147,8 @@ pub struct SandApp {
     last_frame: Option<Instant>,
     /// Typed path of the file bar.
     pub typed_path: String,
+    /// The inspector's field being dragged or typed into, and the undo step its edits join.
+    field_edit: Option<(egui::Id, String)>,
     /// An action waiting on the unsaved-changes prompt.
     pub pending: Option<Pending>,
     saving: Option<(Receiver<Scene>, PathBuf)>,
@@ -211,6 +213,7 @@ impl SandApp {
             fps: 0.0,
             last_frame: None,
             typed_path: String::new(),
+            field_edit: None,
             pending: None,
             saving: None,
             show_plots: true,
@@ -280,6 +283,20 @@ impl SandApp {
         f(&mut self.doc);
         history::keep_history(&before, &mut self.doc);
         self.history.record(what, before);
+        self.revision += 1;
+        self.dirty = true;
+    }
+
+    /// Changes the document again within the undo step of the last edit (a drag that goes
+    /// on): the step's scene before stays the one before the first change.
+    pub fn edit_again(&mut self, f: impl FnOnce(&mut Scene)) {
+        if self.loaded || self.history.last_before().is_none() {
+            return self.edit("edit", f);
+        }
+        f(&mut self.doc);
+        if let Some(before) = self.history.last_before() {
+            history::keep_history(before, &mut self.doc);
+        }
         self.revision += 1;
         self.dirty = true;
     }
