@@ -829,6 +829,12 @@ fn run_to(h: &mut Harness<'_, SandApp>, t: f64) {
     run_until(h, t);
     h.step();
     h.step();
+    // The paused run's state comes from the runner a frame or two later: an edit made before
+    // waits for it. Wait here, so that the tests' edits apply at once.
+    assert!(
+        wait_until(h, Duration::from_secs(30), |a| a.state_at_hand()),
+        "the paused run's state comes"
+    );
 }
 
 /// The screen point of world point `p`.
@@ -1528,4 +1534,75 @@ fn dragging_an_inspector_value_is_one_undo_step() {
     assert!(x1 > x0, "the second drag moved it: {x1}");
     undo_key(&mut h);
     assert_eq!(h.state().doc.discs[i].pos.x, x0);
+}
+
+/// Issue 16: taking the run's state for an edit does not block the UI. With the runner held
+/// (as if mid-batch on a large scene), an edit of the paused run waits for the state while
+/// the frames go on; once the runner answers, the edit applies to the run's state.
+#[test]
+fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
+    let _serial = serial();
+    let mut h = harness(small_scene());
+    click(&mut h, "Play");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| time(a) > 0.01),
+        "the run starts"
+    );
+    let (release, held) = std::sync::mpsc::channel::<()>();
+    let (entered_tx, entered) = std::sync::mpsc::channel::<()>();
+    assert!(h.state().runner.send(Command::Call(Box::new(
+        move |_: Option<&mut sand::sim::World>| {
+            let _ = entered_tx.send(());
+            let _ = held.recv();
+        }
+    ))));
+    entered
+        .recv_timeout(Duration::from_secs(30))
+        .expect("the runner takes the command");
+    let discs = h.state().snapshot.as_ref().unwrap().pos.len();
+    let before = h.state().doc.clone();
+    // The toolbar's tools are off while the run plays (and the UI cannot know yet that the
+    // held runner will pause): take the tool as its button would.
+    h.state_mut().tool = Tool::Disc;
+    let at = screen(&h, DVec2::new(0.015, 0.09));
+    click_at(&mut h, at);
+    for _ in 0..10 {
+        h.step();
+    }
+    assert!(
+        h.state().waiting_for_state(),
+        "the edit waits for the state"
+    );
+    assert_eq!(
+        h.state().doc,
+        before,
+        "and is not made on the scene at t = 0"
+    );
+    assert!(h.state().messages.is_empty(), "{:?}", h.state().messages);
+    assert!(h.query_by_label("taking the run's state…").is_some());
+    release.send(()).unwrap();
+    assert!(
+        wait_until(&mut h, Duration::from_secs(30), |a| !a.waiting_for_state()),
+        "the state comes once the runner is free"
+    );
+    let doc = &h.state().doc;
+    let st = doc.state.as_ref().expect("the document is the run's state");
+    assert!(st.time > 0.01, "at the time the run paused: {}", st.time);
+    assert_eq!(doc.discs.len(), discs + 1, "with the disc added");
+    assert!(
+        !h.state().loaded && !h.state().playing(),
+        "the run is paused and dropped"
+    );
+    assert!(h.state().messages.is_empty(), "{:?}", h.state().messages);
+    // Reset goes back to the edited state, and Play runs it.
+    click(&mut h, "Play");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| time(a) > st_time(a)),
+        "the edited state runs"
+    );
+}
+
+/// The time of the document's saved state (0 without one).
+fn st_time(a: &SandApp) -> f64 {
+    a.doc.state.as_ref().map_or(0.0, |s| s.time)
 }

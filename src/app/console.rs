@@ -150,6 +150,8 @@ impl SandApp {
             return;
         }
         if !self.detach_run() {
+            // The chunk runs on the run's state, once the runner has sent it.
+            self.when_detached(move |app| app.console_run(code));
             return;
         }
         if self.console.worker.is_none() {
@@ -219,7 +221,7 @@ impl SandApp {
         match reply.result {
             Ok(scene) => {
                 if scene != self.doc {
-                    self.edit("script", |s| *s = scene);
+                    self.edit("script", move |s| *s = scene);
                 }
             }
             Err(e) => self.console.push(LineKind::Error, &e),

@@ -112,7 +112,12 @@ impl SandApp {
     /// An edit from a field of the inspector: while the same field is dragged or typed into,
     /// the edits of the frames after the first join the first's undo step (a drag is one
     /// edit, not one per frame).
-    fn inspector_edit(&mut self, ui: &Ui, what: &str, f: impl FnOnce(&mut crate::scene::Scene)) {
+    fn inspector_edit(
+        &mut self,
+        ui: &Ui,
+        what: &str,
+        f: impl FnOnce(&mut crate::scene::Scene) + 'static,
+    ) {
         let id = continuing(ui);
         let goes_on = id.is_some()
             && self
@@ -171,7 +176,7 @@ impl SandApp {
                 changed |= ui.checkbox(&mut d.fixed, "fixed").changed();
                 changed |= self.material_combo(ui, "disc material", &mut d.material);
                 if changed && editing {
-                    self.inspector_edit(ui, "edit disc", |s| s.discs[i] = d);
+                    self.inspector_edit(ui, "edit disc", move |s| s.discs[i] = d);
                 }
                 if ui.button("Delete").clicked() {
                     self.delete_selection();
@@ -219,7 +224,7 @@ impl SandApp {
                     };
                 }
                 if changed && editing {
-                    self.inspector_edit(ui, "edit wall", |s| s.walls[w] = spec);
+                    self.inspector_edit(ui, "edit wall", move |s| s.walls[w] = spec);
                 }
                 if ui.button("Delete").clicked() {
                     self.delete_selection();
@@ -320,7 +325,7 @@ impl SandApp {
                 changed |= number(ui, "rolling friction", &mut m.rolling_friction, 0.001);
             });
             if changed && !self.loaded {
-                self.inspector_edit(ui, "edit material", |s| {
+                self.inspector_edit(ui, "edit material", move |s| {
                     s.materials.insert(name, m);
                 });
             }
@@ -330,7 +335,7 @@ impl SandApp {
                 .map(|k| format!("material{k}"))
                 .find(|n| !self.doc.materials.contains_key(n))
                 .expect("a free name");
-            self.edit("add material", |s| {
+            self.edit("add material", move |s| {
                 s.materials.insert(name, MaterialSpec::sand());
             });
         }
@@ -366,10 +371,10 @@ impl SandApp {
             }
         }
         if let Some((k, p)) = edited {
-            self.inspector_edit(ui, "edit measurement circle", |s| s.probes[k] = p);
+            self.inspector_edit(ui, "edit measurement circle", move |s| s.probes[k] = p);
         }
         if let Some(k) = remove {
-            self.edit("remove probe", |s| {
+            self.edit("remove probe", move |s| {
                 s.probes.remove(k);
             });
         }
@@ -409,7 +414,7 @@ impl SandApp {
             }
         });
         if let Some(p) = add {
-            self.edit("add probe", |s| s.probes.push(p));
+            self.edit("add probe", move |s| s.probes.push(p));
         }
         let mut every = self.doc.settings.probe_every;
         ui.horizontal(|ui| {
@@ -422,7 +427,9 @@ impl SandApp {
                 )
                 .changed()
             {
-                self.inspector_edit(ui, "probe interval", |s| s.settings.probe_every = every);
+                self.inspector_edit(ui, "probe interval", move |s| {
+                    s.settings.probe_every = every
+                });
             }
         });
     }
@@ -436,7 +443,7 @@ impl SandApp {
         changed |= number(ui, "gravity x", &mut g.x, 0.01);
         changed |= number(ui, "gravity y", &mut g.y, 0.01);
         if changed && !self.loaded {
-            self.inspector_edit(ui, "edit settings", |d| {
+            self.inspector_edit(ui, "edit settings", move |d| {
                 d.settings = s;
                 d.gravity = g;
             });

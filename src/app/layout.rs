@@ -181,6 +181,9 @@ impl SandApp {
                 ui.label("dt: – (the scene does not build)");
             }
             ui.separator();
+            if self.waiting_for_state() {
+                ui.label("taking the run's state…");
+            }
             ui.label(if self.playing() {
                 "running"
             } else if self.loaded {

@@ -29,7 +29,7 @@ use runner::{Command, Runner, Snapshot};
 use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use tools::{Selection, Tool, ToolSettings};
 use view::View;
 
@@ -44,6 +44,35 @@ struct Preview {
     prim_wall: Vec<usize>,
     /// Why the document does not build, if it does not.
     problem: Option<String>,
+}
+
+/// The run's state, asked of the runner and received through a channel, never waited for: it
+/// is asked as soon as a run is paused, so that an edit finds it at hand.
+#[derive(Default)]
+struct StateCapture {
+    /// The request sent and not yet answered.
+    asked: Option<Receiver<Scene>>,
+    /// The state received (its step says which snapshot it belongs to).
+    at_hand: Option<Scene>,
+    /// What waits for the state (edits made before it came), in order.
+    waiting: Vec<Box<dyn FnOnce(&mut SandApp)>>,
+}
+
+impl StateCapture {
+    /// Asks the runner for the state (once; pausing it first if it plays, so that the state
+    /// is the one the run stops at).
+    fn ask(&mut self, runner: &Runner, playing: bool) {
+        if self.asked.is_some() {
+            return;
+        }
+        if playing {
+            runner.send(Command::Pause);
+        }
+        let (tx, rx) = std::sync::mpsc::channel();
+        if runner.send(Command::Capture(tx)) {
+            self.asked = Some(rx);
+        }
+    }
 }
 
 /// Time series recorded from the snapshots of a run.
@@ -149,6 +178,8 @@ pub struct SandApp {
     pub typed_path: String,
     /// The inspector's field being dragged or typed into, and the undo step its edits join.
     field_edit: Option<(egui::Id, String)>,
+    /// The run's state, on its way from the runner.
+    capture: StateCapture,
     /// An action waiting on the unsaved-changes prompt.
     pub pending: Option<Pending>,
     saving: Option<(Receiver<Scene>, PathBuf)>,
@@ -214,6 +245,7 @@ impl SandApp {
             last_frame: None,
             typed_path: String::new(),
             field_edit: None,
+            capture: StateCapture::default(),
             pending: None,
             saving: None,
             show_plots: true,
@@ -274,9 +306,12 @@ impl SandApp {
     /// Applies an edit to the document, undoably. While a run is loaded (and paused), the
     /// run's present state becomes the document first, so the edit applies to what is shown;
     /// the contact history of the discs and walls the edit left alone is kept
-    /// ([`history::keep_history`]), that of the others dropped.
-    pub fn edit(&mut self, what: &str, f: impl FnOnce(&mut Scene)) {
+    /// ([`history::keep_history`]), that of the others dropped. When that state has not come
+    /// from the runner yet, the edit waits for it (a frame or two: see [`SandApp::detach_run`]).
+    pub fn edit(&mut self, what: &str, f: impl FnOnce(&mut Scene) + 'static) {
         if !self.detach_run() {
+            let what = what.to_string();
+            self.when_detached(move |app| app.edit(&what, f));
             return;
         }
         let before = self.doc.clone();
@@ -289,7 +324,7 @@ impl SandApp {
 
     /// Changes the document again within the undo step of the last edit (a drag that goes
     /// on): the step's scene before stays the one before the first change.
-    pub fn edit_again(&mut self, f: impl FnOnce(&mut Scene)) {
+    pub fn edit_again(&mut self, f: impl FnOnce(&mut Scene) + 'static) {
         if self.loaded || self.history.last_before().is_none() {
             return self.edit("edit", f);
         }
@@ -310,30 +345,113 @@ impl SandApp {
         }
     }
 
-    /// If a run is loaded (and paused), makes its present state the document, undoably, and
-    /// drops the run; false (with a message) if the state could not be taken.
+    /// If a run is loaded, makes its present state the document, undoably, and drops the run;
+    /// true when that is done (or no run was loaded). The state is asked of the runner as soon
+    /// as a run is paused and comes back through a channel; the UI never
+    /// waits for it: until it is at hand this returns false, and what needs it waits
+    /// ([`SandApp::when_detached`]).
     pub fn detach_run(&mut self) -> bool {
-        if self.loaded {
-            match self.capture(Duration::from_secs(2)) {
-                Some(mut state) => {
-                    // The forces are evaluated anew on Play (with the history kept): an edit
-                    // may change any disc's.
-                    for d in &mut state.discs {
-                        d.force = None;
-                        d.torque = None;
-                    }
-                    let before = std::mem::replace(&mut self.doc, state);
-                    self.history.record("run state", before);
-                }
-                None => {
-                    self.report("could not take the run's state: the edit was not made");
-                    return false;
-                }
-            }
-            self.loaded = false;
-            self.snapshot = None;
+        if !self.loaded {
+            return true;
         }
+        let current = self
+            .snapshot
+            .as_ref()
+            .filter(|s| !s.playing)
+            .map(|s| s.steps);
+        let Some(mut state) = self
+            .capture
+            .at_hand
+            .take_if(|sc| sc.state.as_ref().map(|st| st.step) == current)
+        else {
+            self.capture.ask(&self.runner, self.playing());
+            return false;
+        };
+        // The forces are evaluated anew on Play (with the history kept): an edit may change
+        // any disc's.
+        for d in &mut state.discs {
+            d.force = None;
+            d.torque = None;
+        }
+        let before = std::mem::replace(&mut self.doc, state);
+        self.history.record("run state", before);
+        self.loaded = false;
+        self.snapshot = None;
+        // What waits for the state is done by the caller ([`SandApp::poll_capture`]).
+        self.capture.asked = None;
         true
+    }
+
+    /// Does `f` once the run's state is the document: now if it is, else when the runner has
+    /// sent it (in the order asked).
+    pub fn when_detached(&mut self, f: impl FnOnce(&mut SandApp) + 'static) {
+        if self.detach_run() {
+            f(self);
+        } else {
+            self.capture.waiting.push(Box::new(f));
+        }
+    }
+
+    /// True when no run is loaded, or the paused run's state has come from the runner: an
+    /// edit now applies at once.
+    pub fn state_at_hand(&self) -> bool {
+        let current = self
+            .snapshot
+            .as_ref()
+            .filter(|s| !s.playing)
+            .map(|s| s.steps);
+        !self.loaded
+            || (current.is_some()
+                && self
+                    .capture
+                    .at_hand
+                    .as_ref()
+                    .and_then(|sc| sc.state.as_ref())
+                    .map(|st| st.step)
+                    == current)
+    }
+
+    /// True while something waits for the run's state.
+    pub fn waiting_for_state(&self) -> bool {
+        !self.capture.waiting.is_empty()
+    }
+
+    /// Takes the runner's answer to a state request; asks for the state of a paused run
+    /// before it is needed; and does what waited for it once it is at hand.
+    fn poll_capture(&mut self) {
+        if !self.loaded {
+            self.capture = StateCapture::default();
+            return;
+        }
+        if let Some(rx) = &self.capture.asked {
+            match rx.try_recv() {
+                Ok(scene) => {
+                    self.capture.asked = None;
+                    self.capture.at_hand = Some(scene);
+                }
+                Err(std::sync::mpsc::TryRecvError::Empty) => {}
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => self.capture.asked = None,
+            }
+        }
+        let paused_at = self
+            .snapshot
+            .as_ref()
+            .filter(|s| !s.playing)
+            .map(|s| s.steps);
+        let stale = self
+            .capture
+            .at_hand
+            .as_ref()
+            .map(|sc| sc.state.as_ref().map(|st| st.step))
+            != Some(paused_at);
+        if paused_at.is_some() && stale && self.capture.asked.is_none() {
+            self.capture.ask(&self.runner, false);
+        }
+        if !self.capture.waiting.is_empty() && self.detach_run() {
+            for f in std::mem::take(&mut self.capture.waiting) {
+                f(self);
+            }
+        }
     }
 
     /// Undoes the last edit.
@@ -356,14 +474,6 @@ impl SandApp {
             self.dirty = true;
             self.selection = Selection::None;
         }
-    }
-
-    /// The run's current state as a scene, waiting up to `timeout` (used only while paused,
-    /// when the runner answers at once).
-    fn capture(&mut self, timeout: Duration) -> Option<Scene> {
-        let (tx, rx) = std::sync::mpsc::channel();
-        self.runner.send(Command::Capture(tx));
-        rx.recv_timeout(timeout).ok()
     }
 
     /// Loads the document into the runner, if not yet; false (with a message) when it does
@@ -559,6 +669,7 @@ impl SandApp {
         }
         self.last_frame = Some(now);
         self.poll_runner();
+        self.poll_capture();
         self.poll_saving();
         self.poll_console();
         self.shortcuts(ui);

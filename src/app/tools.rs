@@ -281,12 +281,12 @@ impl SandApp {
     pub fn delete_selection(&mut self) {
         match self.selection {
             Selection::Disc(i) if i < self.doc.discs.len() => {
-                self.edit("delete disc", |s| {
+                self.edit("delete disc", move |s| {
                     s.discs.remove(i);
                 });
             }
             Selection::Wall(w) if w < self.doc.walls.len() => {
-                self.edit("delete wall", |s| {
+                self.edit("delete wall", move |s| {
                     s.walls.remove(w);
                 });
             }
@@ -304,11 +304,11 @@ impl SandApp {
                 let mut w = wall(WallKind::Polyline, &material);
                 w.closed = Some(self.tools.closed && pts.len() >= 3);
                 w.points = Some(pts);
-                self.edit("add polyline", |s| s.walls.push(w));
+                self.edit("add polyline", move |s| s.walls.push(w));
             }
             Tool::Spline if pts.len() >= 2 => {
                 let w = self.spline_wall(pts, &material);
-                self.edit("add spline", |s| s.walls.push(w));
+                self.edit("add spline", move |s| s.walls.push(w));
             }
             _ => {}
         }
@@ -443,18 +443,18 @@ impl SandApp {
             && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.points.as_ref())
             && let Some(k) = (0..pts.len()).find(|&k| pts[k].distance(start) <= 2.0 * reach)
         {
-            self.edit("move control point", |_| {});
+            self.edit("move control point", move |_| {});
             return Drag::MovePoint { wall: w, point: k };
         }
         if let Some(i) = self.disc_at(start) {
             self.selection = Selection::Disc(i);
             let offset = self.doc.discs[i].pos - start;
-            self.edit("move disc", |_| {});
+            self.edit("move disc", move |_| {});
             return Drag::MoveDisc { index: i, offset };
         }
         if let Some(w) = self.wall_at(start, reach) {
             self.selection = Selection::Wall(w);
-            self.edit("move wall", |_| {});
+            self.edit("move wall", move |_| {});
             return Drag::MoveWall {
                 index: w,
                 last: start,
@@ -531,7 +531,7 @@ impl SandApp {
                         w.radius = Some(radius);
                         w.start = Some(start);
                         w.sweep = Some(sweep);
-                        self.edit("add arc", |s| s.walls.push(w));
+                        self.edit("add arc", move |s| s.walls.push(w));
                     }
                 }
             }
@@ -541,7 +541,7 @@ impl SandApp {
 
     fn add_disc(&mut self, p: DVec2, radius: f64, material: String) {
         let d = DiscSpec::new(p, radius, &material);
-        self.edit("add disc", |s| s.discs.push(d));
+        self.edit("add disc", move |s| s.discs.push(d));
     }
 
     fn finish_drag(&mut self, start: DVec2, end: DVec2) {
@@ -558,7 +558,7 @@ impl SandApp {
             Tool::Fill => {
                 let discs = fill_discs(&self.tools, start.min(end), start.max(end));
                 if !discs.is_empty() {
-                    self.edit(&format!("fill {} discs", discs.len()), |s| {
+                    self.edit(&format!("fill {} discs", discs.len()), move |s| {
                         s.discs.extend(discs)
                     });
                 }
@@ -567,7 +567,7 @@ impl SandApp {
                 let mut w = wall(WallKind::Segment, &material);
                 w.a = Some(start);
                 w.b = Some(end);
-                self.edit("add segment", |s| s.walls.push(w));
+                self.edit("add segment", move |s| s.walls.push(w));
             }
             Tool::Probe if start != end => {
                 use crate::scene::probes::ProbeSpec;
@@ -587,7 +587,7 @@ impl SandApp {
                         moving: 0.01,
                     }
                 };
-                self.edit("add probe", |s| s.probes.push(p));
+                self.edit("add probe", move |s| s.probes.push(p));
             }
             Tool::Measure if start != end => {
                 use crate::scene::probes::ProbeSpec;
@@ -595,13 +595,13 @@ impl SandApp {
                     center: start,
                     radius: start.distance(end),
                 };
-                self.edit("add measurement circle", |s| s.probes.push(p));
+                self.edit("add measurement circle", move |s| s.probes.push(p));
             }
             Tool::Plane if start != end => {
                 let mut w = wall(WallKind::Plane, &material);
                 w.point = Some(start);
                 w.normal = Some((end - start).normalize());
-                self.edit("add plane", |s| s.walls.push(w));
+                self.edit("add plane", move |s| s.walls.push(w));
             }
             _ => {}
         }
