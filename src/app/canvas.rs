@@ -264,10 +264,17 @@ impl Thinning {
 }
 
 /// Pixels per unit of a vector field drawn as arrows: the largest value `max` is drawn
-/// `2.5` of the largest radii long, but never shorter than 14 px (unreadable) nor longer than
-/// 40 px (arrows of a dense flow would cover one another).
+/// `2.5` of the largest radii long, but never shorter than 30 px (at a small zoom, where a
+/// disc is a pixel or two, a shorter field reads as specks) nor longer than 60 px; arrows are
+/// thinned to one per square of the longest's length, so they do not cover one another.
 fn arrow_scale(max: f64, rmax_px: f64) -> f64 {
-    (2.5 * rmax_px).clamp(14.0, 40.0) / max.max(1e-300)
+    (2.5 * rmax_px).clamp(30.0, 60.0) / max.max(1e-300)
+}
+
+/// `c` darkened, for the discs under force chains: the chains are what is to be read then.
+fn dim(c: Color32) -> Color32 {
+    let f = |x: u8| (x as f32 * 0.45) as u8;
+    Color32::from_rgb(f(c.r()), f(c.g()), f(c.b()))
 }
 
 /// Colour of velocity arrows: light, to read on the dark canvas and over the discs.
@@ -609,6 +616,15 @@ impl<'a> Frame<'a> {
     }
 
     fn disc_colour(&self, i: usize) -> Color32 {
+        let c = self.disc_colour_undimmed(i);
+        if self.input.overlays.forces {
+            dim(c)
+        } else {
+            c
+        }
+    }
+
+    fn disc_colour_undimmed(&self, i: usize) -> Color32 {
         let s = self.snap;
         if let Some(r) = self.reference.filter(|_| self.by_displacement()) {
             return ramp((s.pos[i] - r[i]).length() / self.dmax.max(1e-300));
@@ -774,7 +790,8 @@ impl<'a> Frame<'a> {
                 mesh,
                 self.screen(s.pos[l.i as usize]),
                 self.screen(s.pos[l.j as usize]),
-                (0.5 + 5.0 * t as f32).min(s.radius[l.i as usize] as f32 * scale),
+                // At least a pixel wide, to be seen at a small zoom; at most a radius.
+                (1.0 + 5.0 * t as f32).min((s.radius[l.i as usize] as f32 * scale).max(1.0)),
                 ramp(t),
             );
             drawn.chains += 1;

@@ -226,7 +226,8 @@ impl SandApp {
         self.canvas_rect = rect;
         painter.rect_filled(rect, 0.0, egui::Color32::from_gray(30));
         let snap = self.shown();
-        if !self.fitted && rect.width() > 10.0 {
+        // (A large document's first preview may still be on its way: fit once it has come.)
+        if !self.fitted && rect.width() > 10.0 && !(snap.pos.is_empty() && snap.prims.is_empty()) {
             self.fit(rect, &snap);
             self.fitted = true;
         }
@@ -445,6 +446,7 @@ pub(super) fn make_preview(doc: &Scene, revision: u64) -> Preview {
             prim_wall: world.prims().iter().map(|p| p.wall as usize).collect(),
             snapshot: Arc::new(Snapshot::of(&world)),
             problem: None,
+            world: Some(world),
         },
         Err(e) => {
             let problem = super::diagnose::explain(doc, &e);
@@ -473,6 +475,7 @@ pub(super) fn make_preview(doc: &Scene, revision: u64) -> Preview {
                 snapshot: Arc::new(snap),
                 prim_wall,
                 problem: Some(problem),
+                world: None,
             }
         }
     }

@@ -44,6 +44,70 @@ struct Preview {
     prim_wall: Vec<usize>,
     /// Why the document does not build, if it does not.
     problem: Option<String>,
+    /// The world built, which Play loads (not built a second time).
+    world: Option<crate::sim::World>,
+}
+
+impl Preview {
+    /// Nothing to draw yet: a large document's first preview is on its way.
+    fn waiting() -> Self {
+        Self {
+            revision: WAITING,
+            snapshot: Arc::default(),
+            prim_wall: Vec::new(),
+            problem: None,
+            world: None,
+        }
+    }
+}
+
+/// The revision of [`Preview::waiting`]: none.
+const WAITING: u64 = u64::MAX;
+
+/// Documents of fewer discs (those written and those their generators make) have their
+/// preview built at once on the UI thread (a few milliseconds), so that what is drawn follows
+/// every edit in the same frame; larger ones on the [`PreviewWorker`].
+const PREVIEW_AT_ONCE: usize = 5_000;
+
+fn disc_estimate(doc: &Scene) -> usize {
+    doc.discs.len() + doc.generators.iter().map(|g| g.n * g.m).sum::<usize>()
+}
+
+/// Builds the previews of large documents on a thread of its own: an edit of a large scene
+/// does not hold the frame, which shows the last preview until the new one comes. It builds
+/// only the newest revision asked.
+struct PreviewWorker {
+    jobs: std::sync::mpsc::Sender<(Scene, u64)>,
+    done: Receiver<Preview>,
+    asked: Option<u64>,
+}
+
+impl PreviewWorker {
+    fn start(repaint: Arc<Mutex<Option<egui::Context>>>) -> Option<Self> {
+        let (jobs, rx) = std::sync::mpsc::channel::<(Scene, u64)>();
+        let (tx, done) = std::sync::mpsc::channel();
+        std::thread::Builder::new()
+            .name("sand-preview".into())
+            .spawn(move || {
+                while let Ok(mut job) = rx.recv() {
+                    while let Ok(newer) = rx.try_recv() {
+                        job = newer;
+                    }
+                    if tx.send(layout::make_preview(&job.0, job.1)).is_err() {
+                        return;
+                    }
+                    if let Some(ctx) = repaint.lock().ok().and_then(|c| c.clone()) {
+                        ctx.request_repaint();
+                    }
+                }
+            })
+            .ok()?;
+        Some(Self {
+            jobs,
+            done,
+            asked: None,
+        })
+    }
 }
 
 /// The run's state, asked of the runner and received through a channel, never waited for: it
@@ -112,6 +176,7 @@ pub struct SandApp {
     /// Bumped by every change of `doc`.
     pub revision: u64,
     preview: Option<Preview>,
+    preview_worker: Option<PreviewWorker>,
     /// The runner thread.
     pub runner: Runner,
     repaint: Arc<Mutex<Option<egui::Context>>>,
@@ -211,6 +276,7 @@ impl SandApp {
             history: History::default(),
             revision: 0,
             preview: None,
+            preview_worker: None,
             runner,
             repaint,
             loaded: false,
@@ -482,7 +548,14 @@ impl SandApp {
         if self.loaded {
             return true;
         }
-        match build(&self.doc) {
+        // The preview's world when it is of this revision (no second build), else built now.
+        let built = self
+            .preview
+            .as_ref()
+            .filter(|p| p.revision == self.revision)
+            .and_then(|p| p.world.clone())
+            .map_or_else(|| build(&self.doc), Ok);
+        match built {
             Ok(world) => {
                 self.runner.send(Command::SetInterval(self.interval));
                 self.runner
@@ -548,12 +621,32 @@ impl SandApp {
     }
 
     fn preview(&mut self) -> &Preview {
-        if self
-            .preview
-            .as_ref()
-            .is_none_or(|p| p.revision != self.revision)
+        let current = |p: &Option<Preview>, r: u64| p.as_ref().is_some_and(|p| p.revision == r);
+        if !current(&self.preview, self.revision)
+            && let Some(w) = &self.preview_worker
         {
-            self.preview = Some(layout::make_preview(&self.doc, self.revision));
+            for p in w.done.try_iter() {
+                let shown = self.preview.as_ref().map_or(WAITING, |p| p.revision);
+                if shown == WAITING || p.revision > shown {
+                    self.preview = Some(p);
+                }
+            }
+        }
+        if !current(&self.preview, self.revision) {
+            if self.preview_worker.is_none() && disc_estimate(&self.doc) >= PREVIEW_AT_ONCE {
+                self.preview_worker = PreviewWorker::start(self.repaint.clone());
+            }
+            match &mut self.preview_worker {
+                Some(w) if disc_estimate(&self.doc) >= PREVIEW_AT_ONCE => {
+                    if w.asked != Some(self.revision)
+                        && w.jobs.send((self.doc.clone(), self.revision)).is_ok()
+                    {
+                        w.asked = Some(self.revision);
+                    }
+                    self.preview.get_or_insert_with(Preview::waiting);
+                }
+                _ => self.preview = Some(layout::make_preview(&self.doc, self.revision)),
+            }
         }
         self.preview.as_ref().expect("just made")
     }

@@ -37,8 +37,11 @@ const COLOURS: [Color32; 6] = [
 
 /// Height of the plot panel's plots (px).
 const PLOT_HEIGHT: f32 = 130.0;
-/// Width of one plot (px).
-const PLOT_WIDTH: f32 = 280.0;
+/// Narrowest a plot is drawn (px): the plots share the panel's width, in rows of as many as
+/// fit at this width, so that none is cut off at the panel's edge.
+const MIN_PLOT_WIDTH: f32 = 220.0;
+/// Widest a plot is drawn (px).
+const MAX_PLOT_WIDTH: f32 = 420.0;
 
 /// One plot to draw: curves of (x, y) points.
 struct Figure {
@@ -66,10 +69,15 @@ impl Figure {
         self
     }
 
-    fn show(self, ui: &mut egui::Ui, id: impl std::hash::Hash + std::fmt::Debug) -> PlotInfo {
+    fn show(
+        self,
+        ui: &mut egui::Ui,
+        id: impl std::hash::Hash + std::fmt::Debug,
+        width: f32,
+    ) -> PlotInfo {
         ui.vertical(|ui| {
-            ui.set_width(PLOT_WIDTH);
-            ui.label(egui::RichText::new(&self.info.title).strong());
+            ui.set_width(width);
+            ui.add(egui::Label::new(egui::RichText::new(&self.info.title).strong()).wrap());
             // The legend, outside the data.
             ui.horizontal_wrapped(|ui| {
                 if self.curves.len() > 1 {
@@ -81,7 +89,7 @@ impl Figure {
                 }
             });
             Plot::new(id)
-                .width(PLOT_WIDTH)
+                .width(width)
                 .height(PLOT_HEIGHT)
                 .x_axis_label(self.info.x_label.clone())
                 .y_axis_label(self.info.y_label.clone())
@@ -223,6 +231,12 @@ impl SandApp {
                     self.doc.probes.len()
                 )),
             };
+            if self.tracked.is_none() {
+                ui.weak(
+                    "no disc tracked: with a run loaded, click a disc with the Select tool to \
+                     plot its speed and height",
+                );
+            }
             if ui
                 .add_enabled(rec.is_some(), egui::Button::new("Export probes (CSV)"))
                 .on_hover_text("into the folder typed in the path field, or one you pick")
@@ -253,27 +267,23 @@ impl SandApp {
             }
         }
         let mut plotted = Vec::new();
-        egui::ScrollArea::horizontal()
+        let gap = ui.spacing().item_spacing.x;
+        let avail = ui.available_width() - 16.0;
+        let count = figures.len().max(1);
+        let cols = (((avail + gap) / (MIN_PLOT_WIDTH + gap)).floor().max(1.0) as usize).min(count);
+        let width = ((avail + gap) / cols as f32 - gap).clamp(MIN_PLOT_WIDTH, MAX_PLOT_WIDTH);
+        egui::ScrollArea::vertical()
             .auto_shrink([false, true])
             .show(ui, |ui| {
-                ui.horizontal_top(|ui| {
-                    for (k, f) in figures.into_iter().enumerate() {
-                        let title = f.info.title.clone();
-                        plotted.push(f.show(ui, ("plot", k, title)));
-                    }
-                    if self.tracked.is_none() {
-                        ui.vertical(|ui| {
-                            ui.set_width(PLOT_WIDTH * 0.6);
-                            ui.add(
-                                egui::Label::new(
-                                    "No disc tracked: with a run loaded, click a disc with \
-                                     the Select tool to plot its speed and height.",
-                                )
-                                .wrap(),
-                            );
-                        });
-                    }
-                });
+                let mut figures = figures.into_iter().enumerate().peekable();
+                while figures.peek().is_some() {
+                    ui.horizontal_top(|ui| {
+                        for (k, f) in figures.by_ref().take(cols) {
+                            let title = f.info.title.clone();
+                            plotted.push(f.show(ui, ("plot", k, title), width));
+                        }
+                    });
+                }
             });
         self.plotted = plotted;
         self.probe_copy = copy;
