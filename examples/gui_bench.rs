@@ -3,7 +3,8 @@
 //! the same steps. Prints, for each disc count:
 //!
 //! - the headless steps per second from step `WARM` over `n` steps, and the GUI's over the
-//!   same steps while the UI draws at about 60 frames a second (the first goal: GUI / headless
+//!   same steps while the UI draws a frame whenever the app asks for one (the runner asks with
+//!   each snapshot), at most about 60 a second (the first goal: GUI / headless
 //!   at least 0.8; the two are measured one after the other in the same run, so the ratio
 //!   is what to read on a loaded machine);
 //! - the UI's CPU time per frame (the second goal: at most 8 ms with 2e4 discs): the mean
@@ -61,6 +62,16 @@ fn steps_of(h: &Harness<'_, SandApp>) -> u64 {
     h.state().snapshot.as_ref().map_or(0, |s| s.steps)
 }
 
+/// A frame when the app asked for one (the runner asks with each snapshot), as a window in
+/// egui's reactive mode would draw it; else a short wait.
+fn frame_if_asked(h: &mut Harness<'_, SandApp>, frames: &mut Frames) {
+    if h.ctx.has_requested_repaint() {
+        frame(h, frames);
+    } else {
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
 /// One frame as a window would draw it, timed: the app's frame, then (timed apart) egui's
 /// tessellation of what it painted.
 fn frame(h: &mut Harness<'_, SandApp>, frames: &mut Frames) {
@@ -107,17 +118,18 @@ fn bench(n: usize) {
     h.state_mut().play();
     let mut warm = Frames::default();
     while steps_of(&h) < WARM {
-        frame(&mut h, &mut warm);
+        frame_if_asked(&mut h, &mut warm);
     }
     let s0 = steps_of(&h);
     let start = Instant::now();
     let mut frames = Frames::default();
     while steps_of(&h) < s0 + steps {
-        frame(&mut h, &mut frames);
+        frame_if_asked(&mut h, &mut frames);
     }
     let gui = (steps_of(&h) - s0) as f64 / start.elapsed().as_secs_f64();
     h.state_mut().pause();
-    // Paused: every frame draws the meshes it kept.
+    // Paused: every frame (forced here: a paused window draws only on input) draws the meshes
+    // it kept.
     let mut paused = Frames::default();
     for _ in 0..60 {
         frame(&mut h, &mut paused);

@@ -794,10 +794,11 @@ impl SandApp {
             Some(r) => egui::CentralPanel::default().show(ui, |ui| r.ui(ui)),
             None => egui::CentralPanel::default().show(ui, |ui| self.canvas(ui)),
         };
+        // No repaint asked while playing: the runner asks for one with each snapshot it
+        // publishes, so a frame is drawn when there is something new to draw (a window that
+        // repainted without stopping would tessellate the same meshes over and over, taking
+        // the CPU from the run).
         self.dialogs(ui);
-        if self.playing() {
-            ui.ctx().request_repaint();
-        }
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
