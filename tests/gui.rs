@@ -1594,12 +1594,26 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
         "the run is paused and dropped"
     );
     assert!(h.state().messages.is_empty(), "{:?}", h.state().messages);
-    // Reset goes back to the edited state, and Play runs it.
+    // Play runs the edited state; Reset goes back to it (its time, the disc added).
+    let t_edit = st.time;
+    h.step();
     click(&mut h, "Play");
     assert!(
         wait_until(&mut h, Duration::from_secs(10), |a| time(a) > st_time(a)),
         "the edited state runs"
     );
+    click(&mut h, "Pause");
+    assert!(
+        wait_until(&mut h, Duration::from_secs(10), |a| a.state_at_hand()),
+        "paused"
+    );
+    let label = format!("Reset to t = {t_edit:.4} s");
+    click(&mut h, &label);
+    assert!(!h.state().loaded, "Reset drops the run");
+    let shown = h.state_mut().shown();
+    assert_eq!(shown.time, t_edit, "back to the edited state's time");
+    assert_eq!(shown.pos.len(), discs + 1, "with the disc added");
+    assert!(h.state().messages.is_empty(), "{:?}", h.state().messages);
 }
 
 /// The time of the document's saved state (0 without one).

@@ -110,6 +110,9 @@ impl PreviewWorker {
     }
 }
 
+/// Something done to the app later (an edit waiting for the run's state).
+type Deferred = Box<dyn FnOnce(&mut SandApp)>;
+
 /// The run's state, asked of the runner and received through a channel, never waited for: it
 /// is asked as soon as a run is paused, so that an edit finds it at hand.
 #[derive(Default)]
@@ -119,7 +122,7 @@ struct StateCapture {
     /// The state received (its step says which snapshot it belongs to).
     at_hand: Option<Scene>,
     /// What waits for the state (edits made before it came), in order.
-    waiting: Vec<Box<dyn FnOnce(&mut SandApp)>>,
+    waiting: Vec<Deferred>,
 }
 
 impl StateCapture {
