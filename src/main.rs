@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use sand::app::SandApp;
 use sand::io::{FrameFormat, Frames, series};
-use sand::run::{Goal, run_until};
+use sand::run::{Cuts, Goal, Probing, run_cut};
 use sand::scene::{Scene, SceneError, WallKind, build, build_with, probes, spline, state};
 use sand::sim::probes::Recorder;
 use sand::sim::{Kernel, SimError};
@@ -195,6 +195,16 @@ struct BenchArgs {
     /// Also run LAMMPS (`lmp`, and `mpirun` for two ranks), if installed, on the same pile.
     #[arg(long)]
     lammps: bool,
+    /// Only the tables of issue 19 (users' path against LAMMPS on the pile and the flow,
+    /// `sand run` against the bench, skins, threads, scaling); LAMMPS runs when installed.
+    #[arg(long, conflicts_with = "quick")]
+    issue19: bool,
+    /// With --issue19: steps of the flowing case (default 100,000).
+    #[arg(long, requires = "issue19")]
+    flow_steps: Option<u64>,
+    /// With --issue19: steps of the settled pile's runs (default 10,000).
+    #[arg(long, requires = "issue19")]
+    pile_steps: Option<u64>,
     /// Internal: build and run the pile of N discs in this process and print its memory
     /// figures (used by the bench's memory table).
     #[arg(long, hide = true, value_name = "N")]
@@ -217,14 +227,33 @@ fn bench(args: &BenchArgs) -> Result<(), Failure> {
         lammps: args.lammps,
     };
     let start = std::time::Instant::now();
-    let tables = sand::bench::run(opts, |what| eprintln!("bench: {what}…"));
+    let tables = if args.issue19 {
+        let mut o = sand::bench::Issue19::default();
+        if let Some(n) = args.flow_steps {
+            o.flow_steps = n;
+        }
+        if let Some(n) = args.max_n {
+            o.max_n = n;
+        }
+        if let Some(n) = args.pile_steps {
+            o.pile_steps = n;
+        }
+        sand::bench::issue19(o, |what| eprintln!("bench: {what}…"))
+    } else {
+        sand::bench::run(opts, |what| eprintln!("bench: {what}…"))
+    };
+    let flags = if args.quick {
+        " --quick"
+    } else if args.issue19 {
+        " --issue19"
+    } else {
+        ""
+    };
     let header = format!(
-        "# sand bench{}
+        "# sand bench{flags}
 
-Command: `sand bench{}` ({:.0} s on {} cores).
+Command: `sand bench{flags}` ({:.0} s on {} cores).
 ",
-        if args.quick { " --quick" } else { "" },
-        if args.quick { " --quick" } else { "" },
         start.elapsed().as_secs_f64(),
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
@@ -277,6 +306,10 @@ struct RunArgs {
     /// Run this many steps.
     #[arg(long)]
     steps: Option<u64>,
+    /// Build the neighbour list with the scene's neighbour_skin alone (by default the skin
+    /// grows from it where the discs move fast; the bits are the same, only the cost changes).
+    #[arg(long)]
+    fixed_skin: bool,
     /// Stop early once the unbalanced-force ratio (mean net force over mean contact force)
     /// is below this (looked at every 256 steps); --time or --steps bound the run.
     #[arg(long, value_name = "X")]
@@ -386,6 +419,7 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         SceneError::Sim(SimError::Diverged(d)) => Failure::Diverged(anyhow::anyhow!("{name}: {d}")),
         e => Failure::BadInput(anyhow::anyhow!("{name}: {e}")),
     })?;
+    world.set_fixed_skin(args.fixed_skin);
     for (k, w) in scene.walls.iter().enumerate() {
         if w.kind == WallKind::Spline {
             let at = format!("walls[{k}]");
@@ -452,17 +486,25 @@ fn run_scene(scene: &Scene, name: &str, args: &RunArgs) -> Result<(), Failure> {
         args.until_ratio
             .is_some_and(|x| sand::sim::probes::unbalanced_ratio(w).is_some_and(|r| r < x))
     };
-    let result: Result<_, Failure> = run_until(
+    // Stretches cut only at the samples and frames (the impulses are summed in the step).
+    world.reset_wall_impulse();
+    let periods = [if recorder.is_some() { probe_every } else { 0 }, every];
+    let cuts = Cuts {
+        periods: &periods,
+        origin: 0,
+    };
+    let mut probing = recorder.as_mut().map(|recorder| Probing {
+        recorder,
+        every: probe_every,
+    });
+    let result: Result<_, Failure> = run_cut(
         &mut world,
         steps,
-        1,
+        cuts,
         settled,
         |w, k| {
-            if let Some(r) = &mut recorder {
-                r.after_step(w);
-                if k % probe_every == 0 {
-                    r.sample(w);
-                }
+            if let Some(p) = &mut probing {
+                p.at(w, k);
             }
             if every > 0
                 && k % every == 0
@@ -552,6 +594,7 @@ fn script(args: &ScriptArgs) -> Result<(), Failure> {
         time: args.time,
         steps: args.steps,
         until_ratio: None,
+        fixed_skin: false,
         final_state: args.final_state.clone(),
         every: None,
         out: None,

@@ -94,6 +94,10 @@ pub(in crate::sim) struct Scratch {
     pub(in crate::sim) hits: Vec<WallHit>,
     /// The adaptive damping's servo.
     pub(in crate::sim) auto: AutoState,
+    /// Each wall's contact impulse, `sum F dt` over the steps since the last
+    /// [`World::reset_wall_impulse`] (N s): summed inside the step, so that a run can go in
+    /// long stretches and a probe still sees every step's load.
+    pub(in crate::sim) wall_impulse: Vec<DVec2>,
 }
 
 /// Everything the simulation advances. Made by a [`WorldBuilder`]; its state is read through
@@ -238,6 +242,17 @@ impl World {
         &self.wall_force
     }
 
+    /// Each wall's contact impulse, `sum F dt` over every step since the world was made or
+    /// [`Self::reset_wall_impulse`] was called (N s); empty before the first step.
+    pub fn wall_impulse(&self) -> &[DVec2] {
+        &self.scratch.wall_impulse
+    }
+
+    /// Starts the walls' impulses ([`Self::wall_impulse`]) from zero.
+    pub fn reset_wall_impulse(&mut self) {
+        self.scratch.wall_impulse.clear();
+    }
+
     /// The bodies of the contact loop, with the velocities as they are (no prediction).
     pub(in crate::sim) fn fill_bodies(&mut self) {
         let d = &self.discs;
@@ -269,9 +284,11 @@ impl World {
         // Taken out while the world is read.
         let mut neighbours = std::mem::take(&mut self.neighbours);
         let (d, pairs) = (&self.discs, &self.pairs);
+        // Up to a largest diameter where the discs move fast.
+        let skin = neighbours.skin_for(self.settings.skin, 2.0 * self.scratch.max_radius);
         neighbours.rebuild(
             &self.detect_input(margin),
-            self.settings.skin,
+            skin,
             self.settings.broad,
             |i, j| {
                 let (i, j) = (i as usize, j as usize);
@@ -279,6 +296,25 @@ impl World {
             },
         );
         self.neighbours = neighbours;
+    }
+
+    /// Builds the Verlet list with the setting's skin alone (`true`), or with the skin adapted
+    /// to the discs' motion (`false`, the default; [`Neighbours::skin_for`]). The bits of a
+    /// run are the same either way; only its cost changes.
+    pub fn set_fixed_skin(&mut self, fixed: bool) {
+        self.neighbours.fixed_skin = fixed;
+    }
+
+    /// Sets the Verlet list's skin (m; the setting, the floor of the adapted skin) and marks
+    /// the list out of date. The bits of the run are the same whatever the skin.
+    pub fn set_skin(&mut self, skin: f64) {
+        self.settings.skin = skin.max(0.0);
+        self.neighbours.valid = false;
+    }
+
+    /// The skin of the Verlet list's last build (m).
+    pub fn list_skin(&self) -> f64 {
+        self.neighbours.skin
     }
 
     /// Marks the Verlet list out of date: the next step rebuilds it.
