@@ -12,6 +12,7 @@ mod diagnose;
 mod files;
 pub mod history;
 mod inspector;
+mod keys;
 mod layout;
 pub mod plots;
 pub mod replay;
@@ -28,7 +29,7 @@ use runner::{Command, Runner, Snapshot};
 use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 use tools::{Selection, Tool, ToolSettings};
 use view::View;
 
@@ -43,6 +44,102 @@ struct Preview {
     prim_wall: Vec<usize>,
     /// Why the document does not build, if it does not.
     problem: Option<String>,
+    /// The world built, which Play loads (not built a second time).
+    world: Option<crate::sim::World>,
+}
+
+impl Preview {
+    /// Nothing to draw yet: a large document's first preview is on its way.
+    fn waiting() -> Self {
+        Self {
+            revision: WAITING,
+            snapshot: Arc::default(),
+            prim_wall: Vec::new(),
+            problem: None,
+            world: None,
+        }
+    }
+}
+
+/// The revision of [`Preview::waiting`]: none.
+const WAITING: u64 = u64::MAX;
+
+/// Documents of fewer discs (those written and those their generators make) have their
+/// preview built at once on the UI thread (a few milliseconds), so that what is drawn follows
+/// every edit in the same frame; larger ones on the [`PreviewWorker`].
+const PREVIEW_AT_ONCE: usize = 5_000;
+
+fn disc_estimate(doc: &Scene) -> usize {
+    doc.discs.len() + doc.generators.iter().map(|g| g.n * g.m).sum::<usize>()
+}
+
+/// Builds the previews of large documents on a thread of its own: an edit of a large scene
+/// does not hold the frame, which shows the last preview until the new one comes. It builds
+/// only the newest revision asked.
+struct PreviewWorker {
+    jobs: std::sync::mpsc::Sender<(Scene, u64)>,
+    done: Receiver<Preview>,
+    asked: Option<u64>,
+}
+
+impl PreviewWorker {
+    fn start(repaint: Arc<Mutex<Option<egui::Context>>>) -> Option<Self> {
+        let (jobs, rx) = std::sync::mpsc::channel::<(Scene, u64)>();
+        let (tx, done) = std::sync::mpsc::channel();
+        std::thread::Builder::new()
+            .name("sand-preview".into())
+            .spawn(move || {
+                while let Ok(mut job) = rx.recv() {
+                    while let Ok(newer) = rx.try_recv() {
+                        job = newer;
+                    }
+                    if tx.send(layout::make_preview(&job.0, job.1)).is_err() {
+                        return;
+                    }
+                    if let Some(ctx) = repaint.lock().ok().and_then(|c| c.clone()) {
+                        ctx.request_repaint();
+                    }
+                }
+            })
+            .ok()?;
+        Some(Self {
+            jobs,
+            done,
+            asked: None,
+        })
+    }
+}
+
+/// Something done to the app later (an edit waiting for the run's state).
+type Deferred = Box<dyn FnOnce(&mut SandApp)>;
+
+/// The run's state, asked of the runner and received through a channel, never waited for: it
+/// is asked as soon as a run is paused, so that an edit finds it at hand.
+#[derive(Default)]
+struct StateCapture {
+    /// The request sent and not yet answered.
+    asked: Option<Receiver<Scene>>,
+    /// The state received (its step says which snapshot it belongs to).
+    at_hand: Option<Scene>,
+    /// What waits for the state (edits made before it came), in order.
+    waiting: Vec<Deferred>,
+}
+
+impl StateCapture {
+    /// Asks the runner for the state (once; pausing it first if it plays, so that the state
+    /// is the one the run stops at).
+    fn ask(&mut self, runner: &Runner, playing: bool) {
+        if self.asked.is_some() {
+            return;
+        }
+        if playing {
+            runner.send(Command::Pause);
+        }
+        let (tx, rx) = std::sync::mpsc::channel();
+        if runner.send(Command::Capture(tx)) {
+            self.asked = Some(rx);
+        }
+    }
 }
 
 /// Time series recorded from the snapshots of a run.
@@ -82,6 +179,7 @@ pub struct SandApp {
     /// Bumped by every change of `doc`.
     pub revision: u64,
     preview: Option<Preview>,
+    preview_worker: Option<PreviewWorker>,
     /// The runner thread.
     pub runner: Runner,
     repaint: Arc<Mutex<Option<egui::Context>>>,
@@ -137,6 +235,8 @@ pub struct SandApp {
     probe_copy: Option<crate::sim::probes::Recorder>,
     /// What the last frame drew.
     pub drawn: Drawn,
+    /// The canvas's meshes, kept between frames.
+    paint_cache: canvas::PaintCache,
     /// Screen rectangle of the canvas in the last frame (for the tests' pointer events).
     pub canvas_rect: egui::Rect,
     /// Frames per second, smoothed.
@@ -144,6 +244,10 @@ pub struct SandApp {
     last_frame: Option<Instant>,
     /// Typed path of the file bar.
     pub typed_path: String,
+    /// The inspector's field being dragged or typed into, and the undo step its edits join.
+    field_edit: Option<(egui::Id, String)>,
+    /// The run's state, on its way from the runner.
+    capture: StateCapture,
     /// An action waiting on the unsaved-changes prompt.
     pub pending: Option<Pending>,
     saving: Option<(Receiver<Scene>, PathBuf)>,
@@ -175,6 +279,7 @@ impl SandApp {
             history: History::default(),
             revision: 0,
             preview: None,
+            preview_worker: None,
             runner,
             repaint,
             loaded: false,
@@ -203,10 +308,13 @@ impl SandApp {
             plotted: Vec::new(),
             probe_copy: None,
             drawn: Drawn::default(),
+            paint_cache: canvas::PaintCache::default(),
             canvas_rect: egui::Rect::NOTHING,
             fps: 0.0,
             last_frame: None,
             typed_path: String::new(),
+            field_edit: None,
+            capture: StateCapture::default(),
             pending: None,
             saving: None,
             show_plots: true,
@@ -267,15 +375,32 @@ impl SandApp {
     /// Applies an edit to the document, undoably. While a run is loaded (and paused), the
     /// run's present state becomes the document first, so the edit applies to what is shown;
     /// the contact history of the discs and walls the edit left alone is kept
-    /// ([`history::keep_history`]), that of the others dropped.
-    pub fn edit(&mut self, what: &str, f: impl FnOnce(&mut Scene)) {
+    /// ([`history::keep_history`]), that of the others dropped. When that state has not come
+    /// from the runner yet, the edit waits for it (a frame or two: see [`SandApp::detach_run`]).
+    pub fn edit(&mut self, what: &str, f: impl FnOnce(&mut Scene) + 'static) {
         if !self.detach_run() {
+            let what = what.to_string();
+            self.when_detached(move |app| app.edit(&what, f));
             return;
         }
         let before = self.doc.clone();
         f(&mut self.doc);
         history::keep_history(&before, &mut self.doc);
         self.history.record(what, before);
+        self.revision += 1;
+        self.dirty = true;
+    }
+
+    /// Changes the document again within the undo step of the last edit (a drag that goes
+    /// on): the step's scene before stays the one before the first change.
+    pub fn edit_again(&mut self, f: impl FnOnce(&mut Scene) + 'static) {
+        if self.loaded || self.history.last_before().is_none() {
+            return self.edit("edit", f);
+        }
+        f(&mut self.doc);
+        if let Some(before) = self.history.last_before() {
+            history::keep_history(before, &mut self.doc);
+        }
         self.revision += 1;
         self.dirty = true;
     }
@@ -289,30 +414,113 @@ impl SandApp {
         }
     }
 
-    /// If a run is loaded (and paused), makes its present state the document, undoably, and
-    /// drops the run; false (with a message) if the state could not be taken.
+    /// If a run is loaded, makes its present state the document, undoably, and drops the run;
+    /// true when that is done (or no run was loaded). The state is asked of the runner as soon
+    /// as a run is paused and comes back through a channel; the UI never
+    /// waits for it: until it is at hand this returns false, and what needs it waits
+    /// ([`SandApp::when_detached`]).
     pub fn detach_run(&mut self) -> bool {
-        if self.loaded {
-            match self.capture(Duration::from_secs(2)) {
-                Some(mut state) => {
-                    // The forces are evaluated anew on Play (with the history kept): an edit
-                    // may change any disc's.
-                    for d in &mut state.discs {
-                        d.force = None;
-                        d.torque = None;
-                    }
-                    let before = std::mem::replace(&mut self.doc, state);
-                    self.history.record("run state", before);
-                }
-                None => {
-                    self.report("could not take the run's state: the edit was not made");
-                    return false;
-                }
-            }
-            self.loaded = false;
-            self.snapshot = None;
+        if !self.loaded {
+            return true;
         }
+        let current = self
+            .snapshot
+            .as_ref()
+            .filter(|s| !s.playing)
+            .map(|s| s.steps);
+        let Some(mut state) = self
+            .capture
+            .at_hand
+            .take_if(|sc| sc.state.as_ref().map(|st| st.step) == current)
+        else {
+            self.capture.ask(&self.runner, self.playing());
+            return false;
+        };
+        // The forces are evaluated anew on Play (with the history kept): an edit may change
+        // any disc's.
+        for d in &mut state.discs {
+            d.force = None;
+            d.torque = None;
+        }
+        let before = std::mem::replace(&mut self.doc, state);
+        self.history.record("run state", before);
+        self.loaded = false;
+        self.snapshot = None;
+        // What waits for the state is done by the caller ([`SandApp::poll_capture`]).
+        self.capture.asked = None;
         true
+    }
+
+    /// Does `f` once the run's state is the document: now if it is, else when the runner has
+    /// sent it (in the order asked).
+    pub fn when_detached(&mut self, f: impl FnOnce(&mut SandApp) + 'static) {
+        if self.detach_run() {
+            f(self);
+        } else {
+            self.capture.waiting.push(Box::new(f));
+        }
+    }
+
+    /// True when no run is loaded, or the paused run's state has come from the runner: an
+    /// edit now applies at once.
+    pub fn state_at_hand(&self) -> bool {
+        let current = self
+            .snapshot
+            .as_ref()
+            .filter(|s| !s.playing)
+            .map(|s| s.steps);
+        !self.loaded
+            || (current.is_some()
+                && self
+                    .capture
+                    .at_hand
+                    .as_ref()
+                    .and_then(|sc| sc.state.as_ref())
+                    .map(|st| st.step)
+                    == current)
+    }
+
+    /// True while something waits for the run's state.
+    pub fn waiting_for_state(&self) -> bool {
+        !self.capture.waiting.is_empty()
+    }
+
+    /// Takes the runner's answer to a state request; asks for the state of a paused run
+    /// before it is needed; and does what waited for it once it is at hand.
+    fn poll_capture(&mut self) {
+        if !self.loaded {
+            self.capture = StateCapture::default();
+            return;
+        }
+        if let Some(rx) = &self.capture.asked {
+            match rx.try_recv() {
+                Ok(scene) => {
+                    self.capture.asked = None;
+                    self.capture.at_hand = Some(scene);
+                }
+                Err(std::sync::mpsc::TryRecvError::Empty) => {}
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => self.capture.asked = None,
+            }
+        }
+        let paused_at = self
+            .snapshot
+            .as_ref()
+            .filter(|s| !s.playing)
+            .map(|s| s.steps);
+        let stale = self
+            .capture
+            .at_hand
+            .as_ref()
+            .map(|sc| sc.state.as_ref().map(|st| st.step))
+            != Some(paused_at);
+        if paused_at.is_some() && stale && self.capture.asked.is_none() {
+            self.capture.ask(&self.runner, false);
+        }
+        if !self.capture.waiting.is_empty() && self.detach_run() {
+            for f in std::mem::take(&mut self.capture.waiting) {
+                f(self);
+            }
+        }
     }
 
     /// Undoes the last edit.
@@ -337,21 +545,20 @@ impl SandApp {
         }
     }
 
-    /// The run's current state as a scene, waiting up to `timeout` (used only while paused,
-    /// when the runner answers at once).
-    fn capture(&mut self, timeout: Duration) -> Option<Scene> {
-        let (tx, rx) = std::sync::mpsc::channel();
-        self.runner.send(Command::Capture(tx));
-        rx.recv_timeout(timeout).ok()
-    }
-
     /// Loads the document into the runner, if not yet; false (with a message) when it does
     /// not build.
     pub fn ensure_loaded(&mut self) -> bool {
         if self.loaded {
             return true;
         }
-        match build(&self.doc) {
+        // The preview's world when it is of this revision (no second build), else built now.
+        let built = self
+            .preview
+            .as_ref()
+            .filter(|p| p.revision == self.revision)
+            .and_then(|p| p.world.clone())
+            .map_or_else(|| build(&self.doc), Ok);
+        match built {
             Ok(world) => {
                 self.runner.send(Command::SetInterval(self.interval));
                 self.runner
@@ -417,12 +624,32 @@ impl SandApp {
     }
 
     fn preview(&mut self) -> &Preview {
-        if self
-            .preview
-            .as_ref()
-            .is_none_or(|p| p.revision != self.revision)
+        let current = |p: &Option<Preview>, r: u64| p.as_ref().is_some_and(|p| p.revision == r);
+        if !current(&self.preview, self.revision)
+            && let Some(w) = &self.preview_worker
         {
-            self.preview = Some(layout::make_preview(&self.doc, self.revision));
+            for p in w.done.try_iter() {
+                let shown = self.preview.as_ref().map_or(WAITING, |p| p.revision);
+                if shown == WAITING || p.revision > shown {
+                    self.preview = Some(p);
+                }
+            }
+        }
+        if !current(&self.preview, self.revision) {
+            if self.preview_worker.is_none() && disc_estimate(&self.doc) >= PREVIEW_AT_ONCE {
+                self.preview_worker = PreviewWorker::start(self.repaint.clone());
+            }
+            match &mut self.preview_worker {
+                Some(w) if disc_estimate(&self.doc) >= PREVIEW_AT_ONCE => {
+                    if w.asked != Some(self.revision)
+                        && w.jobs.send((self.doc.clone(), self.revision)).is_ok()
+                    {
+                        w.asked = Some(self.revision);
+                    }
+                    self.preview.get_or_insert_with(Preview::waiting);
+                }
+                _ => self.preview = Some(layout::make_preview(&self.doc, self.revision)),
+            }
         }
         self.preview.as_ref().expect("just made")
     }
@@ -494,6 +721,12 @@ impl SandApp {
         self.snapshot = Some(s);
     }
 
+    /// How many of the frames painted so far built the canvas's meshes anew, and how many
+    /// frames were painted (the rest drew the meshes kept from the frame before).
+    pub fn canvas_rebuilds(&self) -> (u64, u64) {
+        (self.paint_cache.rebuilds, self.paint_cache.frames)
+    }
+
     /// Colours every disc by the horizontal band of height `layer_band` it is in now.
     pub fn set_layers(&mut self) {
         let s = self.shown();
@@ -532,6 +765,7 @@ impl SandApp {
         }
         self.last_frame = Some(now);
         self.poll_runner();
+        self.poll_capture();
         self.poll_saving();
         self.poll_console();
         self.shortcuts(ui);
@@ -563,10 +797,11 @@ impl SandApp {
             Some(r) => egui::CentralPanel::default().show(ui, |ui| r.ui(ui)),
             None => egui::CentralPanel::default().show(ui, |ui| self.canvas(ui)),
         };
+        // No repaint asked while playing: the runner asks for one with each snapshot it
+        // publishes, so a frame is drawn when there is something new to draw (a window that
+        // repainted without stopping would tessellate the same meshes over and over, taking
+        // the CPU from the run).
         self.dialogs(ui);
-        if self.playing() {
-            ui.ctx().request_repaint();
-        }
     }
 
     fn shortcuts(&mut self, ui: &mut egui::Ui) {
