@@ -176,6 +176,36 @@ fn the_four_lane_kernel_gives_the_bits_of_the_scalar_law() {
 }
 
 #[test]
+fn the_four_lane_kernel_gives_the_bits_of_the_sampled_law_without_the_onset_treatment() {
+    // The same collapse with `settings.onset` off (the sampled law, what a step above 0.3 of
+    // the critical one takes): the lanes must still run, and give the scalar law's bits.
+    let off = |v: &mut Value| v["settings"]["onset"] = json!(false);
+    let steps = 3000;
+    let lanes = run_with(&one_material(false, off), Kernel::Auto, steps, 500);
+    let scalar = run_with(&one_material(true, off), Kernel::Auto, steps, 500);
+    let portable = run_with(&one_material(false, off), Kernel::Portable, steps, 500);
+    assert_eq!(
+        (lanes.lanes_steps, portable.lanes_steps, scalar.lanes_steps),
+        (steps, steps, 0),
+        "one material: the lanes at every step; two: the scalar law"
+    );
+    for (k, ((a, b), c)) in lanes
+        .prints
+        .iter()
+        .zip(&scalar.prints)
+        .zip(&portable.prints)
+        .enumerate()
+    {
+        assert!(a == b, "the kernels differ by step {}", (k + 1) * 500);
+        assert!(
+            a == c,
+            "AVX2 and portable lanes differ by step {}",
+            (k + 1) * 500
+        );
+    }
+}
+
+#[test]
 fn the_avx2_lanes_give_the_bits_of_the_portable_lanes() {
     // The same collapse with the lanes in AVX2 registers and in plain arithmetic (SSE2).
     let scene = one_material(false, |_| {});

@@ -1,5 +1,5 @@
-//! The pair loop's common case, four pairs at a time: one material, the onset treatment on,
-//! no stiffness-proportional damping, no rolling resistance (`PairInput::lanes_kernel`).
+//! The pair loop's common case, four pairs at a time: one material, no stiffness-proportional
+//! damping, no rolling resistance (`PairInput::lanes_kernel`); the onset treatment on or off.
 //!
 //! It evaluates the links of the near list ([`crate::sim::detect::Near`]): copies of the list's
 //! links near contact, sifted from the list four at a time (no branch on the outcome, which no
@@ -26,6 +26,7 @@ use crate::sim::laws::{
     Normal, Tangential, base_rate, lasting_normal_force, pushing, tangential_force,
 };
 use crate::sim::particles::Body;
+use crate::sim::particles::material::NormalModel;
 use crate::sim::simd::{F4, Four, Mask, Wide};
 use glam::DVec2;
 
@@ -291,16 +292,28 @@ impl PairInput<'_> {
         let vn = dvx * nx + dvy * ny;
         let vt = (dvx * -ny + dvy * nx) - (wi * ri + wj * rj);
         let base = base_rate(vn, h, im, fn_old);
-        let normal = Normal {
-            kn: W::splat(t, p.kn),
-            damp,
-            im,
-            overlap,
-            base,
-            dt,
-            h,
+        let kn = W::splat(t, p.kn);
+        let (f, lasting) = if self.onset {
+            let normal = Normal {
+                kn,
+                damp,
+                im,
+                overlap,
+                base,
+                dt,
+                h,
+            };
+            lasting_normal_force(t, self.model, normal)
+        } else {
+            // The sampled law (`laws::normal_force` without the onset treatment): a contact
+            // is one while it overlaps now.
+            let f = kn * overlap + damp * -vn;
+            let f = match self.model {
+                NormalModel::Clamped => f.gt(zero).select(f, zero),
+                NormalModel::Tension => f,
+            };
+            (f, overlap.gt(zero))
         };
-        let (f, lasting) = lasting_normal_force(t, self.model, normal);
         // The reach test of `PairInput::pair`: the near list may hold pairs out of reach.
         let inside = within_reach(dist2, radii, W::splat(t, self.margin));
         let lasting = lasting & inside & g.dist.gt(zero);
@@ -312,16 +325,21 @@ impl PairInput<'_> {
             frac: None,
         };
         let (ft, _) = tangential_force(t, p, 0.0, tangential);
-        // laws::onset_or_separation's first case: apart now, and all step long.
-        let apart = !inside
-            | overlap.le(zero)
-                & base
-                    .gt(zero)
-                    .select(
-                        overlap + h * base,
-                        fn_old.eq(zero).select(overlap - h * base, one),
-                    )
-                    .le(zero);
+        // laws::onset_or_separation's first case: apart now, and all step long; without the
+        // onset treatment, apart now.
+        let apart = if self.onset {
+            !inside
+                | overlap.le(zero)
+                    & base
+                        .gt(zero)
+                        .select(
+                            overlap + h * base,
+                            fn_old.eq(zero).select(overlap - h * base, one),
+                        )
+                        .le(zero)
+        } else {
+            !inside | overlap.le(zero)
+        };
         let smaller = ri.lt(rj).select(ri, rj);
         let deep = overlap.gt(W::splat(t, self.max_overlap) * smaller);
         Lanes {

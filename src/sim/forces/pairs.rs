@@ -81,10 +81,10 @@ impl<'a> PairInput<'a> {
         }
     }
 
-    /// True for the common case that the kernel with `PLAIN` serves: one material, the
-    /// onset treatment on, no stiffness-proportional damping.
+    /// True for the common case that the kernel with `PLAIN` serves: one material, no
+    /// stiffness-proportional damping.
     fn one_plain_material(&self) -> bool {
-        self.one_material && self.onset && self.beta == 0.0
+        self.one_material && self.beta == 0.0
     }
 
     /// The contact of `l` now (updating its history), or `None` when the pair does not touch;
@@ -160,7 +160,7 @@ impl<'a> PairInput<'a> {
             dt: self.dt,
             ft: l.ft,
             mr: l.mr,
-            onset: PLAIN || self.onset,
+            onset: self.onset,
             inv_mass: bi.inv_mass + bj.inv_mass,
             fn_old: l.fn_,
             beta: if PLAIN { 0.0 } else { self.beta },
