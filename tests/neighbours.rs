@@ -30,7 +30,12 @@ fn fingerprint(w: &World) -> Vec<u64> {
         }
     }
     for c in w.disc_contacts().iter().chain(w.wall_contacts()) {
-        out.extend([c.i as u64, c.j as u64, c.ft.to_bits(), c.fn_.to_bits()]);
+        out.extend([
+            c.i as u64,
+            c.j as u64,
+            c.ft.to_bits(),
+            c.normal_force.to_bits(),
+        ]);
     }
     out
 }

@@ -128,7 +128,7 @@ impl Snapshot {
             world.disc_contacts().iter().map(|c| DiscLink {
                 i: c.i,
                 j: c.j,
-                fn_: c.fn_,
+                fn_: c.normal_force,
             }),
         );
         refill(
@@ -137,7 +137,7 @@ impl Snapshot {
                 i: c.i,
                 point: c.point,
                 normal: c.normal,
-                fn_: c.fn_,
+                fn_: c.normal_force,
             }),
         );
         refill(

@@ -233,13 +233,13 @@ pub fn contacts_vtu(world: &World) -> String {
         let (a, b) = (d.pos[c.i as usize], d.pos[c.j as usize]);
         points.push([a.x, a.y]);
         points.push([b.x, b.y]);
-        force.push(c.fn_);
+        force.push(c.normal_force);
     }
     for c in world.wall_contacts() {
         let a = d.pos[c.i as usize];
         points.push([a.x, a.y]);
         points.push([c.point.x, c.point.y]);
-        force.push(c.fn_);
+        force.push(c.normal_force);
     }
     grid(&points, 2, &[], &[("normal_force", force)])
 }

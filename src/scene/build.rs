@@ -396,13 +396,13 @@ fn saved_state(
 ) -> Result<SavedState, SceneError> {
     let state = scene.state.clone().unwrap_or_default();
     let (_, ranges) = compile(walls);
-    let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64, fn_: f64| Contact {
+    let contact = |i: usize, j: usize, ft: f64, mr: f64, damp: f64, normal_force: f64| Contact {
         i: i as u32,
         j: j as u32,
         ft,
         ft_total: ft,
         mr,
-        fn_,
+        normal_force,
         normal: DVec2::ZERO,
         point: DVec2::ZERO,
         overlap: 0.0,
@@ -411,7 +411,7 @@ fn saved_state(
     let mut disc_contacts: Vec<Contact> = state
         .contacts
         .iter()
-        .map(|c| contact(c.i, c.j, c.ft, c.mr, c.damp, c.fn_))
+        .map(|c| contact(c.i, c.j, c.ft, c.mr, c.damp, c.normal_force))
         .collect();
     let mut wall_contacts = Vec::with_capacity(state.wall_contacts.len());
     for (k, c) in state.wall_contacts.iter().enumerate() {
@@ -425,7 +425,7 @@ fn saved_state(
         let p = range.start + c.segment;
         wall_contacts.push(Contact {
             ft_total: c.ft_total.unwrap_or(c.ft),
-            ..contact(c.disc, p, c.ft, c.mr, c.damp, c.fn_)
+            ..contact(c.disc, p, c.ft, c.mr, c.damp, c.normal_force)
         });
     }
     disc_contacts.sort_by_key(|c| (c.i, c.j));

@@ -466,7 +466,7 @@ pub struct ContactSpec {
     pub damp: f64,
     /// Normal force of the last step (N): the implicit rate of the next step starts from it.
     #[serde(rename = "fn", default)]
-    pub fn_: f64,
+    pub normal_force: f64,
 }
 
 /// A disc-wall contact's history.
@@ -494,7 +494,7 @@ pub struct WallContactSpec {
     pub damp: f64,
     /// Normal force of the last step (N): the implicit rate of the next step starts from it.
     #[serde(rename = "fn", default)]
-    pub fn_: f64,
+    pub normal_force: f64,
 }
 
 impl MaterialSpec {

@@ -211,7 +211,7 @@ pub struct PolygonContactSpec {
     pub mr: f64,
     /// Normal force of the last step (N).
     #[serde(rename = "fn")]
-    pub fn_: f64,
+    pub normal_force: f64,
     /// Unit normal, from the other body to the polygon.
     pub normal: DVec2,
     /// Contact point (m).
@@ -650,7 +650,7 @@ pub fn saved_contacts(
             ft: c.ft,
             ft_total: c.ft_total,
             mr: c.mr,
-            fn_: c.fn_,
+            normal_force: c.normal_force,
             normal: c.normal,
             point: c.point,
             overlap: c.overlap,
@@ -706,7 +706,7 @@ pub fn capture(original: &Scene, world: &World) -> (Vec<PolygonSpec>, Vec<Polygo
                 ft: c.ft,
                 ft_total: c.ft_total,
                 mr: c.mr,
-                fn_: c.fn_,
+                normal_force: c.normal_force,
                 normal: c.normal,
                 point: c.point,
                 overlap: c.overlap,

@@ -32,7 +32,7 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
             ft: c.ft,
             mr: c.mr,
             damp: c.damp,
-            fn_: c.fn_,
+            normal_force: c.normal_force,
         })
         .collect();
     let wall_contacts = world
@@ -48,7 +48,7 @@ pub fn capture(original: &Scene, world: &crate::sim::World) -> Scene {
                 ft_total: (c.ft_total != c.ft).then_some(c.ft_total),
                 mr: c.mr,
                 damp: c.damp,
-                fn_: c.fn_,
+                normal_force: c.normal_force,
             }
         })
         .collect();

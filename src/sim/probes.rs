@@ -356,7 +356,7 @@ pub fn lens_area(d: f64, r: f64, big: f64) -> f64 {
 /// The force of contact `c` on its disc `c.i`: the normal force along the normal (from `j`
 /// to `i`) and the tangential force along the normal's perpendicular.
 fn contact_force(c: &super::Contact) -> DVec2 {
-    c.normal * c.fn_ + c.normal.perp() * c.ft
+    c.normal * c.normal_force + c.normal.perp() * c.ft
 }
 
 /// Measures the circle of centre `center` and radius `radius` (see [`CircleMeasure`]).

@@ -21,7 +21,7 @@ fn run_watching(w: &mut World, t_end: f64, mut each: impl FnMut(&World)) -> f64 
 fn net_force(w: &World, i: usize) -> DVec2 {
     let mut f = w.settings().gravity * w.discs().mass[i];
     for c in w.wall_contacts().iter().filter(|c| c.i as usize == i) {
-        f += c.normal * c.fn_ + c.normal.perp() * c.ft;
+        f += c.normal * c.normal_force + c.normal.perp() * c.ft;
     }
     for c in w.disc_contacts() {
         let s = if c.i as usize == i {
@@ -31,7 +31,7 @@ fn net_force(w: &World, i: usize) -> DVec2 {
         } else {
             0.0
         };
-        f += (c.normal * c.fn_ + c.normal.perp() * c.ft) * s;
+        f += (c.normal * c.normal_force + c.normal.perp() * c.ft) * s;
     }
     f
 }
@@ -46,7 +46,7 @@ fn disc_in_a_30_degree_v_groove() {
     let (r, wt) = (0.01, weight(&w));
     let gain = run_watching(&mut w, 1.0, |w| assert_eq!(w.wall_contacts().len(), 2));
     let exact = wt / (2.0 * 15f64.to_radians().sin());
-    let fns: Vec<f64> = w.wall_contacts().iter().map(|c| c.fn_).collect();
+    let fns: Vec<f64> = w.wall_contacts().iter().map(|c| c.normal_force).collect();
     let net = net_force(&w, 0);
     eprintln!(
         "v_groove: normal forces {:.6} {:.6} N (closed form {exact:.6}), net {:.2e} N, x {:.1e}, \
@@ -145,7 +145,7 @@ fn disc_squeezed_between_a_wall_and_a_fixed_disc() {
             assert_eq!(w.wall_contacts().len() + w.disc_contacts().len(), 2)
         }
     });
-    let wall = w.wall_contacts()[0].fn_;
+    let wall = w.wall_contacts()[0].normal_force;
     let n = w.disc_contacts()[0].normal
         * if w.disc_contacts()[0].i == 1 {
             1.0

@@ -106,7 +106,7 @@ pub struct Contact {
     /// Rolling resistance moment on `i` (N m).
     pub mr: f64,
     /// Normal force of the last step (N), >= 0 unless tension is allowed.
-    pub fn_: f64,
+    pub normal_force: f64,
     /// Unit normal, from `j` towards `i`.
     pub normal: DVec2,
     /// Contact point (on the wall, or midway in the overlap).
@@ -121,12 +121,12 @@ impl Contact {
     /// The force the contact applies to `i` (N): normal and tangential, as the law gave them.
     #[inline(always)]
     pub fn force(&self) -> DVec2 {
-        applied(self.normal, self.fn_, self.ft_total)
+        applied(self.normal, self.normal_force, self.ft_total)
     }
 }
 
-/// The force of a contact along unit normal `n`: `fn_` along it, `ft` along `n.perp()`.
+/// The force of a contact along unit normal `n`: `normal_force` along it, `ft` along `n.perp()`.
 #[inline(always)]
-pub fn applied(n: DVec2, fn_: f64, ft: f64) -> DVec2 {
-    n * fn_ + n.perp() * ft
+pub fn applied(n: DVec2, normal_force: f64, ft: f64) -> DVec2 {
+    n * normal_force + n.perp() * ft
 }

@@ -22,7 +22,7 @@
 use super::contact::Contact;
 use super::{Candidates, DetectInput, HGrid, Nbs};
 
-/// One disc-disc pair of the list and its contact state. `damp, ft, fn_, mr` follow one
+/// One disc-disc pair of the list and its contact state. `damp, ft, normal_force, mr` follow one
 /// another, for the pair loop's lanes to read them in one 256-bit load.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
@@ -38,7 +38,7 @@ pub struct Link {
     /// Tangential spring force (N).
     pub ft: f64,
     /// Normal force of the last evaluation (N).
-    pub fn_: f64,
+    pub normal_force: f64,
     /// Rolling moment on `i` (N m).
     pub mr: f64,
 }
@@ -46,17 +46,17 @@ pub struct Link {
 // The state that `Link::state` reads as four f64.
 const _: () = {
     assert!(std::mem::offset_of!(Link, ft) == std::mem::offset_of!(Link, damp) + 8);
-    assert!(std::mem::offset_of!(Link, fn_) == std::mem::offset_of!(Link, damp) + 16);
+    assert!(std::mem::offset_of!(Link, normal_force) == std::mem::offset_of!(Link, damp) + 16);
     assert!(std::mem::offset_of!(Link, mr) == std::mem::offset_of!(Link, damp) + 24);
 };
 
 impl Link {
-    /// `damp, ft, fn_, mr` as four f64, for the pair loop's 256-bit loads.
+    /// `damp, ft, normal_force, mr` as four f64, for the pair loop's 256-bit loads.
     #[inline(always)]
     pub(crate) fn state(&self) -> &[f64; 4] {
         let at = std::mem::offset_of!(Link, damp);
-        // SAFETY: `Link` is `repr(C)` with the four f64 `damp, ft, fn_, mr` in a row (asserted
-        // above), 8-aligned, inside `self` and borrowed for as long as it.
+        // SAFETY: `Link` is `repr(C)` with the four f64 `damp, ft, normal_force, mr` in a row
+        // (asserted above), 8-aligned, inside `self` and borrowed for as long as it.
         unsafe {
             &*std::ptr::from_ref(self)
                 .cast::<u8>()
@@ -73,7 +73,7 @@ impl Link {
             self.touching = false;
             self.ft = 0.0;
             self.mr = 0.0;
-            self.fn_ = 0.0;
+            self.normal_force = 0.0;
         }
     }
 }
@@ -384,7 +384,7 @@ impl Neighbours {
                     touching: true,
                     ft: c.ft,
                     mr: c.mr,
-                    fn_: c.fn_,
+                    normal_force: c.normal_force,
                     ..*l
                 };
             }

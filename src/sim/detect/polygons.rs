@@ -176,7 +176,7 @@ pub struct PolygonContact {
     /// Rolling resistance moment on `a` (N m).
     pub mr: f64,
     /// Normal force of the last step (N).
-    pub fn_: f64,
+    pub normal_force: f64,
     /// Unit normal, from `b` towards `a`.
     pub normal: DVec2,
     /// Contact point.
@@ -197,7 +197,7 @@ impl PolygonContact {
 
     /// The force on `a` (N): normal plus tangential.
     pub fn force(&self) -> DVec2 {
-        super::contact::applied(self.normal, self.fn_, self.ft_total)
+        super::contact::applied(self.normal, self.normal_force, self.ft_total)
     }
 }
 

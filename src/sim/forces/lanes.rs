@@ -40,7 +40,7 @@ pub(super) struct Lanes {
     ti: [f64; 4],
     tj: [f64; 4],
     ft: [f64; 4],
-    fn_: [f64; 4],
+    normal_force: [f64; 4],
     /// Bit `s`: lane `s` is a lasting contact (its results hold).
     lasting: u32,
     /// Bit `s`: lane `s` overlaps more than the run allows.
@@ -143,7 +143,7 @@ impl PairInput<'_> {
         if r.lasting & (1 << s) != 0 {
             l.touching = true;
             l.ft = r.ft[s];
-            l.fn_ = r.fn_[s];
+            l.normal_force = r.normal_force[s];
             let f = PairForce {
                 f: DVec2::new(r.fx[s], r.fy[s]),
                 ti: r.ti[s],
@@ -256,7 +256,7 @@ impl PairInput<'_> {
                 im: lane(&|s| bi[s].inv_mass + bj[s].inv_mass),
                 damp: lane(&|s| l[s].damp),
                 ft_old: lane(&|s| l[s].ft),
-                fn_old: lane(&|s| l[s].fn_),
+                normal_force_old: lane(&|s| l[s].normal_force),
             },
         )
     }
@@ -278,7 +278,7 @@ impl PairInput<'_> {
             im,
             damp,
             ft_old,
-            fn_old,
+            normal_force_old,
         } = x;
         let p = &self.first;
         let (zero, one) = (W::splat(t, 0.0), W::splat(t, 1.0));
@@ -290,7 +290,7 @@ impl PairInput<'_> {
         // vn = dv.n, vt = dv.t - (wi ri + wj rj), with t = n.perp() = (-ny, nx).
         let vn = dvx * nx + dvy * ny;
         let vt = (dvx * -ny + dvy * nx) - (wi * ri + wj * rj);
-        let base = base_rate(vn, h, im, fn_old);
+        let base = base_rate(vn, h, im, normal_force_old);
         let normal = Normal {
             kn: W::splat(t, p.kn),
             damp,
@@ -319,7 +319,7 @@ impl PairInput<'_> {
                     .gt(zero)
                     .select(
                         overlap + h * base,
-                        fn_old.eq(zero).select(overlap - h * base, one),
+                        normal_force_old.eq(zero).select(overlap - h * base, one),
                     )
                     .le(zero);
         let smaller = ri.lt(rj).select(ri, rj);
@@ -330,7 +330,7 @@ impl PairInput<'_> {
             ti: (-ri * ft).lanes(),
             tj: (-rj * ft).lanes(),
             ft: ft.lanes(),
-            fn_: f.lanes(),
+            normal_force: f.lanes(),
             lasting: lasting.bits(),
             deep: deep.bits(),
             apart: apart.bits(),
@@ -376,5 +376,5 @@ pub(super) struct Inputs<W> {
     pub(super) im: W,
     pub(super) damp: W,
     pub(super) ft_old: W,
-    pub(super) fn_old: W,
+    pub(super) normal_force_old: W,
 }

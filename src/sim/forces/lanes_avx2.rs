@@ -76,8 +76,8 @@ impl PairInput<'_> {
     }
 
     /// The lasting-contact law for the four links `l` with the inputs read by 256-bit loads (a
-    /// disc's `pos, vel`, its `omega, radius, inv_mass`, a link's `damp, ft, fn_`) and turned
-    /// into lanes by transposes: the same operations on the same values as `lanes`.
+    /// disc's `pos, vel`, its `omega, radius, inv_mass`, a link's `damp, ft, normal_force`) and
+    /// turned into lanes by transposes: the same operations on the same values as `lanes`.
     #[inline(always)]
     fn lanes_avx2(&self, avx2: Avx2, v: &View, l: [&Link; 4]) -> Lanes {
         // No closures over lanes here: a closure is not compiled for AVX2.
@@ -113,7 +113,7 @@ impl PairInput<'_> {
         let [dx, dy, dvx, dvy] = transpose(motion);
         let [wi, ri, imi, _] = transpose(own_i);
         let [wj, rj, imj, _] = transpose(own_j);
-        let [damp, ft_old, fn_old, _] = transpose(link);
+        let [damp, ft_old, normal_force_old, _] = transpose(link);
         self.law4(
             avx2,
             Inputs {
@@ -128,7 +128,7 @@ impl PairInput<'_> {
                 im: imi + imj,
                 damp,
                 ft_old,
-                fn_old,
+                normal_force_old,
             },
         )
     }

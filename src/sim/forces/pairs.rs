@@ -162,7 +162,7 @@ impl<'a> PairInput<'a> {
             mr: l.mr,
             onset: PLAIN || self.onset,
             inv_mass: bi.inv_mass + bj.inv_mass,
-            fn_old: l.fn_,
+            normal_force_old: l.normal_force,
             beta: if PLAIN { 0.0 } else { self.beta },
         });
         if out.frac == 0.0 {
@@ -171,8 +171,8 @@ impl<'a> PairInput<'a> {
         }
         l.touching = true;
         l.ft = out.ft;
-        l.fn_ = out.fn_;
-        let f = applied(n, out.fn_, out.ft_total);
+        l.normal_force = out.normal_force;
+        let f = applied(n, out.normal_force, out.ft_total);
         let force = if ROLL {
             l.mr = out.mr;
             PairForce {

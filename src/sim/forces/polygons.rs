@@ -304,7 +304,7 @@ impl World {
                 mr: prev.map_or(0.0, |p| p.mr),
                 onset,
                 inv_mass: n_points as f64 * pair.inv_mass,
-                fn_old: prev.map_or(0.0, |p| p.fn_),
+                normal_force_old: prev.map_or(0.0, |p| p.normal_force),
                 beta,
             });
             if out.frac == 0.0 {
@@ -321,7 +321,7 @@ impl World {
                     ),
                 ));
             }
-            let f = applied(n, out.fn_, out.ft_total);
+            let f = applied(n, out.normal_force, out.ft_total);
             let p = &mut self.polygons;
             p.force[a] += f;
             p.torque[a] += cross(c.point - pa, f) + out.mr;
@@ -347,7 +347,7 @@ impl World {
                 ft: out.ft,
                 ft_total: out.ft_total,
                 mr: out.mr,
-                fn_: out.fn_,
+                normal_force: out.normal_force,
                 normal: n,
                 point: c.point,
                 overlap: c.overlap,

@@ -121,7 +121,7 @@ impl World {
             mr: prev.map_or(0.0, |c| c.mr),
             onset: self.settings.onset,
             inv_mass: self.discs.inv_mass[iu],
-            fn_old: prev.map_or(0.0, |c| c.fn_),
+            normal_force_old: prev.map_or(0.0, |c| c.normal_force),
             beta: self.settings.damping.contact_stiffness(),
         });
         if out.frac == 0.0 {
@@ -130,7 +130,7 @@ impl World {
         if let Some(e) = self.too_deep(iu, overlap, r) {
             return Err(e);
         }
-        let f = applied(n, out.fn_, out.ft_total);
+        let f = applied(n, out.normal_force, out.ft_total);
         self.discs.force[iu] += f;
         self.discs.torque[iu] += -r * out.ft_total + out.mr;
         self.wall_force[self.walls.prims()[pu].wall as usize] -= f;
@@ -140,7 +140,7 @@ impl World {
             ft: out.ft,
             ft_total: out.ft_total,
             mr: out.mr,
-            fn_: out.fn_,
+            normal_force: out.normal_force,
             normal: n,
             point: hit.foot.point,
             overlap,

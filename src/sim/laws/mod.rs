@@ -84,7 +84,7 @@ pub struct LawInput<'a> {
     /// `1 / m*` of the pair (a wall: `1 / m`).
     pub inv_mass: f64,
     /// Normal force of this contact at the last step (0 for a new contact).
-    pub fn_old: f64,
+    pub normal_force_old: f64,
     /// Rayleigh's stiffness-proportional coefficient `b` (s): extra dashpots `b kn` and `b kt`.
     pub beta: f64,
 }
@@ -93,7 +93,7 @@ pub struct LawInput<'a> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LawOutput {
     /// Normal force (mean over the step), along the normal.
-    pub fn_: f64,
+    pub normal_force: f64,
     /// Tangential spring force along `normal.perp()` (the history carried on).
     pub ft: f64,
     /// Total tangential force applied: the spring plus Rayleigh's tangential dashpot, capped.
@@ -198,10 +198,11 @@ pub fn normal_force(
 const MAX_EVALUATIONS: usize = 8;
 
 /// The rate of the overlap over the half step before now: the predicted velocities less this
-/// contact's last half kick, `base = -vn + fn_old dt/2 / m*` (`h = dt/2`, `im = 1 / m*`).
+/// contact's last half kick, `base = -vn + f_old dt/2 / m*` (`h = dt/2`, `im = 1 / m*`,
+/// `f_old` the last step's normal force).
 #[inline(always)]
-pub fn base_rate<W: Wide>(vn: W, h: W, im: W, fn_old: W) -> W {
-    -vn + h * im * fn_old
+pub fn base_rate<W: Wide>(vn: W, h: W, im: W, normal_force_old: W) -> W {
+    -vn + h * im * normal_force_old
 }
 
 /// The dashpot with Rayleigh's stiffness-proportional part.
@@ -320,12 +321,12 @@ fn scaled<W: Wide>(x: W, frac: Option<W>) -> W {
     }
 }
 
-/// The pushing part of the normal force `fn_`, which caps the tangential force and the rolling
+/// The pushing part of the normal force, which caps the tangential force and the rolling
 /// moment (a select, as the pair loop's lanes do).
 #[inline(always)]
-pub fn pushing<W: Wide>(t: W::Token, fn_: W) -> W {
+pub fn pushing<W: Wide>(t: W::Token, normal_force: W) -> W {
     let zero = W::splat(t, 0.0);
-    fn_.gt(zero).select(fn_, zero)
+    normal_force.gt(zero).select(normal_force, zero)
 }
 
 /// [`lasting_normal_force`]'s cases that are not a lasting contact: onset and separation, and
@@ -344,7 +345,7 @@ fn onset_or_separation(c: LawInput, f: f64, base: f64, damp: f64) -> (f64, f64) 
         let apart = if base > 0.0 {
             delta + h * base <= 0.0
         } else {
-            c.fn_old == 0.0 && delta - h * base <= 0.0
+            c.normal_force_old == 0.0 && delta - h * base <= 0.0
         };
         if apart {
             return (0.0, 0.0);
@@ -391,12 +392,12 @@ fn onset_or_separation(c: LawInput, f: f64, base: f64, damp: f64) -> (f64, f64) 
     out
 }
 
-/// The tangential spring and the rolling moment, given the normal force `fn_` and the fraction
+/// The tangential spring and the rolling moment, given the normal force and the fraction
 /// `frac` of the step in contact (`None`: all of it).
 #[inline(always)]
-fn with_tangential(c: &LawInput, fn_: f64, frac: Option<f64>) -> LawOutput {
+fn with_tangential(c: &LawInput, normal_force: f64, frac: Option<f64>) -> LawOutput {
     let p = c.params;
-    let pushing = pushing((), fn_);
+    let pushing = pushing((), normal_force);
     let (ft, ft_total) = tangential_force(
         (),
         p,
@@ -418,7 +419,7 @@ fn with_tangential(c: &LawInput, fn_: f64, frac: Option<f64>) -> LawOutput {
         mr = capped(c.mr - frac.map_or(turn, |f| turn * f), cap);
     }
     LawOutput {
-        fn_,
+        normal_force,
         ft,
         ft_total,
         mr,
@@ -430,9 +431,9 @@ fn with_tangential(c: &LawInput, fn_: f64, frac: Option<f64>) -> LawOutput {
 #[inline(always)]
 pub fn law(c: &LawInput) -> LawOutput {
     let damp = dashpot(c);
-    let (fn_, frac) = if c.onset {
+    let (normal_force, frac) = if c.onset {
         let h = 0.5 * c.dt;
-        let base = base_rate(c.vn, h, c.inv_mass, c.fn_old);
+        let base = base_rate(c.vn, h, c.inv_mass, c.normal_force_old);
         let normal = Normal {
             kn: c.params.kn,
             damp,
@@ -457,14 +458,14 @@ pub fn law(c: &LawInput) -> LawOutput {
     };
     if frac == 0.0 {
         return LawOutput {
-            fn_: 0.0,
+            normal_force: 0.0,
             ft: 0.0,
             ft_total: 0.0,
             mr: 0.0,
             frac,
         };
     }
-    with_tangential(c, fn_, Some(frac))
+    with_tangential(c, normal_force, Some(frac))
 }
 
 #[cfg(test)]
@@ -510,7 +511,7 @@ mod tests {
         model: NormalModel,
         overlap: f64,
         vy: f64,
-        fn_old: f64,
+        normal_force_old: f64,
         dt: f64,
     ) -> LawOutput {
         law(&LawInput {
@@ -527,7 +528,7 @@ mod tests {
             mr: 0.0,
             onset: true,
             inv_mass: 1.0,
-            fn_old,
+            normal_force_old,
             beta: 0.0,
         })
     }
@@ -550,9 +551,13 @@ mod tests {
             // Predicted velocity -0.3 after a last force 0.5: the half-step rate is 0.3 + 0.005.
             let out = wall_law(&params(0.3), model, 0.1, -0.3, 0.5, dt);
             let base = 0.3 + 0.5 * dt / 2.0;
-            let rate = base - out.fn_ * dt / 2.0;
+            let rate = base - out.normal_force * dt / 2.0;
             assert_eq!(out.frac, 1.0);
-            assert!((out.fn_ - (0.1 + c * rate)).abs() < 1e-15, "{}", out.fn_);
+            assert!(
+                (out.normal_force - (0.1 + c * rate)).abs() < 1e-15,
+                "{}",
+                out.normal_force
+            );
         }
     }
 
@@ -569,7 +574,11 @@ mod tests {
             / dt
             / (1.0 + h * (h * h - ts * ts) / (2.0 * dt));
         assert!((out.frac - 0.25).abs() < 1e-15);
-        assert!((out.fn_ - f).abs() < 1e-15, "{} {f}", out.fn_);
+        assert!(
+            (out.normal_force - f).abs() < 1e-15,
+            "{} {f}",
+            out.normal_force
+        );
     }
 
     /// Velocity Verlet of a disc of unit mass dropping onto a wall, as the world does it.
@@ -588,7 +597,7 @@ mod tests {
             v += f * h;
             y += v * dt;
             let out = wall_law(&p, model, -y, v + f * h, f, dt);
-            f = out.fn_;
+            f = out.normal_force;
             v += f * h;
         }
         (y, v, f)
@@ -660,10 +669,10 @@ mod tests {
             mr: 0.0,
             onset: true,
             inv_mass: 1.0,
-            fn_old: 0.0,
+            normal_force_old: 0.0,
             beta: 0.0,
         });
-        assert!((out.fn_ - 100.0).abs() < 1e-9);
+        assert!((out.normal_force - 100.0).abs() < 1e-9);
         // Sliding towards -x: the friction force points to +x, that is along -perp(n).
         assert!((out.ft - -50.0).abs() < 1e-9, "{}", out.ft);
     }
