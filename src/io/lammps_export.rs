@@ -289,415 +289,513 @@ impl DiscType {
     }
 }
 
+/// A wall atom: position, atom type, wall index and atom id.
+type WallAtom = (DVec2, u32, usize, usize);
+
+/// What every section of the deck shares: the run's constants, the atom types and the walls
+/// as LAMMPS takes them.
+struct Plan<'a> {
+    scene: &'a Scene,
+    world: &'a World,
+    dt: f64,
+    /// Scene time at LAMMPS's step 0 (s).
+    t0: f64,
+    steps: u64,
+    /// Steps between frames.
+    every: u64,
+    model: NormalModel,
+    /// Atom types: the discs' (numbered by `disc_types`), then one per wall material.
+    types: Vec<AtomType>,
+    disc_types: BTreeMap<DiscType, u32>,
+    /// Per wall: true when it is a chain of atoms.
+    atom_walls: Vec<bool>,
+    /// Smallest disc radius (m), 1 mm without discs.
+    r_min: f64,
+    /// Wall atoms' radius (m).
+    rw: f64,
+    /// Wall atoms' spacing along the wall (m).
+    spacing: f64,
+    /// All wall atoms, ids after the discs, present at the start or not.
+    wall_atoms: Vec<WallAtom>,
+    /// Per wall: how it goes to LAMMPS.
+    outs: Vec<WallOut>,
+    /// Materials of the moving discs, each with a group `mat{m}` and its own wall fixes.
+    mobile_materials: Vec<usize>,
+}
+
 /// Builds the export of `scene`; `world` is the scene built (`scene::build`).
 ///
-/// Long (not yet split): the deck is written top to bottom in LAMMPS's order, its sections
-/// (atom types, wall atoms, groups, regions, the run in segments, the data file) sharing the
-/// types and atom ids; each section is marked by a comment.
+/// The deck is written top to bottom in LAMMPS's order, one step per section; the comments at
+/// its head (what is not exported, what differs) are inserted last, once every section has
+/// said its differences.
 pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Export, SceneError> {
-    let d = &world.discs();
-    let dt = world.settings().dt;
-    let t0 = world.time();
-    let steps = (opts.duration_s / dt).round().max(0.0) as u64;
-    let every = opts.dump_every.max(1);
-    let model = world.settings().model;
-    let mut not_exported = Vec::new();
+    let plan = Plan::new(scene, world, opts);
     let mut notes = Vec::new();
-
-    // Atom types: one per (material, layer, fixed) of the discs, then one per wall material.
-    let mut disc_types: BTreeMap<DiscType, u32> = BTreeMap::new();
-    for i in 0..d.len() {
-        disc_types.insert(DiscType::of(d, i), 0);
-    }
-    let mut types = Vec::new();
-    for (key, id) in disc_types.iter_mut() {
-        *id = types.len() as u32 + 1;
-        types.push(AtomType {
-            id: *id,
-            material: world.materials()[key.material as usize].name.clone(),
-            layer: key.layer,
-            fixed: key.fixed,
-            wall: false,
-        });
-    }
-    let atom_walls: Vec<bool> = world
-        .walls()
-        .iter()
-        .map(|w| matches!(w.shape, Shape::Polyline { .. } | Shape::Arc { .. }))
-        .collect();
-    let mut wall_types: BTreeMap<u16, u32> = BTreeMap::new();
-    for (w, wall) in world.walls().iter().enumerate() {
-        if atom_walls[w] {
-            wall_types.insert(wall.material, 0);
-        }
-    }
-    for (mat, id) in wall_types.iter_mut() {
-        *id = types.len() as u32 + 1;
-        types.push(AtomType {
-            id: *id,
-            material: world.materials()[*mat as usize].name.clone(),
-            layer: 0,
-            fixed: true,
-            wall: true,
-        });
-    }
-    let mat_of = |t: &AtomType| {
-        world
-            .materials()
-            .iter()
-            .position(|m| m.name == t.material)
-            .unwrap_or(0)
-    };
-
-    // Wall atoms, from the walls' primitives in their reference position.
-    let r_min = (0..d.len())
-        .map(|i| d.radius[i])
-        .fold(f64::INFINITY, f64::min);
-    let r_min = if r_min.is_finite() { r_min } else { 1e-3 };
-    let rw = WALL_ATOM_FRACTION * r_min;
-    let spacing = WALL_ATOM_SPACING * rw;
-    // Position, type, wall and atom id of each wall atom.
-    let mut wall_atoms: Vec<(DVec2, u32, usize, usize)> = Vec::new();
-    let mut outs = Vec::with_capacity(world.walls().len());
-    for (w, wall) in world.walls().iter().enumerate() {
-        if atom_walls[w] {
-            let start = wall_atoms.len();
-            let ty = wall_types[&wall.material];
-            let open_end = match &wall.shape {
-                Shape::Polyline { closed, .. } => !closed,
-                _ => true,
-            };
-            let sides = reference_prims(&wall.shape);
-            for (k, shape) in sides.iter().enumerate() {
-                let pts = sample(shape, spacing);
-                // A joint's atom is the next side's first: not written twice.
-                let last = k + 1 == sides.len();
-                let take = if last && open_end {
-                    pts.len()
-                } else {
-                    pts.len() - 1
-                };
-                for x in pts.into_iter().take(take) {
-                    let id = d.len() + wall_atoms.len() + 1;
-                    wall_atoms.push((x, ty, w, id));
-                }
-            }
-            outs.push(WallOut::Atoms(start, wall_atoms.len()));
-        } else {
-            match &wall.shape {
-                Shape::Plane { point, normal } => {
-                    let axis = |c: f64| c.abs() < 1e-12;
-                    if wall.motion.is_none() && (axis(normal.x) || axis(normal.y)) {
-                        let (dir, at, up) = if axis(normal.y) {
-                            ("xplane", point.x, normal.x > 0.0)
-                        } else {
-                            ("yplane", point.y, normal.y > 0.0)
-                        };
-                        outs.push(WallOut::Plane(if up {
-                            format!("{dir} {} NULL", num(at))
-                        } else {
-                            format!("{dir} NULL {}", num(at))
-                        }));
-                    } else {
-                        outs.push(WallOut::Region(format!(
-                            "plane {} {} 0 {} {} 0 side in units box",
-                            num(point.x),
-                            num(point.y),
-                            num(normal.x),
-                            num(normal.y)
-                        )));
-                    }
-                }
-                Shape::Segment { a, b } => {
-                    let c = 0.5 * (*a + *b);
-                    let half = 0.5 * a.distance(*b);
-                    outs.push(WallOut::Region(format!(
-                        "block {} {} {} {} INF INF side out units box",
-                        num(c.x - half),
-                        num(c.x + half),
-                        num(c.y),
-                        num(c.y)
-                    )));
-                }
-                _ => unreachable!("polylines and arcs are atom walls"),
-            }
-        }
-    }
-
-    // The deck.
     let mut deck = String::new();
-    let _ = writeln!(
-        deck,
-        "# sand export: {} discs, {} walls ({} wall atoms), {} steps of {} s from t = {} s",
-        d.len(),
-        world.walls().len(),
-        wall_atoms.len(),
+    let head_at = plan.header(&mut deck);
+    plan.pair_coeffs(&mut deck, &mut notes);
+    plan.groups(&mut deck);
+    plan.integration(&mut deck);
+    plan.regions(&mut deck);
+    plan.wall_law_notes(&mut notes);
+    let late = plan.run(&mut deck);
+    let not_exported = plan.not_exported();
+    plan.differences(&mut notes);
+    // Several atom types share a material pair: each difference is said once.
+    let mut seen = std::collections::BTreeSet::new();
+    notes.retain(|n| seen.insert(n.clone()));
+    let mut head = String::new();
+    for n in &not_exported {
+        let _ = writeln!(head, "# NOT EXPORTED: {n}");
+    }
+    for n in &notes {
+        let _ = writeln!(head, "# DIFFERS: {n}");
+    }
+    deck.insert_str(head_at, &head);
+    let data = plan.start_data();
+    let Plan {
+        world,
+        dt,
+        t0,
         steps,
-        num(dt),
-        num(t0)
-    );
-    deck.push_str(
-        "# Run: lmp -in in.sand    or on N ranks: mpirun -np N lmp -in in.sand\n\
-         # Frames: dump.sand every K steps (LAMMPS text dump, time first); `sand import DIR`\n\
-         # replays them. See docs/scale-out.md for what differs from sand and why.\n",
-    );
-    let not_exported_at = deck.len();
-    deck.push_str(
-        "dimension 2\nunits si\natom_style sphere\nboundary m m p\nnewton off\n\
-         comm_modify vel yes\n",
-    );
-    let _ = writeln!(deck, "read_data {DATA_FILE}");
-    // On MPI, the cuts between ranks put as many atoms on each (a scene's discs seldom fill
-    // its box evenly); nothing on one rank.
-    deck.push_str("balance 1.1 shift xy 20 1.05\n");
-    deck.push_str("pair_style granular\n");
-    for a in &types {
-        for b in types.iter().filter(|b| b.id >= a.id) {
-            if a.wall && b.wall {
-                // Frozen atoms never meet (excluded below), but every pair needs coefficients.
-                let p = world.pairs().get(mat_of(a), mat_of(b));
-                let _ = writeln!(
-                    deck,
-                    "pair_coeff {} {} {}",
-                    a.id,
-                    b.id,
-                    law(p, model, "", &mut Vec::new())
-                );
-                continue;
+        every,
+        types,
+        wall_atoms,
+        ..
+    } = plan;
+    Ok(Export {
+        data,
+        deck,
+        late,
+        manifest: Manifest {
+            discs: world.discs().len(),
+            wall_atoms: wall_atoms.len(),
+            types,
+            dt,
+            dump_every: every,
+            start_time: t0,
+            steps,
+            dump: DUMP_FILE.into(),
+            not_exported,
+            differences: notes,
+        },
+        scene: scene.to_json(),
+    })
+}
+
+impl<'a> Plan<'a> {
+    /// The atom types, the wall atoms and how each wall goes.
+    fn new(scene: &'a Scene, world: &'a World, opts: &ExportOptions) -> Self {
+        let d = world.discs();
+        let dt = world.settings().dt;
+        let atom_walls: Vec<bool> = world
+            .walls()
+            .iter()
+            .map(|w| matches!(w.shape, Shape::Polyline { .. } | Shape::Arc { .. }))
+            .collect();
+        let (types, disc_types, wall_types) = atom_types(world, &atom_walls);
+        let r_min = (0..d.len())
+            .map(|i| d.radius[i])
+            .fold(f64::INFINITY, f64::min);
+        let r_min = if r_min.is_finite() { r_min } else { 1e-3 };
+        let rw = WALL_ATOM_FRACTION * r_min;
+        let spacing = WALL_ATOM_SPACING * rw;
+        let mut wall_atoms = Vec::new();
+        let mut outs = Vec::with_capacity(world.walls().len());
+        for (w, wall) in world.walls().iter().enumerate() {
+            if atom_walls[w] {
+                let start = wall_atoms.len();
+                let ty = wall_types[&wall.material];
+                atom_chain(&mut wall_atoms, &wall.shape, w, ty, spacing, d.len());
+                outs.push(WallOut::Atoms(start, wall_atoms.len()));
+            } else {
+                outs.push(wall_out(&wall.shape, wall.motion.is_none()));
             }
-            let p = world.pairs().get(mat_of(a), mat_of(b));
-            let what = format!("materials {} and {}", a.material, b.material);
+        }
+        let mut mobile_materials: Vec<usize> = types
+            .iter()
+            .filter(|t| !t.wall && !t.fixed)
+            .map(|t| material_of(world, t))
+            .collect();
+        mobile_materials.dedup();
+        mobile_materials.sort_unstable();
+        mobile_materials.dedup();
+        Self {
+            scene,
+            world,
+            dt,
+            t0: world.time(),
+            steps: (opts.duration_s / dt).round().max(0.0) as u64,
+            every: opts.dump_every.max(1),
+            model: world.settings().model,
+            types,
+            disc_types,
+            atom_walls,
+            r_min,
+            rw,
+            spacing,
+            wall_atoms,
+            outs,
+            mobile_materials,
+        }
+    }
+
+    /// The material index of an atom type.
+    fn mat_of(&self, t: &AtomType) -> usize {
+        material_of(self.world, t)
+    }
+
+    /// The deck's opening comments and settings, to the pair style; returns where the head
+    /// comments (what is not exported, what differs) go.
+    fn header(&self, deck: &mut String) -> usize {
+        let _ = writeln!(
+            deck,
+            "# sand export: {} discs, {} walls ({} wall atoms), {} steps of {} s from t = {} s",
+            self.world.discs().len(),
+            self.world.walls().len(),
+            self.wall_atoms.len(),
+            self.steps,
+            num(self.dt),
+            num(self.t0)
+        );
+        deck.push_str(
+            "# Run: lmp -in in.sand    or on N ranks: mpirun -np N lmp -in in.sand\n\
+             # Frames: dump.sand every K steps (LAMMPS text dump, time first); `sand import DIR`\n\
+             # replays them. See docs/scale-out.md for what differs from sand and why.\n",
+        );
+        let head_at = deck.len();
+        deck.push_str(
+            "dimension 2\nunits si\natom_style sphere\nboundary m m p\nnewton off\n\
+             comm_modify vel yes\n",
+        );
+        let _ = writeln!(deck, "read_data {DATA_FILE}");
+        // On MPI, the cuts between ranks put as many atoms on each (a scene's discs seldom fill
+        // its box evenly); nothing on one rank.
+        deck.push_str("balance 1.1 shift xy 20 1.05\n");
+        deck.push_str("pair_style granular\n");
+        head_at
+    }
+
+    /// One `pair_coeff` per pair of atom types; the pairs' differences go to `notes`.
+    fn pair_coeffs(&self, deck: &mut String, notes: &mut Vec<String>) {
+        let types = &self.types;
+        for a in types {
+            for b in types.iter().filter(|b| b.id >= a.id) {
+                let p = self.world.pairs().get(self.mat_of(a), self.mat_of(b));
+                let law = if a.wall && b.wall {
+                    // Frozen atoms never meet (excluded below), but every pair needs
+                    // coefficients.
+                    law(p, self.model, "", &mut Vec::new())
+                } else {
+                    let what = format!("materials {} and {}", a.material, b.material);
+                    law(p, self.model, &what, notes)
+                };
+                let _ = writeln!(deck, "pair_coeff {} {} {law}", a.id, b.id);
+            }
+        }
+    }
+
+    /// Groups: the discs, the moving ones, those of each material, the frozen atoms, and the
+    /// atoms of each wall present at the start.
+    fn groups(&self, deck: &mut String) {
+        let ids = |f: &dyn Fn(&AtomType) -> bool| -> Vec<String> {
+            self.types
+                .iter()
+                .filter(|t| f(t))
+                .map(|t| t.id.to_string())
+                .collect()
+        };
+        let line_group = |deck: &mut String, name: &str, ids: Vec<String>| {
+            if ids.is_empty() {
+                let _ = writeln!(deck, "group {name} empty");
+            } else {
+                let _ = writeln!(deck, "group {name} type {}", ids.join(" "));
+            }
+        };
+        line_group(deck, "discs", ids(&|t| !t.wall));
+        line_group(deck, "mobile", ids(&|t| !t.wall && !t.fixed));
+        line_group(deck, "frozen", ids(&|t| t.fixed));
+        for &m in &self.mobile_materials {
+            let name = format!("mat{m}");
+            line_group(
+                deck,
+                &name,
+                ids(&|t| !t.wall && !t.fixed && self.mat_of(t) == m),
+            );
             let _ = writeln!(
                 deck,
-                "pair_coeff {} {} {}",
-                a.id,
-                b.id,
-                law(p, model, &what, &mut notes)
+                "# group mat{m}: material {}",
+                self.world.materials()[m].name
+            );
+        }
+        let n = self.world.discs().len();
+        for (w, o) in self.outs.iter().enumerate() {
+            if let WallOut::Atoms(a, b) = o
+                && b > a
+                && self.world.walls()[w].is_present(self.t0)
+            {
+                let _ = writeln!(deck, "group wall{w} id {}:{}", n + a + 1, n + b);
+            }
+        }
+    }
+
+    /// The neighbour list, the time step and the fixes that move the discs.
+    fn integration(&self, deck: &mut String) {
+        let settings = self.world.settings();
+        let skin = if settings.skin > 0.0 {
+            settings.skin
+        } else {
+            0.2 * self.r_min
+        };
+        let _ = writeln!(deck, "neighbor {} bin", num(skin));
+        deck.push_str("neigh_modify delay 0 every 1 check yes exclude group frozen frozen\n");
+        let _ = writeln!(deck, "timestep {}", num(self.dt));
+        deck.push_str("fix freeze frozen freeze\nfix integrate mobile nve/sphere\n");
+        let g = settings.gravity;
+        if g != DVec2::ZERO {
+            let _ = writeln!(
+                deck,
+                "fix gravity mobile gravity {} vector {} {} 0",
+                num(g.length()),
+                num(g.x / g.length()),
+                num(g.y / g.length())
+            );
+        }
+        deck.push_str("fix flat all enforce2d\n");
+    }
+
+    /// The regions of the region walls and their motions' variables, defined once. A moving
+    /// plane is a region; a wall of atoms moves by `fix move` when it is added.
+    fn regions(&self, deck: &mut String) {
+        for (w, o) in self.outs.iter().enumerate() {
+            if let WallOut::Region(spec) = o {
+                self.region(deck, w, spec);
+            }
+        }
+    }
+
+    /// The region of wall `w`, from its `spec` at rest.
+    fn region(&self, deck: &mut String, w: usize, spec: &str) {
+        let wall = &self.world.walls()[w];
+        let mut spec = spec.to_owned();
+        let angle0 = match &wall.shape {
+            Shape::Segment { a, b } => (*b - *a).to_angle(),
+            _ => 0.0,
+        };
+        let centre = match &wall.shape {
+            Shape::Segment { a, b } => 0.5 * (*a + *b),
+            _ => DVec2::ZERO,
+        };
+        match &wall.motion {
+            None => {
+                // An axis-aligned segment is a static block of zero width (a rotated region is
+                // transformed for every atom at every step).
+                if let Shape::Segment { a, b } = &wall.shape
+                    && a.x == b.x
+                {
+                    spec = block(a.x, a.x, a.y.min(b.y), a.y.max(b.y));
+                } else if let Shape::Segment { a, b } = &wall.shape
+                    && a.y == b.y
+                {
+                    spec = block(a.x.min(b.x), a.x.max(b.x), a.y, a.y);
+                } else if angle0 != 0.0 {
+                    let _ = writeln!(deck, "variable wall{w}_angle equal {}", num(angle0));
+                    let _ = write!(
+                        spec,
+                        " rotate v_wall{w}_angle {} {} 0 0 0 1",
+                        num(centre.x),
+                        num(centre.y)
+                    );
+                }
+            }
+            Some(m) => {
+                motion_vars(deck, w, m, self.t0);
+                // LAMMPS rotates a region about a fixed point, then moves it: the block is laid
+                // along x where the rotation by the segment's angle about the pivot takes it
+                // onto the segment.
+                let laid = m.pivot + DVec2::from_angle(-angle0).rotate(centre - m.pivot);
+                if let Shape::Segment { a, b } = &wall.shape {
+                    let half = 0.5 * a.distance(*b);
+                    spec = block(laid.x - half, laid.x + half, laid.y, laid.y);
+                }
+                let _ = writeln!(
+                    deck,
+                    "variable wall{w}_angle equal {}+{}*v_wall{w}_s",
+                    fnum(angle0),
+                    fnum(m.omega)
+                );
+                let _ = writeln!(
+                    deck,
+                    "variable wall{w}_dx equal {}*v_wall{w}_s",
+                    fnum(m.velocity.x)
+                );
+                let _ = writeln!(
+                    deck,
+                    "variable wall{w}_dy equal {}*v_wall{w}_s",
+                    fnum(m.velocity.y)
+                );
+                let _ = write!(
+                    spec,
+                    " move v_wall{w}_dx v_wall{w}_dy NULL rotate v_wall{w}_angle {} {} 0 0 0 1",
+                    num(m.pivot.x),
+                    num(m.pivot.y)
+                );
+            }
+        }
+        let _ = writeln!(deck, "region wall{w} {spec}");
+    }
+
+    /// A wall fix's law, like a pair's, may be beyond damping tsuji: said once per pair of a
+    /// mobile material and a wall material.
+    fn wall_law_notes(&self, notes: &mut Vec<String>) {
+        let world = self.world;
+        let mut wall_pairs: Vec<(usize, u16)> = Vec::new();
+        for wall in world.walls() {
+            for &m in &self.mobile_materials {
+                if !wall_pairs.contains(&(m, wall.material)) {
+                    wall_pairs.push((m, wall.material));
+                    let p = world.pairs().get(m, wall.material as usize);
+                    let what = format!(
+                        "material {} against walls of {}",
+                        world.materials()[m].name,
+                        world.materials()[wall.material as usize].name
+                    );
+                    law(p, self.model, &what, notes);
+                }
+            }
+        }
+    }
+
+    /// The wall fixes and atoms present at the start, the dump, then the run in segments
+    /// between the steps at which walls appear or go; returns the data files of the walls
+    /// of atoms that appear later.
+    fn run(&self, deck: &mut String) -> Vec<(String, String)> {
+        let world = self.world;
+        let (t0, dt, steps) = (self.t0, self.dt, self.steps);
+        for w in 0..world.walls().len() {
+            let _ = writeln!(deck, "# wall {w}: {}", describe(self.scene, w));
+            if world.walls()[w].is_present(t0) {
+                self.add_wall(deck, w);
+                self.move_wall_atoms(deck, w);
+            }
+        }
+        let every = self.every;
+        let _ = writeln!(
+            deck,
+            "dump frames discs custom {every} {DUMP_FILE} id type x y z vx vy vz radius omegaz mass"
+        );
+        let _ = writeln!(
+            deck,
+            "dump_modify frames time yes format float %.10g\nthermo_style custom step time atoms ke cpu\n\
+             thermo_modify norm no\nthermo {}",
+            every.max(steps / 20).max(1)
+        );
+        // Steps at which a wall appears or goes: the first step whose time reaches the bound,
+        // as sand places walls at each step's time.
+        let step_of = |t: f64| ((t - t0) / dt - 1e-9).ceil().max(0.0) as u64;
+        let mut events: Vec<(u64, usize, bool)> = Vec::new();
+        for (w, wall) in world.walls().iter().enumerate() {
+            if wall.from >= wall.until {
+                continue; // never present
+            }
+            let appears = wall.from > t0 && step_of(wall.from) < steps;
+            if appears {
+                events.push((step_of(wall.from), w, true));
+            }
+            if (appears || wall.is_present(t0))
+                && wall.until.is_finite()
+                && step_of(wall.until) < steps
+            {
+                events.push((step_of(wall.until), w, false));
+            }
+        }
+        // A wall that comes and goes within one step is added before it is removed.
+        events.sort_by_key(|e| (e.0, e.1, !e.2));
+        let mut late = Vec::new();
+        let mut done = 0u64;
+        for (at, w, appear) in events {
+            if at > done {
+                let _ = writeln!(deck, "run {}", at - done);
+                done = at;
+            }
+            if appear {
+                let _ = writeln!(deck, "# wall {w} appears at step {at}");
+                if let WallOut::Atoms(a, b) = self.outs[w]
+                    && b > a
+                {
+                    let name = format!("wall{w}.data");
+                    late.push((
+                        name.clone(),
+                        data_file(
+                            &format!("sand export: the atoms of wall {w}"),
+                            &self.wall_atoms[a..b],
+                            self.types.len(),
+                            self.rw,
+                            None,
+                        ),
+                    ));
+                    let _ = writeln!(
+                        deck,
+                        "read_data {name} add append group wall{w}\ngroup frozen union frozen wall{w}"
+                    );
+                }
+                self.add_wall(deck, w);
+                self.move_wall_atoms(deck, w);
+            } else {
+                let _ = writeln!(deck, "# wall {w} goes at step {at}");
+                self.remove_wall(deck, w);
+            }
+        }
+        if steps > done {
+            let _ = writeln!(deck, "run {}", steps - done);
+        }
+        late
+    }
+
+    /// The fixes of wall `w` (one per mobile material; none for a wall of atoms, which the
+    /// pair style meets).
+    fn add_wall(&self, deck: &mut String, w: usize) {
+        let (style, arg) = match &self.outs[w] {
+            WallOut::Plane(arg) => ("wall/gran", arg.clone()),
+            WallOut::Region(_) => ("wall/gran/region", format!("region wall{w}")),
+            WallOut::Atoms(..) => return,
+        };
+        for &m in &self.mobile_materials {
+            let p = self
+                .world
+                .pairs()
+                .get(m, self.world.walls()[w].material as usize);
+            let _ = writeln!(
+                deck,
+                "fix wall{w}_m{m} mat{m} {style} granular {} {arg}",
+                law(p, self.model, "", &mut Vec::new())
             );
         }
     }
-    // Groups: the discs, the moving ones, those of each material, the frozen atoms.
-    let ids = |f: &dyn Fn(&AtomType) -> bool| -> Vec<String> {
-        types
-            .iter()
-            .filter(|t| f(t))
-            .map(|t| t.id.to_string())
-            .collect()
-    };
-    let line_group = |deck: &mut String, name: &str, ids: Vec<String>| {
-        if ids.is_empty() {
-            let _ = writeln!(deck, "group {name} empty");
-        } else {
-            let _ = writeln!(deck, "group {name} type {}", ids.join(" "));
-        }
-    };
-    line_group(&mut deck, "discs", ids(&|t| !t.wall));
-    line_group(&mut deck, "mobile", ids(&|t| !t.wall && !t.fixed));
-    line_group(&mut deck, "frozen", ids(&|t| t.fixed));
-    let mobile_materials: Vec<usize> = {
-        let mut m: Vec<usize> = types
-            .iter()
-            .filter(|t| !t.wall && !t.fixed)
-            .map(mat_of)
-            .collect();
-        m.dedup();
-        m.sort_unstable();
-        m.dedup();
-        m
-    };
-    for &m in &mobile_materials {
-        let name = format!("mat{m}");
-        line_group(
-            &mut deck,
-            &name,
-            ids(&|t| !t.wall && !t.fixed && mat_of(t) == m),
-        );
-        let _ = writeln!(
-            deck,
-            "# group mat{m}: material {}",
-            world.materials()[m].name
-        );
-    }
-    for (w, o) in outs.iter().enumerate() {
-        if let WallOut::Atoms(a, b) = o
-            && b > a
-            && world.walls()[w].is_present(t0)
-        {
-            let _ = writeln!(deck, "group wall{w} id {}:{}", d.len() + a + 1, d.len() + b);
-        }
-    }
-    let skin = if world.settings().skin > 0.0 {
-        world.settings().skin
-    } else {
-        0.2 * r_min
-    };
-    let _ = writeln!(deck, "neighbor {} bin", num(skin));
-    deck.push_str("neigh_modify delay 0 every 1 check yes exclude group frozen frozen\n");
-    let _ = writeln!(deck, "timestep {}", num(dt));
-    deck.push_str("fix freeze frozen freeze\nfix integrate mobile nve/sphere\n");
-    let g = world.settings().gravity;
-    if g != DVec2::ZERO {
-        let _ = writeln!(
-            deck,
-            "fix gravity mobile gravity {} vector {} {} 0",
-            num(g.length()),
-            num(g.x / g.length()),
-            num(g.y / g.length())
-        );
-    }
-    deck.push_str("fix flat all enforce2d\n");
-    // Regions and the motions of walls, defined once.
-    for (w, o) in outs.iter().enumerate() {
-        let wall = &world.walls()[w];
-        match o {
-            WallOut::Region(spec) => {
-                let mut spec = spec.clone();
-                let angle0 = match &wall.shape {
-                    Shape::Segment { a, b } => (*b - *a).to_angle(),
-                    _ => 0.0,
-                };
-                let centre = match &wall.shape {
-                    Shape::Segment { a, b } => 0.5 * (*a + *b),
-                    _ => DVec2::ZERO,
-                };
-                match &wall.motion {
-                    None => {
-                        // An axis-aligned segment is a static block of zero width (a rotated
-                        // region is transformed for every atom at every step).
-                        if let Shape::Segment { a, b } = &wall.shape
-                            && a.x == b.x
-                        {
-                            spec = format!(
-                                "block {} {} {} {} INF INF side out units box",
-                                num(a.x),
-                                num(a.x),
-                                num(a.y.min(b.y)),
-                                num(a.y.max(b.y))
-                            );
-                        } else if let Shape::Segment { a, b } = &wall.shape
-                            && a.y == b.y
-                        {
-                            spec = format!(
-                                "block {} {} {} {} INF INF side out units box",
-                                num(a.x.min(b.x)),
-                                num(a.x.max(b.x)),
-                                num(a.y),
-                                num(a.y)
-                            );
-                        } else if angle0 != 0.0 {
-                            let _ = writeln!(deck, "variable wall{w}_angle equal {}", num(angle0));
-                            let _ = write!(
-                                spec,
-                                " rotate v_wall{w}_angle {} {} 0 0 0 1",
-                                num(centre.x),
-                                num(centre.y)
-                            );
-                        }
-                    }
-                    Some(m) => {
-                        motion_vars(&mut deck, w, m, t0);
-                        // LAMMPS rotates a region about a fixed point, then moves it: the
-                        // block is laid along x where the rotation by the segment's angle
-                        // about the pivot takes it onto the segment.
-                        let laid = m.pivot + DVec2::from_angle(-angle0).rotate(centre - m.pivot);
-                        if let Shape::Segment { a, b } = &wall.shape {
-                            let half = 0.5 * a.distance(*b);
-                            spec = format!(
-                                "block {} {} {} {} INF INF side out units box",
-                                num(laid.x - half),
-                                num(laid.x + half),
-                                num(laid.y),
-                                num(laid.y)
-                            );
-                        }
-                        let _ = writeln!(
-                            deck,
-                            "variable wall{w}_angle equal {}+{}*v_wall{w}_s",
-                            fnum(angle0),
-                            fnum(m.omega)
-                        );
-                        let _ = writeln!(
-                            deck,
-                            "variable wall{w}_dx equal {}*v_wall{w}_s",
-                            fnum(m.velocity.x)
-                        );
-                        let _ = writeln!(
-                            deck,
-                            "variable wall{w}_dy equal {}*v_wall{w}_s",
-                            fnum(m.velocity.y)
-                        );
-                        let _ = write!(
-                            spec,
-                            " move v_wall{w}_dx v_wall{w}_dy NULL rotate v_wall{w}_angle {} {} 0 0 0 1",
-                            num(m.pivot.x),
-                            num(m.pivot.y)
-                        );
-                    }
+
+    /// Takes wall `w` away: its fixes, or its atoms and their motion.
+    fn remove_wall(&self, deck: &mut String, w: usize) {
+        match &self.outs[w] {
+            WallOut::Plane(_) | WallOut::Region(_) => {
+                for &m in &self.mobile_materials {
+                    let _ = writeln!(deck, "unfix wall{w}_m{m}");
                 }
-                let _ = writeln!(deck, "region wall{w} {spec}");
             }
-            // A moving plane is a region; a wall of atoms moves by `fix move` when it is added.
-            WallOut::Atoms(..) | WallOut::Plane(_) => {}
+            WallOut::Atoms(a, b) if b > a => {
+                if self.world.walls()[w].motion.is_some() {
+                    let _ = writeln!(deck, "unfix wall{w}_move\nunfix wall{w}_x0");
+                }
+                let _ = writeln!(deck, "delete_atoms group wall{w} compress no");
+            }
+            WallOut::Atoms(..) => {}
         }
     }
-    // A wall fix's law, like a pair's, may be beyond damping tsuji: said once per pair.
-    let mut wall_pairs: Vec<(usize, u16)> = Vec::new();
-    for wall in world.walls() {
-        for &m in &mobile_materials {
-            if !wall_pairs.contains(&(m, wall.material)) {
-                wall_pairs.push((m, wall.material));
-                let p = world.pairs().get(m, wall.material as usize);
-                let what = format!(
-                    "material {} against walls of {}",
-                    world.materials()[m].name,
-                    world.materials()[wall.material as usize].name
-                );
-                law(p, model, &what, &mut notes);
-            }
-        }
-    }
-    // The wall fixes and atoms present at the start, then the run in segments between the
-    // times at which walls appear or go.
-    let present = |w: usize, t: f64| world.walls()[w].is_present(t);
-    let add = |deck: &mut String, w: usize| match &outs[w] {
-        WallOut::Plane(arg) => {
-            for &m in &mobile_materials {
-                let p = world.pairs().get(m, world.walls()[w].material as usize);
-                let _ = writeln!(
-                    deck,
-                    "fix wall{w}_m{m} mat{m} wall/gran granular {} {arg}",
-                    law(p, model, "", &mut Vec::new())
-                );
-            }
-        }
-        WallOut::Region(_) => {
-            for &m in &mobile_materials {
-                let p = world.pairs().get(m, world.walls()[w].material as usize);
-                let _ = writeln!(
-                    deck,
-                    "fix wall{w}_m{m} mat{m} wall/gran/region granular {} region wall{w}",
-                    law(p, model, "", &mut Vec::new())
-                );
-            }
-        }
-        WallOut::Atoms(..) => {}
-    };
-    let remove = |deck: &mut String, w: usize| match &outs[w] {
-        WallOut::Plane(_) | WallOut::Region(_) => {
-            for &m in &mobile_materials {
-                let _ = writeln!(deck, "unfix wall{w}_m{m}");
-            }
-        }
-        WallOut::Atoms(a, b) if b > a => {
-            if world.walls()[w].motion.is_some() {
-                let _ = writeln!(deck, "unfix wall{w}_move\nunfix wall{w}_x0");
-            }
-            let _ = writeln!(deck, "delete_atoms group wall{w} compress no");
-        }
-        WallOut::Atoms(..) => {}
-    };
-    let move_atoms = |deck: &mut String, w: usize| {
-        if let (WallOut::Atoms(a, b), Some(m)) = (&outs[w], &world.walls()[w].motion)
+
+    /// The `fix move` of a moving wall of atoms: each atom's displacement from where it was
+    /// added, and its velocity, as the wall's motion gives them.
+    fn move_wall_atoms(&self, deck: &mut String, w: usize) {
+        let t0 = self.t0;
+        if let (WallOut::Atoms(a, b), Some(m)) = (&self.outs[w], &self.world.walls()[w].motion)
             && b > a
         {
             let s = motion_vars(deck, w, m, t0);
@@ -738,195 +836,239 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
                 "fix wall{w}_move wall{w} move variable v_wall{w}_X v_wall{w}_Y NULL v_wall{w}_VX v_wall{w}_VY NULL"
             );
         }
-    };
-    for w in 0..world.walls().len() {
-        let _ = writeln!(deck, "# wall {w}: {}", describe(scene, w));
-        if present(w, t0) {
-            add(&mut deck, w);
-            move_atoms(&mut deck, w);
-        }
-    }
-    let _ = writeln!(
-        deck,
-        "dump frames discs custom {every} {DUMP_FILE} id type x y z vx vy vz radius omegaz mass"
-    );
-    let _ = writeln!(
-        deck,
-        "dump_modify frames time yes format float %.10g\nthermo_style custom step time atoms ke cpu\n\
-         thermo_modify norm no\nthermo {}",
-        every.max(steps / 20).max(1)
-    );
-    // Steps at which a wall appears or goes: the first step whose time reaches the bound, as
-    // sand places walls at each step's time.
-    let step_of = |t: f64| ((t - t0) / dt - 1e-9).ceil().max(0.0) as u64;
-    let mut events: Vec<(u64, usize, bool)> = Vec::new();
-    for (w, wall) in world.walls().iter().enumerate() {
-        if wall.from >= wall.until {
-            continue; // never present
-        }
-        let appears = wall.from > t0 && step_of(wall.from) < steps;
-        if appears {
-            events.push((step_of(wall.from), w, true));
-        }
-        if (appears || wall.is_present(t0)) && wall.until.is_finite() && step_of(wall.until) < steps
-        {
-            events.push((step_of(wall.until), w, false));
-        }
-    }
-    // A wall that comes and goes within one step is added before it is removed.
-    events.sort_by_key(|e| (e.0, e.1, !e.2));
-    let mut late = Vec::new();
-    let mut done = 0u64;
-    for (at, w, appear) in events {
-        if at > done {
-            let _ = writeln!(deck, "run {}", at - done);
-            done = at;
-        }
-        if appear {
-            let _ = writeln!(deck, "# wall {w} appears at step {at}");
-            if let WallOut::Atoms(a, b) = outs[w]
-                && b > a
-            {
-                let name = format!("wall{w}.data");
-                late.push((
-                    name.clone(),
-                    data_file(
-                        &format!("sand export: the atoms of wall {w}"),
-                        &wall_atoms[a..b],
-                        types.len(),
-                        rw,
-                        None,
-                    ),
-                ));
-                let _ = writeln!(
-                    deck,
-                    "read_data {name} add append group wall{w}\ngroup frozen union frozen wall{w}"
-                );
-            }
-            add(&mut deck, w);
-            move_atoms(&mut deck, w);
-        } else {
-            let _ = writeln!(deck, "# wall {w} goes at step {at}");
-            remove(&mut deck, w);
-        }
-    }
-    if steps > done {
-        let _ = writeln!(deck, "run {}", steps - done);
     }
 
-    // What is not exported.
-    if let Some(damping) = &scene.settings.damping {
-        not_exported.push(format!(
-            "settings.damping ({damping:?}): LAMMPS has no counterpart of sand's damping schemes \
-             in the granular package; the run has the contacts' dashpots only"
-        ));
-    }
-    if world.settings().onset {
-        notes.push(
-            "settings.onset: sand averages the law over a step where a contact starts or ends; \
-             LAMMPS samples it (first order at onset; the difference falls as dt)"
-                .into(),
-        );
-    }
-    if let Some(state) = &scene.state
-        && (!state.contacts.is_empty() || !state.wall_contacts.is_empty())
-    {
-        not_exported.push(format!(
-            "state.contacts and state.wall_contacts ({} and {}): the tangential and rolling \
-             history of the saved state; LAMMPS starts every contact afresh",
-            state.contacts.len(),
-            state.wall_contacts.len()
-        ));
-    }
-    for (k, p) in scene.probes.iter().enumerate() {
-        let how = match p {
-            crate::scene::probes::ProbeSpec::WallForce { .. } => {
-                "LAMMPS has no compute for the force on a wall/gran fix or a group of wall atoms \
-                 by wall; `sand import --scene` recomputes it on the frames without the \
-                 tangential history"
-            }
-            _ => "computed on the frames by `sand import --scene`",
-        };
-        not_exported.push(format!("probes[{k}] ({}): {how}", p.name()));
-    }
-    if d.angle.iter().any(|&a| a != 0.0) {
-        not_exported.push("discs' angles: no physics for a round disc; LAMMPS starts at 0".into());
-    }
-    for (w, wall) in world.walls().iter().enumerate() {
-        if atom_walls[w]
-            && let Some(m) = &wall.motion
-            && m.omega != 0.0
+    /// What has no counterpart in LAMMPS.
+    fn not_exported(&self) -> Vec<String> {
+        let scene = self.scene;
+        let mut not_exported = Vec::new();
+        if let Some(damping) = &scene.settings.damping {
+            not_exported.push(format!(
+                "settings.damping ({damping:?}): LAMMPS has no counterpart of sand's damping \
+                 schemes in the granular package; the run has the contacts' dashpots only"
+            ));
+        }
+        if let Some(state) = &scene.state
+            && (!state.contacts.is_empty() || !state.wall_contacts.is_empty())
         {
+            not_exported.push(format!(
+                "state.contacts and state.wall_contacts ({} and {}): the tangential and rolling \
+                 history of the saved state; LAMMPS starts every contact afresh",
+                state.contacts.len(),
+                state.wall_contacts.len()
+            ));
+        }
+        for (k, p) in scene.probes.iter().enumerate() {
+            let how = match p {
+                crate::scene::probes::ProbeSpec::WallForce { .. } => {
+                    "LAMMPS has no compute for the force on a wall/gran fix or a group of wall \
+                     atoms by wall; `sand import --scene` recomputes it on the frames without \
+                     the tangential history"
+                }
+                _ => "computed on the frames by `sand import --scene`",
+            };
+            not_exported.push(format!("probes[{k}] ({}): {how}", p.name()));
+        }
+        if self.world.discs().angle.iter().any(|&a| a != 0.0) {
+            not_exported
+                .push("discs' angles: no physics for a round disc; LAMMPS starts at 0".into());
+        }
+        not_exported.extend(
+            ["settings.max_overlap, max_step_motion, max_speed: sand's divergence checks"]
+                .map(String::from),
+        );
+        not_exported
+    }
+
+    /// What is exported but behaves differently in LAMMPS, beyond the laws' dashpots.
+    fn differences(&self, notes: &mut Vec<String>) {
+        if self.world.settings().onset {
+            notes.push(
+                "settings.onset: sand averages the law over a step where a contact starts or \
+                 ends; LAMMPS samples it (first order at onset; the difference falls as dt)"
+                    .into(),
+            );
+        }
+        for (w, wall) in self.world.walls().iter().enumerate() {
+            if self.atom_walls[w]
+                && let Some(m) = &wall.motion
+                && m.omega != 0.0
+            {
+                notes.push(format!(
+                    "walls[{w}]: the wall atoms of a turning wall translate with it but do not \
+                     spin: the surface velocity is off by {} rad/s times the atom radius",
+                    num(m.omega)
+                ));
+            }
+        }
+        if !self.wall_atoms.is_empty() {
             notes.push(format!(
-                "walls[{w}]: the wall atoms of a turning wall translate with it but do not spin: \
-                 the surface velocity is off by {} rad/s times the atom radius",
-                num(m.omega)
+                "polylines, splines and arcs are chains of frozen atoms of radius {} m, {} m \
+                 apart: their surface stands {} m off the line (both sides), with a bump of {} m \
+                 for the smallest disc",
+                num(self.rw),
+                num(self.spacing),
+                num(self.rw),
+                num(bump(self.r_min, self.rw, self.spacing))
             ));
         }
     }
-    if wall_atoms.iter().any(|_| true) {
-        notes.push(format!(
-            "polylines, splines and arcs are chains of frozen atoms of radius {} m, {} m apart: \
-             their surface stands {} m off the line (both sides), with a bump of {} m for the \
-             smallest disc",
-            num(rw),
-            num(spacing),
-            num(rw),
-            num(bump(r_min, rw, spacing))
-        ));
-    }
-    not_exported.extend(
-        ["settings.max_overlap, max_step_motion, max_speed: sand's divergence checks"]
-            .map(String::from),
-    );
-    // Several atom types share a material pair: each difference is said once.
-    let mut seen = std::collections::BTreeSet::new();
-    notes.retain(|n| seen.insert(n.clone()));
-    let mut head = String::new();
-    for n in &not_exported {
-        let _ = writeln!(head, "# NOT EXPORTED: {n}");
-    }
-    for n in &notes {
-        let _ = writeln!(head, "# DIFFERS: {n}");
-    }
-    deck.insert_str(not_exported_at, &head);
 
-    // The data file: discs, then the wall atoms present at the start.
-    let start_atoms: Vec<(DVec2, u32, usize, usize)> = wall_atoms
+    /// The data file: the discs, then the wall atoms present at the start. Ids stay those of
+    /// the full list: a late wall's atoms are appended after.
+    fn start_data(&self) -> String {
+        let world = self.world;
+        let start_atoms: Vec<WallAtom> = self
+            .wall_atoms
+            .iter()
+            .copied()
+            .filter(|a| world.walls()[a.2].is_present(self.t0))
+            .collect();
+        data_file(
+            &format!(
+                "sand export: {} discs, {} wall atoms",
+                world.discs().len(),
+                start_atoms.len()
+            ),
+            &start_atoms,
+            self.types.len(),
+            self.rw,
+            Some((
+                world,
+                &self.disc_types,
+                &bounds(world, &self.wall_atoms, self.rw),
+            )),
+        )
+    }
+}
+
+/// The atom types: one per (material, layer, fixed) of the discs, then one per material of
+/// the walls of atoms; with the numbers of the discs' types and of the wall materials' types.
+fn atom_types(
+    world: &World,
+    atom_walls: &[bool],
+) -> (Vec<AtomType>, BTreeMap<DiscType, u32>, BTreeMap<u16, u32>) {
+    let d = world.discs();
+    let mut disc_types: BTreeMap<DiscType, u32> = BTreeMap::new();
+    for i in 0..d.len() {
+        disc_types.insert(DiscType::of(d, i), 0);
+    }
+    let mut types = Vec::new();
+    for (key, id) in disc_types.iter_mut() {
+        *id = types.len() as u32 + 1;
+        types.push(AtomType {
+            id: *id,
+            material: world.materials()[key.material as usize].name.clone(),
+            layer: key.layer,
+            fixed: key.fixed,
+            wall: false,
+        });
+    }
+    let mut wall_types: BTreeMap<u16, u32> = BTreeMap::new();
+    for (w, wall) in world.walls().iter().enumerate() {
+        if atom_walls[w] {
+            wall_types.insert(wall.material, 0);
+        }
+    }
+    for (mat, id) in wall_types.iter_mut() {
+        *id = types.len() as u32 + 1;
+        types.push(AtomType {
+            id: *id,
+            material: world.materials()[*mat as usize].name.clone(),
+            layer: 0,
+            fixed: true,
+            wall: true,
+        });
+    }
+    (types, disc_types, wall_types)
+}
+
+/// The material index of atom type `t` (by its material's name).
+fn material_of(world: &World, t: &AtomType) -> usize {
+    world
+        .materials()
         .iter()
-        .copied()
-        .filter(|a| world.walls()[a.2].is_present(t0))
-        .collect();
-    // Ids stay those of the full list: a late wall's atoms are appended after.
-    let data = data_file(
-        &format!(
-            "sand export: {} discs, {} wall atoms",
-            d.len(),
-            start_atoms.len()
-        ),
-        &start_atoms,
-        types.len(),
-        rw,
-        Some((world, &disc_types, &bounds(world, &wall_atoms, rw))),
-    );
-    Ok(Export {
-        data,
-        deck,
-        late,
-        manifest: Manifest {
-            discs: d.len(),
-            wall_atoms: wall_atoms.len(),
-            types,
-            dt,
-            dump_every: every,
-            start_time: t0,
-            steps,
-            dump: DUMP_FILE.into(),
-            not_exported,
-            differences: notes,
-        },
-        scene: scene.to_json(),
-    })
+        .position(|m| m.name == t.material)
+        .unwrap_or(0)
+}
+
+/// Appends the atoms of wall `w` (of type `ty`) to `atoms`: its primitives in their reference
+/// position sampled `spacing` apart, ids after the `n_discs` discs and the atoms before.
+fn atom_chain(
+    atoms: &mut Vec<WallAtom>,
+    shape: &Shape,
+    w: usize,
+    ty: u32,
+    spacing: f64,
+    n_discs: usize,
+) {
+    let open_end = match shape {
+        Shape::Polyline { closed, .. } => !closed,
+        _ => true,
+    };
+    let sides = reference_prims(shape);
+    for (k, side) in sides.iter().enumerate() {
+        let pts = sample(side, spacing);
+        // A joint's atom is the next side's first: not written twice.
+        let last = k + 1 == sides.len();
+        let take = if last && open_end {
+            pts.len()
+        } else {
+            pts.len() - 1
+        };
+        for x in pts.into_iter().take(take) {
+            let id = n_discs + atoms.len() + 1;
+            atoms.push((x, ty, w, id));
+        }
+    }
+}
+
+/// How a plane or a segment goes: an axis-aligned plane at rest is a `fix wall/gran` plane,
+/// any other plane and every segment a region (at rest; `Plan::region` turns and moves it).
+fn wall_out(shape: &Shape, at_rest: bool) -> WallOut {
+    match shape {
+        Shape::Plane { point, normal } => {
+            let axis = |c: f64| c.abs() < 1e-12;
+            if at_rest && (axis(normal.x) || axis(normal.y)) {
+                let (dir, at, up) = if axis(normal.y) {
+                    ("xplane", point.x, normal.x > 0.0)
+                } else {
+                    ("yplane", point.y, normal.y > 0.0)
+                };
+                WallOut::Plane(if up {
+                    format!("{dir} {} NULL", num(at))
+                } else {
+                    format!("{dir} NULL {}", num(at))
+                })
+            } else {
+                WallOut::Region(format!(
+                    "plane {} {} 0 {} {} 0 side in units box",
+                    num(point.x),
+                    num(point.y),
+                    num(normal.x),
+                    num(normal.y)
+                ))
+            }
+        }
+        Shape::Segment { a, b } => {
+            let c = 0.5 * (*a + *b);
+            let half = 0.5 * a.distance(*b);
+            WallOut::Region(block(c.x - half, c.x + half, c.y, c.y))
+        }
+        _ => unreachable!("polylines and arcs are atom walls"),
+    }
+}
+
+/// A region block of zero thickness where `y0 == y1` (or `x0 == x1`): a segment's surface, with
+/// its round ends (`side out`).
+fn block(x0: f64, x1: f64, y0: f64, y1: f64) -> String {
+    format!(
+        "block {} {} {} {} INF INF side out units box",
+        num(x0),
+        num(x1),
+        num(y0),
+        num(y1)
+    )
 }
 
 /// The bump a disc of radius `r` feels rolling along a chain of atoms of radius `rw`, `s`
@@ -938,7 +1080,7 @@ pub fn bump(r: f64, rw: f64, s: f64) -> f64 {
 
 /// Box bounds: the discs, the wall atoms and the planes' points, with room around them (the
 /// boundary is shrink-wrapped with these as its least extent, `boundary m m p`).
-fn bounds(world: &World, atoms: &[(DVec2, u32, usize, usize)], rw: f64) -> [DVec2; 2] {
+fn bounds(world: &World, atoms: &[WallAtom], rw: f64) -> [DVec2; 2] {
     let d = &world.discs();
     let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
     for i in 0..d.len() {
@@ -969,7 +1111,7 @@ type DiscsData<'a> = (&'a World, &'a BTreeMap<DiscType, u32>, &'a [DVec2; 2]);
 /// A data file of the discs (when `discs` is given) and the wall `atoms`, with their ids.
 fn data_file(
     title: &str,
-    atoms: &[(DVec2, u32, usize, usize)],
+    atoms: &[WallAtom],
     n_types: usize,
     rw: f64,
     discs: Option<DiscsData>,
