@@ -186,8 +186,8 @@ impl Recorder {
     }
 
     /// The row of probe `k` now. Long for one arm per kind of probe, each its own measure.
-    fn measure(&self, k: usize, w: &World) -> Vec<f64> {
-        let d = &w.discs;
+    fn measure(&self, k: usize, world: &World) -> Vec<f64> {
+        let d = &world.discs;
         match self.probes[k] {
             Probe::Depth {
                 from,
@@ -256,15 +256,15 @@ impl Recorder {
                         rot += 0.5 * d.inertia(i) * d.omega[i] * d.omega[i];
                     }
                 }
-                vec![tr + rot, tr, rot, w.elastic_energy()]
+                vec![tr + rot, tr, rot, world.elastic_energy()]
             }
             Probe::Coordination => {
                 let moving = (0..d.len()).filter(|&i| !d.is_fixed(i)).count().max(1);
-                let ends = 2 * w.disc_contacts().len() + w.wall_contacts.len();
+                let ends = 2 * world.disc_contacts().len() + world.wall_contacts.len();
                 vec![ends as f64 / moving as f64]
             }
             Probe::WallForce { wall } => {
-                let f = w.wall_force.get(wall).copied().unwrap_or(DVec2::NAN);
+                let f = world.wall_force.get(wall).copied().unwrap_or(DVec2::NAN);
                 let j = self.impulse[k];
                 vec![f.x, f.y, j.x, j.y]
             }
@@ -274,8 +274,10 @@ impl Recorder {
                     .fold(f64::NEG_INFINITY, f64::max);
                 vec![front]
             }
-            Probe::Circle { center, radius } => measure_circle(w, center, radius).row().to_vec(),
-            Probe::Unbalanced => vec![unbalanced_ratio(w).unwrap_or(f64::NAN)],
+            Probe::Circle { center, radius } => {
+                measure_circle(world, center, radius).row().to_vec()
+            }
+            Probe::Unbalanced => vec![unbalanced_ratio(world).unwrap_or(f64::NAN)],
         }
     }
 }
@@ -360,8 +362,8 @@ fn contact_force(c: &super::Contact) -> DVec2 {
 }
 
 /// Measures the circle of centre `center` and radius `radius` (see [`CircleMeasure`]).
-pub fn measure_circle(w: &World, center: DVec2, radius: f64) -> CircleMeasure {
-    let d = &w.discs;
+pub fn measure_circle(world: &World, center: DVec2, radius: f64) -> CircleMeasure {
+    let d = &world.discs;
     let area = std::f64::consts::PI * radius * radius;
     let inside = |i: usize| d.pos[i].distance_squared(center) <= radius * radius;
     let (mut solid, mut n, mut vel) = (0.0, 0usize, DVec2::ZERO);
@@ -379,7 +381,7 @@ pub fn measure_circle(w: &World, center: DVec2, radius: f64) -> CircleMeasure {
         s[2] += arm.x * f.y;
         s[3] += arm.y * f.x;
     };
-    for c in w.disc_contacts() {
+    for c in world.disc_contacts() {
         let (i, j) = (c.i as usize, c.j as usize);
         let f = contact_force(c);
         if inside(i) {
@@ -391,7 +393,7 @@ pub fn measure_circle(w: &World, center: DVec2, radius: f64) -> CircleMeasure {
             add(c.point - d.pos[j], -f);
         }
     }
-    for c in &w.wall_contacts {
+    for c in &world.wall_contacts {
         let i = c.i as usize;
         if inside(i) {
             ends += 1;
@@ -413,8 +415,8 @@ pub fn measure_circle(w: &World, center: DVec2, radius: f64) -> CircleMeasure {
 /// magnitude of the contact forces (disc-disc and disc-wall). It tends to zero as a sample
 /// settles (PFC's usual criterion is 1e-5 to 1e-3); `None` when there is no contact or no
 /// free disc, where the ratio means nothing.
-pub fn unbalanced_ratio(w: &World) -> Option<f64> {
-    let d = &w.discs;
+pub fn unbalanced_ratio(world: &World) -> Option<f64> {
+    let d = &world.discs;
     let (mut net, mut free) = (0.0, 0usize);
     for i in 0..d.len() {
         if !d.is_fixed(i) {
@@ -423,7 +425,7 @@ pub fn unbalanced_ratio(w: &World) -> Option<f64> {
         }
     }
     let (mut total, mut count) = (0.0, 0usize);
-    for c in w.disc_contacts().iter().chain(&w.wall_contacts) {
+    for c in world.disc_contacts().iter().chain(&world.wall_contacts) {
         total += contact_force(c).length();
         count += 1;
     }

@@ -251,8 +251,8 @@ impl PairInput<'_> {
                 dy: lane(&|s| bi[s].pos.y - bj[s].pos.y),
                 dvx: lane(&|s| bi[s].vel.x - bj[s].vel.x),
                 dvy: lane(&|s| bi[s].vel.y - bj[s].vel.y),
-                wi: lane(&|s| bi[s].omega),
-                wj: lane(&|s| bj[s].omega),
+                omega_i: lane(&|s| bi[s].omega),
+                omega_j: lane(&|s| bj[s].omega),
                 im: lane(&|s| bi[s].inv_mass + bj[s].inv_mass),
                 damp: lane(&|s| l[s].damp),
                 ft_old: lane(&|s| l[s].ft),
@@ -273,8 +273,8 @@ impl PairInput<'_> {
             dy,
             dvx,
             dvy,
-            wi,
-            wj,
+            omega_i,
+            omega_j,
             im,
             damp,
             ft_old,
@@ -287,9 +287,9 @@ impl PairInput<'_> {
         let dist2 = dx * dx + dy * dy;
         let g = PairGeometry::new(t, dx, dy, dist2, radii);
         let (nx, ny, overlap) = (g.nx, g.ny, g.overlap);
-        // vn = dv.n, vt = dv.t - (wi ri + wj rj), with t = n.perp() = (-ny, nx).
+        // vn = dv.n, vt = dv.t - (omega_i ri + omega_j rj), with t = n.perp() = (-ny, nx).
         let vn = dvx * nx + dvy * ny;
-        let vt = (dvx * -ny + dvy * nx) - (wi * ri + wj * rj);
+        let vt = (dvx * -ny + dvy * nx) - (omega_i * ri + omega_j * rj);
         let base = base_rate(vn, h, im, normal_force_old);
         let normal = Normal {
             kn: W::splat(t, p.kn),
@@ -371,8 +371,8 @@ pub(super) struct Inputs<W> {
     pub(super) dy: W,
     pub(super) dvx: W,
     pub(super) dvy: W,
-    pub(super) wi: W,
-    pub(super) wj: W,
+    pub(super) omega_i: W,
+    pub(super) omega_j: W,
     pub(super) im: W,
     pub(super) damp: W,
     pub(super) ft_old: W,

@@ -111,8 +111,8 @@ impl PairInput<'_> {
             avx2.load(l[3].state()),
         ];
         let [dx, dy, dvx, dvy] = transpose(motion);
-        let [wi, ri, imi, _] = transpose(own_i);
-        let [wj, rj, imj, _] = transpose(own_j);
+        let [omega_i, ri, imi, _] = transpose(own_i);
+        let [omega_j, rj, imj, _] = transpose(own_j);
         let [damp, ft_old, normal_force_old, _] = transpose(link);
         self.law4(
             avx2,
@@ -123,8 +123,8 @@ impl PairInput<'_> {
                 dy,
                 dvx,
                 dvy,
-                wi,
-                wj,
+                omega_i,
+                omega_j,
                 im: imi + imj,
                 damp,
                 ft_old,

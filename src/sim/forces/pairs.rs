@@ -52,21 +52,21 @@ pub(super) struct View<'a> {
 }
 
 impl<'a> PairInput<'a> {
-    pub(super) fn new(w: &'a World, margin: f64) -> Self {
-        let s = &w.settings;
+    pub(super) fn new(world: &'a World, margin: f64) -> Self {
+        let s = &world.settings;
         Self {
-            bodies: &w.scratch.bodies,
-            material: &w.discs.material,
-            pairs: &w.pairs,
-            one_material: w.pairs.len() == 1,
-            first: w.pairs.first(),
+            bodies: &world.scratch.bodies,
+            material: &world.discs.material,
+            pairs: &world.pairs,
+            one_material: world.pairs.len() == 1,
+            first: world.pairs.first(),
             model: s.model,
             onset: s.onset,
             dt: s.dt,
             margin,
             beta: s.damping.contact_stiffness(),
             max_overlap: s.max_overlap,
-            avx2: w.avx2,
+            avx2: world.avx2,
         }
     }
 

@@ -30,7 +30,7 @@ use crate::sim::world::World;
 
 /// The body on the other side of a polygon's contact.
 #[derive(Clone, Copy, Debug)]
-enum Other {
+enum Partner {
     Polygon(usize),
     Disc(usize),
     Wall(usize),
@@ -41,7 +41,7 @@ enum Other {
 #[derive(Clone, Copy, Debug)]
 struct Pair {
     a: usize,
-    other: Other,
+    partner: Partner,
     /// `1 / m*` of the pair (1/kg).
     inv_mass: f64,
     /// Contacts in overlap (at least 1).
@@ -108,7 +108,7 @@ impl World {
                 unslack(&mut st.points, slack, true);
                 let pair = Pair {
                     a,
-                    other: Other::Polygon(b),
+                    partner: Partner::Polygon(b),
                     inv_mass: p.inv_mass[a] + p.inv_mass[b],
                     points: 0,
                     r_eff: ra * rb / (ra + rb),
@@ -132,7 +132,7 @@ impl World {
                 unslack(&mut st.points, slack, true);
                 let pair = Pair {
                     a,
-                    other: Other::Disc(d),
+                    partner: Partner::Disc(d),
                     inv_mass: p.inv_mass[a] + self.discs.inv_mass[d],
                     points: 0,
                     r_eff: ra * r / (ra + r),
@@ -220,7 +220,7 @@ impl World {
                     .extend(wall_points[j..end].iter().map(|(_, c)| *c));
                 let pair = Pair {
                     a,
-                    other: Other::Wall(k as usize),
+                    partner: Partner::Wall(k as usize),
                     inv_mass: self.polygons.inv_mass[a],
                     points,
                     r_eff: ra,
@@ -255,10 +255,10 @@ impl World {
         }
         let n_points = pair.points.max(1);
         let a = pair.a;
-        let (kind, b, mat_b) = match pair.other {
-            Other::Polygon(q) => (PolygonPair::Polygon, q, self.polygons.material[q]),
-            Other::Disc(d) => (PolygonPair::Disc, d, self.discs.material[d]),
-            Other::Wall(k) => (PolygonPair::Wall, k, self.walls.wall_of(k).material),
+        let (kind, b, mat_b) = match pair.partner {
+            Partner::Polygon(q) => (PolygonPair::Polygon, q, self.polygons.material[q]),
+            Partner::Disc(d) => (PolygonPair::Disc, d, self.discs.material[d]),
+            Partner::Wall(k) => (PolygonPair::Wall, k, self.walls.wall_of(k).material),
         };
         let params = *self
             .pairs
@@ -274,20 +274,20 @@ impl World {
                 .or_else(|| self.vertex_handed_over(st, wall_points, kind, a, b, c.feature));
             let pa = self.polygons.pos[a];
             let va = self.polygons.pred_velocity_at(a, c.point);
-            let wa = self.polygons.pred_omega[a];
-            let (vb, wb) = match pair.other {
-                Other::Polygon(q) => (
+            let omega_a = self.polygons.pred_omega[a];
+            let (vb, omega_b) = match pair.partner {
+                Partner::Polygon(q) => (
                     self.polygons.pred_velocity_at(q, c.point),
                     self.polygons.pred_omega[q],
                 ),
-                Other::Disc(d) => {
+                Partner::Disc(d) => {
                     // The disc's side at its own surface, lever `r` along the normal, as the
                     // discs' law takes it (against a wall and another disc alike).
                     let body = &bodies[d];
                     let lever = c.normal * body.radius;
                     (body.vel + body.omega * lever.perp(), body.omega)
                 }
-                Other::Wall(k) => (self.walls.velocity_at(k, c.point, self.time), 0.0),
+                Partner::Wall(k) => (self.walls.velocity_at(k, c.point, self.time), 0.0),
             };
             let (n, dv) = (c.normal, va - vb);
             let out = law(&LawInput {
@@ -296,7 +296,7 @@ impl World {
                 overlap: c.overlap,
                 vn: dv.dot(n),
                 vt: dv.dot(n.perp()),
-                omega_rel: wa - wb,
+                omega_rel: omega_a - omega_b,
                 r_eff: pair.r_eff,
                 damp,
                 dt,
@@ -325,18 +325,18 @@ impl World {
             let p = &mut self.polygons;
             p.force[a] += f;
             p.torque[a] += cross(c.point - pa, f) + out.mr;
-            match pair.other {
-                Other::Polygon(q) => {
+            match pair.partner {
+                Partner::Polygon(q) => {
                     p.force[q] -= f;
                     p.torque[q] += -cross(c.point - p.pos[q], f) - out.mr;
                 }
-                Other::Disc(d) => {
+                Partner::Disc(d) => {
                     self.discs.force[d] -= f;
                     self.discs.torque[d] += -bodies[d].radius * out.ft_total - out.mr;
                 }
-                Other::Wall(k) => {
-                    let w = self.walls.prims()[k].wall as usize;
-                    self.wall_force[w] -= f;
+                Partner::Wall(k) => {
+                    let wall = self.walls.prims()[k].wall as usize;
+                    self.wall_force[wall] -= f;
                 }
             }
             st.fresh.push(PolygonContact {
@@ -397,6 +397,6 @@ impl World {
 }
 
 /// The wall of primitive `k`.
-fn prims_wall(w: &World, k: usize) -> u32 {
-    w.walls.prims()[k].wall
+fn prims_wall(world: &World, k: usize) -> u32 {
+    world.walls.prims()[k].wall
 }
