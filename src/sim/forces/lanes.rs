@@ -41,7 +41,7 @@ pub(super) struct Lanes {
     ti: [f64; 4],
     tj: [f64; 4],
     ft: [f64; 4],
-    fn_: [f64; 4],
+    normal_force: [f64; 4],
     /// Bit `s`: lane `s` is a lasting contact (its results hold).
     lasting: u32,
     /// Bit `s`: lane `s` overlaps more than the run allows.
@@ -144,7 +144,7 @@ impl PairInput<'_> {
         if r.lasting & (1 << s) != 0 {
             l.touching = true;
             l.ft = r.ft[s];
-            l.fn_ = r.fn_[s];
+            l.normal_force = r.normal_force[s];
             let f = PairForce {
                 f: DVec2::new(r.fx[s], r.fy[s]),
                 ti: r.ti[s],
@@ -252,12 +252,12 @@ impl PairInput<'_> {
                 dy: lane(&|s| bi[s].pos.y - bj[s].pos.y),
                 dvx: lane(&|s| bi[s].vel.x - bj[s].vel.x),
                 dvy: lane(&|s| bi[s].vel.y - bj[s].vel.y),
-                wi: lane(&|s| bi[s].omega),
-                wj: lane(&|s| bj[s].omega),
+                omega_i: lane(&|s| bi[s].omega),
+                omega_j: lane(&|s| bj[s].omega),
                 im: lane(&|s| bi[s].inv_mass + bj[s].inv_mass),
                 damp: lane(&|s| l[s].damp),
                 ft_old: lane(&|s| l[s].ft),
-                fn_old: lane(&|s| l[s].fn_),
+                normal_force_old: lane(&|s| l[s].normal_force),
             },
         )
     }
@@ -274,12 +274,12 @@ impl PairInput<'_> {
             dy,
             dvx,
             dvy,
-            wi,
-            wj,
+            omega_i,
+            omega_j,
             im,
             damp,
             ft_old,
-            fn_old,
+            normal_force_old,
         } = x;
         let p = &self.first;
         let (zero, one) = (W::splat(t, 0.0), W::splat(t, 1.0));
@@ -288,10 +288,10 @@ impl PairInput<'_> {
         let dist2 = dx * dx + dy * dy;
         let g = PairGeometry::new(t, dx, dy, dist2, radii);
         let (nx, ny, overlap) = (g.nx, g.ny, g.overlap);
-        // vn = dv.n, vt = dv.t - (wi ri + wj rj), with t = n.perp() = (-ny, nx).
+        // vn = dv.n, vt = dv.t - (omega_i ri + omega_j rj), with t = n.perp() = (-ny, nx).
         let vn = dvx * nx + dvy * ny;
-        let vt = (dvx * -ny + dvy * nx) - (wi * ri + wj * rj);
-        let base = base_rate(vn, h, im, fn_old);
+        let vt = (dvx * -ny + dvy * nx) - (omega_i * ri + omega_j * rj);
+        let base = base_rate(vn, h, im, normal_force_old);
         let kn = W::splat(t, p.kn);
         let (f, lasting) = if self.onset {
             let normal = Normal {
@@ -334,7 +334,7 @@ impl PairInput<'_> {
                         .gt(zero)
                         .select(
                             overlap + h * base,
-                            fn_old.eq(zero).select(overlap - h * base, one),
+                            normal_force_old.eq(zero).select(overlap - h * base, one),
                         )
                         .le(zero)
         } else {
@@ -348,7 +348,7 @@ impl PairInput<'_> {
             ti: (-ri * ft).lanes(),
             tj: (-rj * ft).lanes(),
             ft: ft.lanes(),
-            fn_: f.lanes(),
+            normal_force: f.lanes(),
             lasting: lasting.bits(),
             deep: deep.bits(),
             apart: apart.bits(),
@@ -389,10 +389,10 @@ pub(super) struct Inputs<W> {
     pub(super) dy: W,
     pub(super) dvx: W,
     pub(super) dvy: W,
-    pub(super) wi: W,
-    pub(super) wj: W,
+    pub(super) omega_i: W,
+    pub(super) omega_j: W,
     pub(super) im: W,
     pub(super) damp: W,
     pub(super) ft_old: W,
-    pub(super) fn_old: W,
+    pub(super) normal_force_old: W,
 }

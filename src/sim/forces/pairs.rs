@@ -52,21 +52,21 @@ pub(super) struct View<'a> {
 }
 
 impl<'a> PairInput<'a> {
-    pub(super) fn new(w: &'a World, margin: f64) -> Self {
-        let s = &w.settings;
+    pub(super) fn new(world: &'a World, margin: f64) -> Self {
+        let s = &world.settings;
         Self {
-            bodies: &w.scratch.bodies,
-            material: &w.discs.material,
-            pairs: &w.pairs,
-            one_material: w.pairs.len() == 1,
-            first: w.pairs.first(),
+            bodies: &world.scratch.bodies,
+            material: &world.discs.material,
+            pairs: &world.pairs,
+            one_material: world.pairs.len() == 1,
+            first: world.pairs.first(),
             model: s.model,
             onset: s.onset,
             dt: s.dt,
             margin,
             beta: s.damping.contact_stiffness(),
             max_overlap: s.max_overlap,
-            avx2: w.avx2,
+            avx2: world.avx2,
         }
     }
 
@@ -162,7 +162,7 @@ impl<'a> PairInput<'a> {
             mr: l.mr,
             onset: self.onset,
             inv_mass: bi.inv_mass + bj.inv_mass,
-            fn_old: l.fn_,
+            normal_force_old: l.normal_force,
             beta: if PLAIN { 0.0 } else { self.beta },
         });
         if out.frac == 0.0 {
@@ -171,8 +171,8 @@ impl<'a> PairInput<'a> {
         }
         l.touching = true;
         l.ft = out.ft;
-        l.fn_ = out.fn_;
-        let f = applied(n, out.fn_, out.ft_total);
+        l.normal_force = out.normal_force;
+        let f = applied(n, out.normal_force, out.ft_total);
         let force = if ROLL {
             l.mr = out.mr;
             PairForce {
