@@ -234,12 +234,12 @@ fn segment_by_drag_then_undo_and_redo() {
         rect.center() + vec2(-120.0, 20.0),
         rect.center() + vec2(130.0, -40.0),
     );
-    let before = h.state().doc.clone();
+    let before = h.state().scene().clone();
     drag(&mut h, a, b);
     assert_eq!(h.state().canvas_rect, rect, "the canvas did not move");
     let (wa, wb) = (world(&h, a), world(&h, b));
     let tol = tiny(&h);
-    let walls = &h.state().doc.walls;
+    let walls = &h.state().scene().walls;
     assert_eq!(walls.len(), before.walls.len() + 1, "the drag adds a wall");
     let added = walls.last().expect("a wall").clone();
     assert_eq!(added.kind(), WallKind::Segment);
@@ -255,26 +255,30 @@ fn segment_by_drag_then_undo_and_redo() {
         tol,
         "the segment ends at the release",
     );
-    assert!(h.state().dirty);
+    assert!(h.state().document().dirty());
 
     undo_key(&mut h);
-    assert_eq!(h.state().doc, before, "Ctrl+Z removes the segment");
+    assert_eq!(*h.state().scene(), before, "Ctrl+Z removes the segment");
     redo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls.len(),
+        h.state().scene().walls.len(),
         before.walls.len() + 1,
         "Ctrl+Shift+Z brings the segment back"
     );
-    assert_eq!(h.state().doc.walls.last(), Some(&added));
+    assert_eq!(h.state().scene().walls.last(), Some(&added));
     // And the same through the Edit menu.
     click(&mut h, "Edit");
     h.step(); // a menu shows from its second frame
     click(&mut h, "Undo add segment");
-    assert_eq!(h.state().doc, before, "Edit > Undo removes the segment");
+    assert_eq!(
+        *h.state().scene(),
+        before,
+        "Edit > Undo removes the segment"
+    );
     click(&mut h, "Edit");
     h.step();
     click(&mut h, "Redo add segment");
-    assert_eq!(h.state().doc.walls.last(), Some(&added), "Edit > Redo");
+    assert_eq!(h.state().scene().walls.last(), Some(&added), "Edit > Redo");
 }
 
 #[test]
@@ -291,7 +295,7 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
         c + vec2(50.0, -70.0),
         c + vec2(150.0, -100.0),
     ];
-    let before = h.state().doc.clone();
+    let before = h.state().scene().clone();
     for p in screen {
         click_at(&mut h, p);
     }
@@ -300,13 +304,13 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
         4,
         "four control points clicked"
     );
-    assert_eq!(h.state().doc, before, "no wall before Enter");
+    assert_eq!(*h.state().scene(), before, "no wall before Enter");
     h.key_press(Key::Enter);
     h.step();
     assert_eq!(h.state().canvas_rect, rect, "the canvas did not move");
     let tol = tiny(&h);
     let expected: Vec<DVec2> = screen.iter().map(|p| world(&h, *p)).collect();
-    let walls = &h.state().doc.walls;
+    let walls = &h.state().scene().walls;
     assert_eq!(walls.len(), before.walls.len() + 1, "Enter adds the spline");
     let spline = walls.last().expect("a wall").clone();
     let index = walls.len() - 1;
@@ -323,10 +327,10 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     );
 
     undo_key(&mut h);
-    assert_eq!(h.state().doc, before, "Ctrl+Z removes the spline");
+    assert_eq!(*h.state().scene(), before, "Ctrl+Z removes the spline");
     redo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls.get(index),
+        h.state().scene().walls.get(index),
         Some(&spline),
         "Ctrl+Shift+Z brings the spline back"
     );
@@ -343,7 +347,7 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     );
     let to = c + vec2(-80.0, -30.0);
     drag(&mut h, screen[1], to);
-    let moved = h.state().doc.walls[index]
+    let moved = h.state().scene().walls[index]
         .shape
         .points()
         .cloned()
@@ -361,7 +365,7 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     assert!(h.state_mut().document_problem().is_none());
     undo_key(&mut h);
     assert_eq!(
-        h.state().doc.walls[index].shape.points(),
+        h.state().scene().walls[index].shape.points(),
         Some(&pts),
         "Ctrl+Z puts the control point back"
     );
@@ -379,14 +383,14 @@ fn fill_adds_the_lattice_of_the_rectangle() {
         rect.center() + vec2(60.0, -20.0),
         rect.center() + vec2(-100.0, -100.0),
     );
-    let before = h.state().doc.discs.len();
+    let before = h.state().scene().discs.len();
     drag(&mut h, a, b);
     assert_eq!(h.state().canvas_rect, rect, "the canvas did not move");
     let (wa, wb) = (world(&h, a), world(&h, b));
     let (lo, hi) = (wa.min(wb), wa.max(wb));
     let expected = fill_discs(&h.state().tools, lo, hi);
     assert!(!expected.is_empty(), "the rectangle holds a lattice");
-    let discs = &h.state().doc.discs;
+    let discs = &h.state().scene().discs;
     assert_eq!(
         discs.len() - before,
         expected.len(),
@@ -408,7 +412,11 @@ fn fill_adds_the_lattice_of_the_rectangle() {
     h.step();
     assert_eq!(h.state().drawn.discs, 31 + expected.len());
     undo_key(&mut h);
-    assert_eq!(h.state().doc.discs.len(), before, "Ctrl+Z removes the fill");
+    assert_eq!(
+        h.state().scene().discs.len(),
+        before,
+        "Ctrl+Z removes the fill"
+    );
 }
 
 /// Counts of one overlay in what was painted.
@@ -512,7 +520,7 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
     std::fs::write(&bad_scene, scene.to_json()).unwrap();
 
     let mut h = harness(small_scene());
-    let before = h.state().doc.clone();
+    let before = h.state().scene().clone();
     open_typed(&mut h, &bad_json.display().to_string());
     let messages = h.state().messages.clone();
     assert_eq!(messages.len(), 1, "one message: {messages:?}");
@@ -521,8 +529,8 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
         "the message names the file and the line: {}",
         messages[0]
     );
-    assert_eq!(h.state().doc, before, "the document is intact");
-    assert_eq!(h.state().path, None);
+    assert_eq!(*h.state().scene(), before, "the document is intact");
+    assert_eq!(h.state().document().path(), None);
     // A new window shows from its second frame.
     h.step();
     assert!(
@@ -537,9 +545,9 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
     click(&mut h, "Disc");
     let p = h.state().canvas_rect.center() + vec2(0.0, -60.0);
     click_at(&mut h, p);
-    assert_eq!(h.state().doc.discs.len(), before.discs.len() + 1);
-    assert!(h.state().dirty);
-    let edited = h.state().doc.clone();
+    assert_eq!(h.state().scene().discs.len(), before.discs.len() + 1);
+    assert!(h.state().document().dirty());
+    let edited = h.state().scene().clone();
     open_typed(&mut h, &bad_scene.display().to_string());
     assert!(h.state().pending.is_some(), "the unsaved-changes prompt");
     h.step();
@@ -552,8 +560,8 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
         "the message names the file and the problem: {}",
         messages[0]
     );
-    assert_eq!(h.state().doc, edited, "the edited document is intact");
-    assert!(h.state().dirty, "and still unsaved");
+    assert_eq!(*h.state().scene(), edited, "the edited document is intact");
+    assert!(h.state().document().dirty(), "and still unsaved");
 }
 
 /// The runner is held inside a command (on its thread) until the test lets it go: frames
@@ -599,7 +607,7 @@ fn frames_never_wait_on_a_held_runner() {
 fn a_runner_panic_is_reported_and_play_works_again() {
     let _serial = serial();
     let mut h = harness(small_scene());
-    let before = h.state().doc.clone();
+    let before = h.state().scene().clone();
     click(&mut h, "Play");
     assert!(
         wait_until(&mut h, Duration::from_secs(5), |a| time(a) > 0.0),
@@ -620,7 +628,7 @@ fn a_runner_panic_is_reported_and_play_works_again() {
         !h.state().loaded && !h.state().playing(),
         "the run is dropped"
     );
-    assert_eq!(h.state().doc, before, "the document is intact");
+    assert_eq!(*h.state().scene(), before, "the document is intact");
     h.step();
     click(&mut h, "Dismiss");
     assert!(h.state().messages.is_empty());
@@ -643,7 +651,7 @@ fn probes_placed_with_the_tool_record_during_the_run() {
     let (a, b) = (Pos2::new(500.0, 500.0), Pos2::new(800.0, 500.0));
     let (wa, wb) = (world(&h, a), world(&h, b));
     drag(&mut h, a, b);
-    match h.state().doc.probes.as_slice() {
+    match h.state().scene().probes.as_slice() {
         [sand::scene::probes::ProbeSpec::Depth { from, to, .. }] => {
             assert_near(*from, wa, tiny(&h), "depth probe start");
             assert_near(*to, wb, tiny(&h), "depth probe end");
@@ -654,9 +662,9 @@ fn probes_placed_with_the_tool_record_during_the_run() {
     h.state_mut().edit("add probe", |s| {
         s.probes.push(sand::scene::probes::ProbeSpec::Energy)
     });
-    assert_eq!(h.state().doc.probes.len(), 2);
-    h.state_mut().doc.settings.probe_every = 10;
-    h.state_mut().revision += 1;
+    assert_eq!(h.state().scene().probes.len(), 2);
+    h.state_mut()
+        .change_document_untracked(|d| d.settings.probe_every = 10);
     run_until(&mut h, 0.02);
     let rec = h.state().runner.probes().lock().unwrap().clone();
     assert_eq!(rec.probes.len(), 2);
@@ -716,7 +724,7 @@ fn a_diverged_run_is_reported() {
         h.state().messages
     );
     assert!(!h.state().playing());
-    assert_eq!(h.state().doc.discs.len(), small_scene().discs.len());
+    assert_eq!(h.state().scene().discs.len(), small_scene().discs.len());
 }
 
 /// Types `line` into the console's input and presses Enter.
@@ -738,16 +746,16 @@ fn console_lines_edit_the_scene() {
     let mut h = harness(small_scene());
     click(&mut h, "console");
     h.step();
-    let before = h.state().doc.discs.len();
+    let before = h.state().scene().discs.len();
     console_line(
         &mut h,
         "sand.lattice{kind=\"regular\", n=4, m=2, x0=0.02, y0=0.05, rmin=0.002, rmax=0.002, material=\"sand\"}",
     );
     assert!(
-        wait_until(&mut h, Duration::from_secs(10), |a| a.doc.discs.len()
+        wait_until(&mut h, Duration::from_secs(10), |a| a.scene().discs.len()
             == before + 8),
         "8 discs added: {} (console: {:?})",
-        h.state().doc.discs.len(),
+        h.state().scene().discs.len(),
         h.state().console.lines
     );
     // The console's input has the keyboard (Ctrl+Z would undo its text): undo from the menu.
@@ -755,7 +763,7 @@ fn console_lines_edit_the_scene() {
     h.step();
     click(&mut h, "Undo script");
     assert_eq!(
-        h.state().doc.discs.len(),
+        h.state().scene().discs.len(),
         before,
         "undo removes the script's discs"
     );
@@ -772,7 +780,7 @@ fn console_lines_edit_the_scene() {
     );
     console_line(&mut h, "end");
     assert!(
-        wait_until(&mut h, Duration::from_secs(10), |a| a.doc.discs.len()
+        wait_until(&mut h, Duration::from_secs(10), |a| a.scene().discs.len()
             == before + 3),
         "3 discs from the loop: {:?}",
         h.state().console.lines
@@ -793,7 +801,7 @@ fn console_lines_edit_the_scene() {
         h.state().console.lines
     );
     assert_eq!(
-        h.state().doc.discs.len(),
+        h.state().scene().discs.len(),
         before + 3,
         "a failed chunk changes nothing"
     );
@@ -817,7 +825,7 @@ fn example_script_runs_from_the_console() {
     host.set_scene(small_scene());
     host.run_chunk("lattice.lua", &code).unwrap();
     assert_eq!(
-        h.state().doc,
+        *h.state().scene(),
         host.scene(),
         "console: {:?}",
         h.state().console.lines
@@ -894,7 +902,7 @@ fn new_document_forgets_the_old_scenes_layers_tracking_and_reference() {
     click(&mut h, "Fill");
     let c = h.state().canvas_rect.center();
     drag(&mut h, c + vec2(-80.0, 40.0), c + vec2(80.0, -40.0));
-    assert!(!h.state().doc.discs.is_empty());
+    assert!(!h.state().scene().discs.is_empty());
     h.step();
     assert!(h.state().layers.is_empty() && h.state().tracked.is_none());
 }
@@ -1040,7 +1048,7 @@ fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
     click(&mut h, "Disc");
     let at = screen(&h, DVec2::new(0.015, 0.09));
     click_at(&mut h, at);
-    let doc = h.state().doc.clone();
+    let doc = h.state().scene().clone();
     assert_eq!(
         doc.discs.len(),
         s.pos.len() + 1,
@@ -1159,11 +1167,11 @@ fn a_shipped_example_is_never_overwritten() {
     let bytes = std::fs::read(&example).unwrap();
     let mut h = harness(small_scene());
     open_typed(&mut h, &example.display().to_string());
-    assert_eq!(h.state().path.as_deref(), Some(example.as_path()));
+    assert_eq!(h.state().document().path(), Some(example.as_path()));
     click(&mut h, "Disc");
     let at = h.state().canvas_rect.center() + vec2(0.0, -200.0);
     click_at(&mut h, at);
-    assert!(h.state().dirty);
+    assert!(h.state().document().dirty());
     // Ctrl+S, with the example's path still typed: refused.
     h.key_press_modifiers(Modifiers::COMMAND, Key::S);
     h.step();
@@ -1180,7 +1188,7 @@ fn a_shipped_example_is_never_overwritten() {
         "{:?}",
         h.state().messages
     );
-    assert!(h.state().dirty);
+    assert!(h.state().document().dirty());
     h.step();
     let status = format!(
         "{} * (a shipped example: Save writes a new file)",
@@ -1388,7 +1396,7 @@ fn snapping_catches_a_wall_corner_unless_alt_is_held() {
     let near = corner + vec2(3.0, -2.0);
     let far = h.state().canvas_rect.center() + vec2(-100.0, -150.0);
     drag(&mut h, near, far);
-    let w = h.state().doc.walls.last().unwrap().clone();
+    let w = h.state().scene().walls.last().unwrap().clone();
     assert_eq!(
         ends(&w).map(|e| e.0),
         Some(DVec2::new(0.1, 0.0)),
@@ -1405,7 +1413,7 @@ fn snapping_catches_a_wall_corner_unless_alt_is_held() {
     drag(&mut h, near, far);
     h.event(Event::ModifiersChanged(Modifiers::NONE));
     h.step();
-    let w = h.state().doc.walls.last().unwrap().clone();
+    let w = h.state().scene().walls.last().unwrap().clone();
     assert_near(
         ends(&w).unwrap().0,
         world(&h, near),
@@ -1423,15 +1431,15 @@ fn the_measure_tool_places_a_measurement_circle() {
     let c = screen(&h, DVec2::new(0.05, 0.01));
     let edge = screen(&h, DVec2::new(0.07, 0.01));
     drag(&mut h, c, edge);
-    match h.state().doc.probes.as_slice() {
+    match h.state().scene().probes.as_slice() {
         [ProbeSpec::Circle { center, radius }] => {
             assert_near(*center, world(&h, c), tiny(&h), "centre");
             assert!((radius - world(&h, c).distance(world(&h, edge))).abs() < tiny(&h));
         }
         other => panic!("one circle expected: {other:?}"),
     }
-    h.state_mut().doc.settings.probe_every = 10;
-    h.state_mut().revision += 1;
+    h.state_mut()
+        .change_document_untracked(|d| d.settings.probe_every = 10);
     run_to(&mut h, 0.05);
     let rec = h.state().runner.probes().lock().unwrap().clone();
     let last = rec.samples[0].last().unwrap();
@@ -1472,7 +1480,7 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     h.step();
     h.step();
     assert_eq!(
-        ends(&h.state().doc.walls[1]).map(|e| e.0),
+        ends(&h.state().scene().walls[1]).map(|e| e.0),
         Some(DVec2::new(0.0234, 0.07)),
         "a.x typed"
     );
@@ -1481,19 +1489,19 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     h.step();
     h.step();
     assert_eq!(
-        ends(&h.state().doc.walls[1]).map(|e| e.1),
+        ends(&h.state().scene().walls[1]).map(|e| e.1),
         Some(DVec2::new(0.09, 0.07)),
         "b.x typed"
     );
     undo_key(&mut h);
     assert_eq!(
-        ends(&h.state().doc.walls[1]).map(|e| e.1),
+        ends(&h.state().scene().walls[1]).map(|e| e.1),
         Some(DVec2::new(0.0877, 0.07)),
         "undone"
     );
     undo_key(&mut h);
     assert_eq!(
-        ends(&h.state().doc.walls[1]).map(|e| e.0),
+        ends(&h.state().scene().walls[1]).map(|e| e.0),
         Some(DVec2::new(0.0123, 0.07)),
         "undone"
     );
@@ -1511,16 +1519,21 @@ fn dragging_an_inspector_value_is_one_undo_step() {
         panic!("the disc is selected: {:?}", h.state().selection);
     };
     h.step();
-    let x0 = h.state().doc.discs[i].pos.x;
+    let x0 = h.state().scene().discs[i].pos.x;
     let field = h.get_by(|n| n.numeric_value() == Some(x0)).rect().center();
-    let undo_before = h.state().history.next_undo().map(str::to_string);
+    let undo_before = h
+        .state()
+        .document()
+        .history()
+        .next_undo()
+        .map(str::to_string);
     h.hover_at(field);
     button(&mut h, field, true);
     let mut seen = Vec::new();
     for k in 1..=6 {
         h.hover_at(field + vec2(12.0 * k as f32, 0.0));
         h.step();
-        seen.push(h.state().doc.discs[i].pos.x);
+        seen.push(h.state().scene().discs[i].pos.x);
     }
     button(&mut h, field + vec2(72.0, 0.0), false);
     h.step();
@@ -1529,12 +1542,23 @@ fn dragging_an_inspector_value_is_one_undo_step() {
         seen.len() >= 3 && seen.iter().all(|&x| x > x0),
         "the drag moved the disc on several frames: {x0} then {seen:?}"
     );
-    assert_eq!(h.state().history.next_undo(), Some("edit disc"));
+    assert_eq!(
+        h.state().document().history().next_undo(),
+        Some("edit disc")
+    );
     // One undo takes the whole drag back; the step before it is what it was before.
     undo_key(&mut h);
-    assert_eq!(h.state().doc.discs[i].pos.x, x0, "one undo undoes the drag");
     assert_eq!(
-        h.state().history.next_undo().map(str::to_string),
+        h.state().scene().discs[i].pos.x,
+        x0,
+        "one undo undoes the drag"
+    );
+    assert_eq!(
+        h.state()
+            .document()
+            .history()
+            .next_undo()
+            .map(str::to_string),
         undo_before,
         "and only the drag"
     );
@@ -1544,10 +1568,10 @@ fn dragging_an_inspector_value_is_one_undo_step() {
     let field = h.get_by(|n| n.numeric_value() == Some(x0)).rect().center();
     drag(&mut h, field, field + vec2(30.0, 0.0));
     h.step();
-    let x1 = h.state().doc.discs[i].pos.x;
+    let x1 = h.state().scene().discs[i].pos.x;
     assert!(x1 > x0, "the second drag moved it: {x1}");
     undo_key(&mut h);
-    assert_eq!(h.state().doc.discs[i].pos.x, x0);
+    assert_eq!(h.state().scene().discs[i].pos.x, x0);
 }
 
 /// Issue 16: taking the run's state for an edit does not block the UI. With the runner held
@@ -1574,7 +1598,7 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
         .recv_timeout(Duration::from_secs(30))
         .expect("the runner takes the command");
     let discs = h.state().snapshot.as_ref().unwrap().pos.len();
-    let before = h.state().doc.clone();
+    let before = h.state().scene().clone();
     // The toolbar's tools are off while the run plays (and the UI cannot know yet that the
     // held runner will pause): take the tool as its button would.
     h.state_mut().tool = Tool::Disc;
@@ -1588,7 +1612,7 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
         "the edit waits for the state"
     );
     assert_eq!(
-        h.state().doc,
+        *h.state().scene(),
         before,
         "and is not made on the scene at t = 0"
     );
@@ -1599,7 +1623,7 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
         wait_until(&mut h, Duration::from_secs(30), |a| !a.waiting_for_state()),
         "the state comes once the runner is free"
     );
-    let doc = &h.state().doc;
+    let doc = h.state().scene();
     let st = doc.state.as_ref().expect("the document is the run's state");
     assert!(st.time > 0.01, "at the time the run paused: {}", st.time);
     assert_eq!(doc.discs.len(), discs + 1, "with the disc added");
@@ -1632,5 +1656,5 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
 
 /// The time of the document's saved state (0 without one).
 fn st_time(a: &SandApp) -> f64 {
-    a.doc.state.as_ref().map_or(0.0, |s| s.time)
+    a.scene().state.as_ref().map_or(0.0, |s| s.time)
 }

@@ -165,7 +165,7 @@ impl SandApp {
         if w.jobs
             .send(Job {
                 code,
-                scene: self.doc.clone(),
+                scene: self.doc.scene().clone(),
             })
             .is_ok()
         {
@@ -220,7 +220,7 @@ impl SandApp {
         }
         match reply.result {
             Ok(scene) => {
-                if scene != self.doc {
+                if scene != *self.doc.scene() {
                     self.edit("script", move |s| *s = scene);
                 }
             }

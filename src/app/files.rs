@@ -54,7 +54,7 @@ impl SandApp {
 
     /// Asks before `action` discards unsaved edits; does it at once otherwise.
     pub fn request(&mut self, action: Pending) {
-        if self.dirty {
+        if self.doc.dirty() {
             self.pending = Some(action);
         } else {
             self.perform(action);
@@ -77,8 +77,8 @@ impl SandApp {
     /// loaded, the run's present state, which reopens and continues.
     /// A shipped example is never overwritten: Save asks for a new file, as Save As does.
     pub fn save(&mut self, save_as: bool) {
-        let path = match (&self.path, save_as) {
-            (Some(p), false) if !is_shipped(p) => Some(p.clone()),
+        let path = match (self.doc.path(), save_as) {
+            (Some(p), false) if !is_shipped(p) => Some(p.to_path_buf()),
             _ => self.ask_save_path(),
         };
         if let Some(p) = path {
@@ -102,11 +102,10 @@ impl SandApp {
             self.saving = Some((rx, path));
             return;
         }
-        match self.doc.save(&path) {
+        match self.doc.scene().save(&path) {
             Ok(()) => {
                 self.notice = Some(format!("saved {}", path.display()));
-                self.path = Some(path);
-                self.dirty = false;
+                self.doc.saved_as(path);
             }
             Err(e) => self.report(format!("saving failed: {e}")),
         }
@@ -199,7 +198,7 @@ impl SandApp {
                 }
             });
             ui.menu_button("Edit", |ui| {
-                let undo = self.history.next_undo().map(|w| format!("Undo {w}"));
+                let undo = self.doc.history().next_undo().map(|w| format!("Undo {w}"));
                 if ui
                     .add_enabled(
                         undo.is_some(),
@@ -209,7 +208,7 @@ impl SandApp {
                 {
                     self.undo();
                 }
-                let redo = self.history.next_redo().map(|w| format!("Redo {w}"));
+                let redo = self.doc.history().next_redo().map(|w| format!("Redo {w}"));
                 if ui
                     .add_enabled(
                         redo.is_some(),
@@ -264,7 +263,7 @@ impl SandApp {
             Some(0) => {
                 self.save(false);
                 self.pending = None;
-                if !self.dirty {
+                if !self.doc.dirty() {
                     self.perform(action);
                 }
             }

@@ -155,8 +155,8 @@ impl SandApp {
     fn selection_panel(&mut self, ui: &mut Ui) {
         let editing = !self.loaded;
         match self.selection {
-            Selection::Disc(i) if i < self.doc.discs.len() => {
-                let mut d = self.doc.discs[i].clone();
+            Selection::Disc(i) if i < self.doc.scene().discs.len() => {
+                let mut d = self.doc.scene().discs[i].clone();
                 ui.label(format!("disc {i}"));
                 let mut changed = false;
                 changed |= number(ui, "x (m)", &mut d.pos.x, 1e-4);
@@ -173,8 +173,8 @@ impl SandApp {
                     self.delete_selection();
                 }
             }
-            Selection::Wall(w) if w < self.doc.walls.len() => {
-                let mut spec = self.doc.walls[w].clone();
+            Selection::Wall(w) if w < self.doc.scene().walls.len() => {
+                let mut spec = self.doc.scene().walls[w].clone();
                 ui.label(format!(
                     "wall {w}: {}",
                     format!("{:?}", spec.kind()).to_lowercase()
@@ -232,7 +232,7 @@ impl SandApp {
         egui::ComboBox::from_id_salt(id)
             .selected_text(material.as_str())
             .show_ui(ui, |ui| {
-                for name in self.doc.materials.keys() {
+                for name in self.doc.scene().materials.keys() {
                     changed |= ui
                         .selectable_value(material, name.clone(), name.as_str())
                         .changed();
@@ -303,9 +303,9 @@ impl SandApp {
     }
 
     fn materials_panel(&mut self, ui: &mut Ui) {
-        let names: Vec<String> = self.doc.materials.keys().cloned().collect();
+        let names: Vec<String> = self.doc.scene().materials.keys().cloned().collect();
         for name in names {
-            let mut m = self.doc.materials[&name].clone();
+            let mut m = self.doc.scene().materials[&name].clone();
             let mut changed = false;
             egui::CollapsingHeader::new(&name).show(ui, |ui| {
                 changed |= number(ui, "density", &mut m.density, 10.0);
@@ -324,7 +324,7 @@ impl SandApp {
         if !self.loaded && ui.button("Add material").clicked() {
             let name = (1..)
                 .map(|k| format!("material{k}"))
-                .find(|n| !self.doc.materials.contains_key(n))
+                .find(|n| !self.doc.scene().materials.contains_key(n))
                 .expect("a free name");
             self.edit("add material", move |s| {
                 s.materials.insert(name, MaterialSpec::sand());
@@ -336,7 +336,7 @@ impl SandApp {
         use crate::scene::probes::ProbeSpec;
         let mut remove = None;
         let mut edited = None;
-        for (k, p) in self.doc.probes.iter().enumerate() {
+        for (k, p) in self.doc.scene().probes.iter().enumerate() {
             ui.horizontal(|ui| {
                 ui.label(format!("{k}: {}", p.name()));
                 if !self.loaded && ui.small_button("x").clicked() {
@@ -407,7 +407,7 @@ impl SandApp {
         if let Some(p) = add {
             self.edit("add probe", move |s| s.probes.push(p));
         }
-        let mut every = self.doc.settings.probe_every;
+        let mut every = self.doc.scene().settings.probe_every;
         ui.horizontal(|ui| {
             ui.label("sample every");
             if ui
@@ -426,8 +426,8 @@ impl SandApp {
     }
 
     fn settings_panel(&mut self, ui: &mut Ui) {
-        let mut s = self.doc.settings.clone();
-        let mut g = self.doc.gravity;
+        let mut s = self.doc.scene().settings.clone();
+        let mut g = self.doc.scene().gravity;
         let mut changed = false;
         changed |= number(ui, "dt safety (of critical)", &mut s.dt_safety, 0.005);
         s.dt_safety = s.dt_safety.clamp(1e-4, 1.0);

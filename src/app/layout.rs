@@ -191,12 +191,12 @@ impl SandApp {
             } else {
                 "editing"
             });
-            if let Some(p) = &self.path {
+            if let Some(p) = self.doc.path() {
                 ui.separator();
                 ui.label(format!(
                     "{}{}{}",
                     p.display(),
-                    if self.dirty { " *" } else { "" },
+                    if self.doc.dirty() { " *" } else { "" },
                     if super::files::is_shipped(p) {
                         " (a shipped example: Save writes a new file)"
                     } else {
@@ -260,7 +260,13 @@ impl SandApp {
                 selected_disc,
                 selected_prims: &selected_prims,
                 layer_band: self.layer_band,
-                materials: &self.doc.materials.keys().cloned().collect::<Vec<_>>(),
+                materials: &self
+                    .doc
+                    .scene()
+                    .materials
+                    .keys()
+                    .cloned()
+                    .collect::<Vec<_>>(),
             },
             &mut self.paint_cache,
         );
@@ -314,7 +320,7 @@ impl SandApp {
     /// What Reset goes back to, and its tooltip: the document, which is the scene at t = 0
     /// or, after an edit while paused, the edited state at the time it was paused.
     pub fn reset_target(&self) -> (String, String) {
-        match self.doc.state.as_ref().filter(|s| s.time > 0.0) {
+        match self.doc.scene().state.as_ref().filter(|s| s.time > 0.0) {
             Some(st) => (
                 format!("Reset to t = {:.4} s", st.time),
                 format!(

@@ -9,6 +9,7 @@
 pub mod canvas;
 pub mod console;
 mod diagnose;
+pub mod document;
 mod files;
 pub mod history;
 mod inspector;
@@ -24,7 +25,7 @@ pub mod view;
 use crate::scene::{Scene, build};
 use crate::sim::DVec2;
 use canvas::{ColourMode, Drawn, Overlays};
-use history::History;
+use document::Document;
 use runner::{Command, Runner, Snapshot};
 use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
@@ -168,16 +169,8 @@ pub enum Pending {
 
 /// The application.
 pub struct SandApp {
-    /// The document.
-    pub doc: Scene,
-    /// Its file, once saved or opened.
-    pub path: Option<PathBuf>,
-    /// Edited since the last save.
-    pub dirty: bool,
-    /// Undo and redo.
-    pub history: History,
-    /// Bumped by every change of `doc`.
-    pub revision: u64,
+    /// The document: its scene, file, undo history and revision.
+    pub(crate) doc: Document,
     preview: Option<Preview>,
     preview_worker: Option<PreviewWorker>,
     /// The runner thread.
@@ -273,11 +266,7 @@ impl SandApp {
             }
         });
         Self {
-            doc: scene,
-            path: None,
-            dirty: false,
-            history: History::default(),
-            revision: 0,
+            doc: Document::new(scene),
             preview: None,
             preview_worker: None,
             runner,
@@ -329,6 +318,22 @@ impl SandApp {
         Self::new(Scene::from_json(DEFAULT_SCENE).expect("the default scene parses"))
     }
 
+    /// The document's scene.
+    pub fn scene(&self) -> &Scene {
+        self.doc.scene()
+    }
+
+    /// The document: its scene, file, undo history and revision.
+    pub fn document(&self) -> &Document {
+        &self.doc
+    }
+
+    /// Changes the document's scene outside the undo history (see
+    /// [`Document::change_untracked`]): for the tests, which set up a scene's state directly.
+    pub fn change_document_untracked(&mut self, f: impl FnOnce(&mut Scene)) {
+        self.doc.change_untracked(f);
+    }
+
     /// Reports a problem to the user.
     pub fn report(&mut self, message: impl Into<String>) {
         self.messages.push(message.into());
@@ -338,12 +343,8 @@ impl SandApp {
     /// Everything tied to the old document's discs goes with it: the layers, the tracked disc,
     /// the displacements' reference, the recorded series and probes, the selection.
     pub fn replace_document(&mut self, scene: Scene, path: Option<PathBuf>) {
-        self.doc = scene;
-        self.path = path;
-        self.dirty = false;
-        self.history.clear();
+        self.doc.replace(scene, path);
         self.unload();
-        self.revision += 1;
         self.selection = Selection::None;
         self.tools.cancel();
         self.fitted = false;
@@ -383,35 +384,24 @@ impl SandApp {
             self.when_detached(move |app| app.edit(&what, f));
             return;
         }
-        let before = self.doc.clone();
-        f(&mut self.doc);
-        history::keep_history(&before, &mut self.doc);
-        self.history.record(what, before);
-        self.revision += 1;
-        self.dirty = true;
+        self.doc.edit(what, f);
     }
 
     /// Changes the document again within the undo step of the last edit (a drag that goes
     /// on): the step's scene before stays the one before the first change.
     pub fn edit_again(&mut self, f: impl FnOnce(&mut Scene) + 'static) {
-        if self.loaded || self.history.last_before().is_none() {
+        if self.loaded {
             return self.edit("edit", f);
         }
-        f(&mut self.doc);
-        if let Some(before) = self.history.last_before() {
-            history::keep_history(before, &mut self.doc);
+        if let Err(f) = self.doc.edit_again(f) {
+            self.edit("edit", f);
         }
-        self.revision += 1;
-        self.dirty = true;
     }
 
     /// After a drag that changed the document live (a moved disc, wall or control point),
     /// drops the contact history of what it moved (see [`SandApp::edit`]).
     pub fn end_live_edit(&mut self) {
-        if let Some(before) = self.history.last_before().cloned() {
-            history::keep_history(&before, &mut self.doc);
-            self.revision += 1;
-        }
+        self.doc.end_live_edit();
     }
 
     /// If a run is loaded, makes its present state the document, undoably, and drops the run;
@@ -442,8 +432,7 @@ impl SandApp {
             d.force = None;
             d.torque = None;
         }
-        let before = std::mem::replace(&mut self.doc, state);
-        self.history.record("run state", before);
+        self.doc.take_run_state(state);
         self.loaded = false;
         self.snapshot = None;
         // What waits for the state is done by the caller ([`SandApp::poll_capture`]).
@@ -525,22 +514,16 @@ impl SandApp {
 
     /// Undoes the last edit.
     pub fn undo(&mut self) {
-        if let Some(s) = self.history.undo(&self.doc) {
+        if self.doc.undo() {
             self.unload();
-            self.doc = s;
-            self.revision += 1;
-            self.dirty = true;
             self.selection = Selection::None;
         }
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) {
-        if let Some(s) = self.history.redo(&self.doc) {
+        if self.doc.redo() {
             self.unload();
-            self.doc = s;
-            self.revision += 1;
-            self.dirty = true;
             self.selection = Selection::None;
         }
     }
@@ -555,14 +538,16 @@ impl SandApp {
         let built = self
             .preview
             .as_ref()
-            .filter(|p| p.revision == self.revision)
+            .filter(|p| p.revision == self.doc.revision())
             .and_then(|p| p.world.clone())
-            .map_or_else(|| build(&self.doc), Ok);
+            .map_or_else(|| build(self.doc.scene()), Ok);
         match built {
             Ok(world) => {
                 self.runner.send(Command::SetInterval(self.interval));
-                self.runner
-                    .send(Command::Load(Box::new(world), Box::new(self.doc.clone())));
+                self.runner.send(Command::Load(
+                    Box::new(world),
+                    Box::new(self.doc.scene().clone()),
+                ));
                 self.loaded = true;
                 self.series = Series::default();
                 self.last_series_step = None;
@@ -570,7 +555,7 @@ impl SandApp {
                 true
             }
             Err(e) => {
-                let why = diagnose::explain(&self.doc, &e);
+                let why = diagnose::explain(self.doc.scene(), &e);
                 self.report(format!("the scene cannot run: {why}"));
                 false
             }
@@ -625,7 +610,7 @@ impl SandApp {
 
     fn preview(&mut self) -> &Preview {
         let current = |p: &Option<Preview>, r: u64| p.as_ref().is_some_and(|p| p.revision == r);
-        if !current(&self.preview, self.revision)
+        if !current(&self.preview, self.doc.revision())
             && let Some(w) = &self.preview_worker
         {
             for p in w.done.try_iter() {
@@ -635,20 +620,24 @@ impl SandApp {
                 }
             }
         }
-        if !current(&self.preview, self.revision) {
-            if self.preview_worker.is_none() && disc_estimate(&self.doc) >= PREVIEW_AT_ONCE {
+        if !current(&self.preview, self.doc.revision()) {
+            if self.preview_worker.is_none() && disc_estimate(self.doc.scene()) >= PREVIEW_AT_ONCE {
                 self.preview_worker = PreviewWorker::start(self.repaint.clone());
             }
             match &mut self.preview_worker {
-                Some(w) if disc_estimate(&self.doc) >= PREVIEW_AT_ONCE => {
-                    if w.asked != Some(self.revision)
-                        && w.jobs.send((self.doc.clone(), self.revision)).is_ok()
+                Some(w) if disc_estimate(self.doc.scene()) >= PREVIEW_AT_ONCE => {
+                    if w.asked != Some(self.doc.revision())
+                        && w.jobs
+                            .send((self.doc.scene().clone(), self.doc.revision()))
+                            .is_ok()
                     {
-                        w.asked = Some(self.revision);
+                        w.asked = Some(self.doc.revision());
                     }
                     self.preview.get_or_insert_with(Preview::waiting);
                 }
-                _ => self.preview = Some(layout::make_preview(&self.doc, self.revision)),
+                _ => {
+                    self.preview = Some(layout::make_preview(self.doc.scene(), self.doc.revision()))
+                }
             }
         }
         self.preview.as_ref().expect("just made")

@@ -225,10 +225,12 @@ impl SandApp {
                     r.probes.len(),
                     r.times.len()
                 )),
-                None if self.doc.probes.is_empty() => ui.label("no probes (inspector: Probes)"),
+                None if self.doc.scene().probes.is_empty() => {
+                    ui.label("no probes (inspector: Probes)")
+                }
                 None => ui.label(format!(
                     "{} probes: they record once the run starts",
-                    self.doc.probes.len()
+                    self.doc.scene().probes.len()
                 )),
             };
             if self.tracked.is_none() {
@@ -297,6 +299,7 @@ impl SandApp {
         };
         let names: Vec<String> = self
             .doc
+            .scene()
             .probes
             .iter()
             .map(|p| p.name().to_string())

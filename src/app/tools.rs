@@ -240,9 +240,15 @@ impl SandApp {
     /// The tools' material: the one chosen, or the document's first when it has no such
     /// material (a new document, a material removed).
     pub fn material_for_tools(&mut self) -> String {
-        if !self.doc.materials.contains_key(&self.tools.material) {
+        if !self
+            .doc
+            .scene()
+            .materials
+            .contains_key(&self.tools.material)
+        {
             self.tools.material = self
                 .doc
+                .scene()
                 .materials
                 .keys()
                 .next()
@@ -276,12 +282,12 @@ impl SandApp {
     /// Removes the selection.
     pub fn delete_selection(&mut self) {
         match self.selection {
-            Selection::Disc(i) if i < self.doc.discs.len() => {
+            Selection::Disc(i) if i < self.doc.scene().discs.len() => {
                 self.edit("delete disc", move |s| {
                     s.discs.remove(i);
                 });
             }
-            Selection::Wall(w) if w < self.doc.walls.len() => {
+            Selection::Wall(w) if w < self.doc.scene().walls.len() => {
                 self.edit("delete wall", move |s| {
                     s.walls.remove(w);
                 });
@@ -387,29 +393,28 @@ impl SandApp {
                 Drag::Pan => self.view.pan(response.drag_delta()),
                 Drag::MoveDisc { index, offset } => {
                     let to = self.snapped(here + offset, None);
-                    if let Some(d) = self.doc.discs.get_mut(index) {
-                        d.pos = to;
-                        self.revision += 1;
+                    if index < self.doc.scene().discs.len() {
+                        self.doc.live().discs[index].pos = to;
                     }
                 }
                 Drag::MoveWall { index, last } => {
-                    if let Some(w) = self.doc.walls.get_mut(index) {
-                        translate(w, here - last);
-                        self.revision += 1;
+                    if index < self.doc.scene().walls.len() {
+                        translate(&mut self.doc.live().walls[index], here - last);
                     }
                     self.tools.drag = Some(Drag::MoveWall { index, last: here });
                 }
                 Drag::MovePoint { wall, point } => {
                     let to = self.snapped(here, Some((wall, point)));
-                    if let Some(pts) = self
-                        .doc
-                        .walls
-                        .get_mut(wall)
-                        .and_then(|w| w.shape.points_mut())
-                        && let Some(q) = pts.get_mut(point)
+                    let exists = (self.doc.scene().walls.get(wall))
+                        .and_then(|w| w.shape.points())
+                        .is_some_and(|pts| point < pts.len());
+                    if exists
+                        && let Some(q) = self.doc.live().walls[wall]
+                            .shape
+                            .points_mut()
+                            .and_then(|pts| pts.get_mut(point))
                     {
                         *q = to;
-                        self.revision += 1;
                     }
                 }
                 Drag::Shape { .. } => {}
@@ -444,7 +449,7 @@ impl SandApp {
     /// or else the view. The edit is recorded once, here; the drag then moves it live.
     fn select_drag(&mut self, start: DVec2, reach: f64) -> Drag {
         if let Selection::Wall(w) = self.selection
-            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.shape.points())
+            && let Some(pts) = self.doc.scene().walls.get(w).and_then(|w| w.shape.points())
             && let Some(k) = (0..pts.len()).find(|&k| pts[k].distance(start) <= 2.0 * reach)
         {
             self.edit("move control point", move |_| {});
@@ -452,7 +457,7 @@ impl SandApp {
         }
         if let Some(i) = self.disc_at(start) {
             self.selection = Selection::Disc(i);
-            let offset = self.doc.discs[i].pos - start;
+            let offset = self.doc.scene().discs[i].pos - start;
             self.edit("move disc", move |_| {});
             return Drag::MoveDisc { index: i, offset };
         }
@@ -476,7 +481,7 @@ impl SandApp {
         let shown = self.shown();
         let (q, how) = super::snap::snap(
             p,
-            &self.doc,
+            self.doc.scene(),
             &shown.prims,
             self.tools.grid,
             self.view.scale,
@@ -507,7 +512,10 @@ impl SandApp {
                         .tracked_height
                         .iter_mut()
                         .for_each(|v| *v = f64::NAN);
-                } else if let Some(i) = self.disc_at(p).filter(|&i| i < self.doc.discs.len()) {
+                } else if let Some(i) = self
+                    .disc_at(p)
+                    .filter(|&i| i < self.doc.scene().discs.len())
+                {
                     self.selection = Selection::Disc(i);
                 } else if let Some(w) = self.wall_at(p, reach) {
                     self.selection = Selection::Wall(w);
@@ -665,7 +673,7 @@ impl SandApp {
             _ => {}
         }
         // Probes with a place: depth lines and velocity stations.
-        for p in &self.doc.probes {
+        for p in &self.doc.scene().probes {
             use crate::scene::probes::ProbeSpec;
             let (a, b, colour) = match *p {
                 ProbeSpec::Depth { from, to, .. } => (from, to, Color32::from_rgb(80, 220, 230)),
@@ -686,7 +694,12 @@ impl SandApp {
                         egui::Align2::CENTER_BOTTOM,
                         format!(
                             "circle {}",
-                            self.doc.probes.iter().position(|q| q == p).unwrap_or(0)
+                            self.doc
+                                .scene()
+                                .probes
+                                .iter()
+                                .position(|q| q == p)
+                                .unwrap_or(0)
                         ),
                         egui::FontId::proportional(12.0),
                         colour,
@@ -702,7 +715,7 @@ impl SandApp {
         }
         // Control points of a selected spline or polyline, to drag.
         if let super::Selection::Wall(w) = self.selection
-            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.shape.points())
+            && let Some(pts) = self.doc.scene().walls.get(w).and_then(|w| w.shape.points())
         {
             for p in pts {
                 painter.circle_filled(self.view.to_screen(rect, *p), 4.0, Color32::YELLOW);
