@@ -59,7 +59,7 @@ fn worst_ms(d: &[Duration]) -> f64 {
 }
 
 fn steps_of(h: &Harness<'_, SandApp>) -> u64 {
-    h.state().snapshot.as_ref().map_or(0, |s| s.steps)
+    h.state().run.snapshot().map_or(0, |s| s.steps)
 }
 
 /// A frame when the app asked for one (the runner asks with each snapshot), as a window in

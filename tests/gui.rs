@@ -105,11 +105,11 @@ fn wait_until(
 }
 
 fn time(app: &SandApp) -> f64 {
-    app.snapshot.as_ref().map_or(0.0, |s| s.time)
+    app.run.snapshot().map_or(0.0, |s| s.time)
 }
 
 fn steps(app: &SandApp) -> u64 {
-    app.snapshot.as_ref().map_or(0, |s| s.steps)
+    app.run.snapshot().map_or(0, |s| s.steps)
 }
 
 /// Clicks the widget labelled `label` (one frame per event).
@@ -193,9 +193,12 @@ fn run_until(h: &mut Harness<'_, SandApp>, t: f64) {
 fn play_advances_time_and_pause_stops_it() {
     let _serial = serial();
     let mut h = harness(small_scene());
-    assert!(!h.state().loaded && h.state().snapshot.is_none());
+    assert!(!h.state().run.loaded() && h.state().run.snapshot().is_none());
     click(&mut h, "Play");
-    assert!(h.state().loaded, "Play loads the document into the runner");
+    assert!(
+        h.state().run.loaded(),
+        "Play loads the document into the runner"
+    );
     assert!(
         wait_until(&mut h, Duration::from_secs(5), |a| time(a) > 0.0),
         "simulated time advances after Play"
@@ -220,7 +223,7 @@ fn play_advances_time_and_pause_stops_it() {
     }
     assert_eq!(time(h.state()), t, "the time stays put while paused");
     assert_eq!(steps(h.state()), n, "no step is run while paused");
-    assert!(h.state().loaded, "the paused run is still loaded");
+    assert!(h.state().run.loaded(), "the paused run is still loaded");
 }
 
 #[test]
@@ -228,7 +231,7 @@ fn segment_by_drag_then_undo_and_redo() {
     let _serial = serial();
     let mut h = harness(small_scene());
     click(&mut h, "Segment");
-    assert_eq!(h.state().tool, Tool::Segment);
+    assert_eq!(h.state().tools.tool(), Tool::Segment);
     let rect = h.state().canvas_rect;
     let (a, b) = (
         rect.center() + vec2(-120.0, 20.0),
@@ -286,7 +289,7 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     let _serial = serial();
     let mut h = harness(small_scene());
     click(&mut h, "Spline");
-    assert_eq!(h.state().tool, Tool::Spline);
+    assert_eq!(h.state().tools.tool(), Tool::Spline);
     let rect = h.state().canvas_rect;
     let c = rect.center();
     let screen = [
@@ -338,10 +341,10 @@ fn spline_by_clicks_and_enter_then_drag_a_control_point() {
     // Select the spline by clicking on it (at a control point, which it passes through), then
     // drag that control point elsewhere.
     click(&mut h, "Select");
-    assert_eq!(h.state().tool, Tool::Select);
+    assert_eq!(h.state().tools.tool(), Tool::Select);
     click_at(&mut h, screen[1]);
     assert_eq!(
-        h.state().selection,
+        h.state().tools.selection(),
         Selection::Wall(index),
         "a click on the spline selects it"
     );
@@ -376,7 +379,7 @@ fn fill_adds_the_lattice_of_the_rectangle() {
     let _serial = serial();
     let mut h = harness(small_scene());
     click(&mut h, "Fill");
-    assert_eq!(h.state().tool, Tool::Fill);
+    assert_eq!(h.state().tools.tool(), Tool::Fill);
     let rect = h.state().canvas_rect;
     // Dragged from the lower right to the upper left: the corners are ordered by the tool.
     let (a, b) = (
@@ -440,7 +443,7 @@ fn overlays_paint_when_toggled() {
     // Let the lattice fall onto the floor: contacts with the floor and between discs.
     run_until(&mut h, 0.05);
     h.step();
-    let s = h.state().snapshot.clone().expect("a snapshot");
+    let s = h.state().run.snapshot().cloned().expect("a snapshot");
     assert!(!s.links.is_empty() && !s.wall_links.is_empty(), "contacts");
     assert_eq!(h.state().drawn.discs, 31, "every disc is drawn");
     assert!(nothing(&h.state().drawn), "still no overlay");
@@ -571,12 +574,12 @@ fn opening_a_bad_file_reports_and_keeps_the_document() {
 fn frames_never_wait_on_a_held_runner() {
     let _serial = serial();
     let mut h = harness(small_scene());
-    h.state_mut().interval = 10;
+    h.state_mut().run.interval = 10;
     click(&mut h, "Play");
-    assert!(h.state().loaded);
+    assert!(h.state().run.loaded());
     let (release, held) = std::sync::mpsc::channel::<()>();
     let (entered_tx, entered) = std::sync::mpsc::channel::<f64>();
-    assert!(h.state().runner.send(Command::Call(Box::new(
+    assert!(h.state().run.runner().send(Command::Call(Box::new(
         move |w: Option<&mut sand::sim::World>| {
             let _ = entered_tx.send(w.map_or(f64::NAN, |w| w.time()));
             let _ = held.recv();
@@ -594,7 +597,7 @@ fn frames_never_wait_on_a_held_runner() {
         "no step is done while the runner is held: {} > {t_held}",
         time(h.state())
     );
-    assert!(h.state().playing() || h.state().snapshot.is_none() || time(h.state()) <= t_held);
+    assert!(h.state().playing() || h.state().run.snapshot().is_none() || time(h.state()) <= t_held);
     release.send(()).unwrap();
     assert!(
         wait_until(&mut h, Duration::from_secs(10), |a| time(a) > t_held),
@@ -613,7 +616,7 @@ fn a_runner_panic_is_reported_and_play_works_again() {
         wait_until(&mut h, Duration::from_secs(5), |a| time(a) > 0.0),
         "the run starts"
     );
-    assert!(h.state().runner.send(Command::Call(Box::new(
+    assert!(h.state().run.runner().send(Command::Call(Box::new(
         |_: Option<&mut sand::sim::World>| { panic!("the runner was asked to panic (test)") }
     ))));
     assert!(
@@ -625,7 +628,7 @@ fn a_runner_panic_is_reported_and_play_works_again() {
         h.state().messages
     );
     assert!(
-        !h.state().loaded && !h.state().playing(),
+        !h.state().run.loaded() && !h.state().playing(),
         "the run is dropped"
     );
     assert_eq!(*h.state().scene(), before, "the document is intact");
@@ -666,7 +669,7 @@ fn probes_placed_with_the_tool_record_during_the_run() {
     h.state_mut()
         .change_document_untracked(|d| d.settings.probe_every = 10);
     run_until(&mut h, 0.02);
-    let rec = h.state().runner.probes().lock().unwrap().clone();
+    let rec = h.state().run.runner().probes().lock().unwrap().clone();
     assert_eq!(rec.probes.len(), 2);
     assert!(rec.times.len() > 3, "samples recorded: {}", rec.times.len());
     // Kinetic energy of a falling disc: positive once it moves.
@@ -686,7 +689,7 @@ fn saving_during_a_run_writes_its_state() {
     let mut h = harness(small_scene());
     run_until(&mut h, 0.01);
     let (t, pos) = {
-        let s = h.state().snapshot.clone().unwrap();
+        let s = h.state().run.snapshot().cloned().unwrap();
         (s.time, s.pos.clone())
     };
     let scratch = Scratch::new("running");
@@ -872,7 +875,7 @@ fn new_document_forgets_the_old_scenes_layers_tracking_and_reference() {
     click(&mut h, "Set layers");
     click(&mut h, "Set reference");
     // Track disc 5 by clicking it (Select tool, run loaded).
-    let p = h.state().snapshot.clone().unwrap().pos[5];
+    let p = h.state().run.snapshot().cloned().unwrap().pos[5];
     let at = screen(&h, p);
     click_at(&mut h, at);
     assert_eq!(
@@ -893,9 +896,9 @@ fn new_document_forgets_the_old_scenes_layers_tracking_and_reference() {
     );
     assert!(a.reference.is_empty(), "the displacements' reference goes");
     assert_eq!(a.tracked, None, "no disc is tracked in the new scene");
-    assert!(a.track_path.is_empty() && a.series.time.is_empty());
-    assert_eq!(a.selection, Selection::None);
-    assert!(a.runner.probes().lock().unwrap().times.is_empty());
+    assert!(a.track_path.is_empty() && a.run.series().time.is_empty());
+    assert_eq!(a.tools.selection(), Selection::None);
+    assert!(a.run.runner().probes().lock().unwrap().times.is_empty());
     h.step();
     assert!(!h.state().plotted.iter().any(|p| p.title.contains("disc 5")));
     // Fill the new scene: its discs are drawn in their material, with no ring.
@@ -1038,7 +1041,7 @@ fn an_edit_while_paused_keeps_the_contact_history_and_reset_says_its_target() {
     let _serial = serial();
     let mut h = harness(small_scene());
     run_to(&mut h, 0.08);
-    let s = h.state().snapshot.clone().unwrap();
+    let s = h.state().run.snapshot().cloned().unwrap();
     let (links, wall_links) = (s.links.len(), s.wall_links.len());
     assert!(
         links > 10 && wall_links > 5,
@@ -1295,7 +1298,7 @@ fn steps_per_second_reads_nothing_while_paused() {
     let _serial = serial();
     let mut h = harness(small_scene());
     run_to(&mut h, 0.01);
-    assert_eq!(h.state().snapshot.as_ref().unwrap().steps_per_second, 0.0);
+    assert_eq!(h.state().run.snapshot().unwrap().steps_per_second, 0.0);
     assert!(h.query_by_label("– steps/s").is_some());
 }
 
@@ -1368,16 +1371,14 @@ fn run_until_ratio_settles_then_pauses() {
     scene.discs.clear(); // only the lattice, which settles
     scene.settings.damping = Some(sand::scene::DampingSpec::Viscous { c: 30.0 });
     let mut h = harness(scene);
-    h.state_mut().until_ratio = 1e-2;
+    h.state_mut().run.until_ratio = 1e-2;
     click(&mut h, "Run until ratio <");
     assert!(
-        wait_until(&mut h, Duration::from_secs(60), |a| a.loaded
-            && a.snapshot
-                .as_ref()
-                .is_some_and(|s| !s.playing && s.time > 0.0)),
+        wait_until(&mut h, Duration::from_secs(60), |a| a.run.loaded()
+            && a.run.snapshot().is_some_and(|s| !s.playing && s.time > 0.0)),
         "the run pauses by itself"
     );
-    let s = h.state().snapshot.clone().unwrap();
+    let s = h.state().run.snapshot().cloned().unwrap();
     let r = s.unbalanced.expect("contacts");
     assert!(r < 1e-2, "settled: ratio {r}");
     h.step();
@@ -1441,7 +1442,7 @@ fn the_measure_tool_places_a_measurement_circle() {
     h.state_mut()
         .change_document_untracked(|d| d.settings.probe_every = 10);
     run_to(&mut h, 0.05);
-    let rec = h.state().runner.probes().lock().unwrap().clone();
+    let rec = h.state().run.runner().probes().lock().unwrap().clone();
     let last = rec.samples[0].last().unwrap();
     assert!(last[0] > 0.0 && last[0] < 1.0, "a porosity: {}", last[0]);
     assert!(
@@ -1468,7 +1469,7 @@ fn the_inspector_edits_a_walls_coordinates_exactly_with_undo() {
     let mut h = harness(scene);
     let mid = screen(&h, DVec2::new(0.05, 0.07));
     click_at(&mut h, mid);
-    assert_eq!(h.state().selection, Selection::Wall(1));
+    assert_eq!(h.state().tools.selection(), Selection::Wall(1));
     h.step();
     assert_eq!(
         h.get_all_by(|n| n.numeric_value() == Some(0.0123)).count(),
@@ -1515,8 +1516,8 @@ fn dragging_an_inspector_value_is_one_undo_step() {
     let mut h = harness(small_scene());
     let p = screen(&h, DVec2::new(0.05, 0.085));
     click_at(&mut h, p);
-    let Selection::Disc(i) = h.state().selection else {
-        panic!("the disc is selected: {:?}", h.state().selection);
+    let Selection::Disc(i) = h.state().tools.selection() else {
+        panic!("the disc is selected: {:?}", h.state().tools.selection());
     };
     h.step();
     let x0 = h.state().scene().discs[i].pos.x;
@@ -1588,7 +1589,7 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
     );
     let (release, held) = std::sync::mpsc::channel::<()>();
     let (entered_tx, entered) = std::sync::mpsc::channel::<()>();
-    assert!(h.state().runner.send(Command::Call(Box::new(
+    assert!(h.state().run.runner().send(Command::Call(Box::new(
         move |_: Option<&mut sand::sim::World>| {
             let _ = entered_tx.send(());
             let _ = held.recv();
@@ -1597,11 +1598,11 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
     entered
         .recv_timeout(Duration::from_secs(30))
         .expect("the runner takes the command");
-    let discs = h.state().snapshot.as_ref().unwrap().pos.len();
+    let discs = h.state().run.snapshot().unwrap().pos.len();
     let before = h.state().scene().clone();
     // The toolbar's tools are off while the run plays (and the UI cannot know yet that the
     // held runner will pause): take the tool as its button would.
-    h.state_mut().tool = Tool::Disc;
+    h.state_mut().tools.set_tool(Tool::Disc);
     let at = screen(&h, DVec2::new(0.015, 0.09));
     click_at(&mut h, at);
     for _ in 0..10 {
@@ -1628,7 +1629,7 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
     assert!(st.time > 0.01, "at the time the run paused: {}", st.time);
     assert_eq!(doc.discs.len(), discs + 1, "with the disc added");
     assert!(
-        !h.state().loaded && !h.state().playing(),
+        !h.state().run.loaded() && !h.state().playing(),
         "the run is paused and dropped"
     );
     assert!(h.state().messages.is_empty(), "{:?}", h.state().messages);
@@ -1647,7 +1648,7 @@ fn an_edit_waits_for_the_runs_state_without_blocking_the_ui() {
     );
     let label = format!("Reset to t = {t_edit:.4} s");
     click(&mut h, &label);
-    assert!(!h.state().loaded, "Reset drops the run");
+    assert!(!h.state().run.loaded(), "Reset drops the run");
     let shown = h.state_mut().shown();
     assert_eq!(shown.time, t_edit, "back to the edited state's time");
     assert_eq!(shown.pos.len(), discs + 1, "with the disc added");

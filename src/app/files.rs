@@ -96,10 +96,10 @@ impl SandApp {
             ));
             return;
         }
-        if self.loaded {
+        if self.run.loaded {
             let (tx, rx) = std::sync::mpsc::channel();
-            self.runner.send(super::runner::Command::Capture(tx));
-            self.saving = Some((rx, path));
+            self.run.runner.send(super::runner::Command::Capture(tx));
+            self.run.saving = Some((rx, path));
             return;
         }
         match self.doc.scene().save(&path) {
@@ -113,13 +113,13 @@ impl SandApp {
 
     /// Writes a captured run state once the runner has sent it.
     pub(super) fn poll_saving(&mut self) {
-        let Some((rx, path)) = &self.saving else {
+        let Some((rx, path)) = &self.run.saving else {
             return;
         };
         match rx.recv_timeout(Duration::ZERO) {
             Ok(state) => {
                 let path = path.clone();
-                self.saving = None;
+                self.run.saving = None;
                 match state.save(&path) {
                     Ok(()) => {
                         self.notice = Some(format!(
@@ -133,7 +133,7 @@ impl SandApp {
             }
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
             Err(_) => {
-                self.saving = None;
+                self.run.saving = None;
                 self.report("saving the run failed: the runner did not answer");
             }
         }

@@ -153,8 +153,8 @@ impl SandApp {
     }
 
     fn selection_panel(&mut self, ui: &mut Ui) {
-        let editing = !self.loaded;
-        match self.selection {
+        let editing = !self.run.loaded;
+        match self.tools.selection {
             Selection::Disc(i) if i < self.doc.scene().discs.len() => {
                 let mut d = self.doc.scene().discs[i].clone();
                 ui.label(format!("disc {i}"));
@@ -242,9 +242,9 @@ impl SandApp {
     }
 
     fn tool_panel(&mut self, ui: &mut Ui) {
-        ui.label(self.tool.hint());
+        ui.label(self.tools.tool.hint());
         // Only the tools that make discs or walls have a material; it is never blank.
-        if self.tool.uses_material() {
+        if self.tools.tool.uses_material() {
             let mut material = self.material_for_tools();
             ui.horizontal(|ui| {
                 ui.label("material");
@@ -254,7 +254,7 @@ impl SandApp {
             });
         }
         let t = &mut self.tools;
-        match self.tool {
+        match t.tool {
             Tool::Disc => {
                 number(ui, "radius (m)", &mut t.disc_radius, 1e-5);
             }
@@ -315,13 +315,13 @@ impl SandApp {
                 changed |= number(ui, "restitution", &mut m.restitution, 0.01);
                 changed |= number(ui, "rolling friction", &mut m.rolling_friction, 0.001);
             });
-            if changed && !self.loaded {
+            if changed && !self.run.loaded {
                 self.inspector_edit(ui, "edit material", move |s| {
                     s.materials.insert(name, m);
                 });
             }
         }
-        if !self.loaded && ui.button("Add material").clicked() {
+        if !self.run.loaded && ui.button("Add material").clicked() {
             let name = (1..)
                 .map(|k| format!("material{k}"))
                 .find(|n| !self.doc.scene().materials.contains_key(n))
@@ -339,7 +339,7 @@ impl SandApp {
         for (k, p) in self.doc.scene().probes.iter().enumerate() {
             ui.horizontal(|ui| {
                 ui.label(format!("{k}: {}", p.name()));
-                if !self.loaded && ui.small_button("x").clicked() {
+                if !self.run.loaded && ui.small_button("x").clicked() {
                     remove = Some(k);
                 }
             });
@@ -350,7 +350,7 @@ impl SandApp {
                 changed |= number(ui, "  centre x (m)", &mut c.x, 1e-4);
                 changed |= number(ui, "  centre y (m)", &mut c.y, 1e-4);
                 changed |= number(ui, "  radius (m)", &mut r, 1e-4);
-                if changed && !self.loaded && r > 0.0 {
+                if changed && !self.run.loaded && r > 0.0 {
                     edited = Some((
                         k,
                         ProbeSpec::Circle {
@@ -369,7 +369,7 @@ impl SandApp {
                 s.probes.remove(k);
             });
         }
-        if self.loaded {
+        if self.run.loaded {
             return;
         }
         ui.label("the Probe tool draws depth lines and velocity stations");
@@ -393,12 +393,12 @@ impl SandApp {
                     direction: crate::sim::DVec2::X,
                 });
             }
-            if let Selection::Wall(w) = self.selection
+            if let Selection::Wall(w) = self.tools.selection
                 && ui.button("+ force on selected wall").clicked()
             {
                 add = Some(ProbeSpec::WallForce { wall: w });
             }
-            if let Selection::Disc(i) = self.selection
+            if let Selection::Disc(i) = self.tools.selection
                 && ui.button("+ track selected disc").clicked()
             {
                 add = Some(ProbeSpec::Track { disc: i });
@@ -433,13 +433,13 @@ impl SandApp {
         s.dt_safety = s.dt_safety.clamp(1e-4, 1.0);
         changed |= number(ui, "gravity x", &mut g.x, 0.01);
         changed |= number(ui, "gravity y", &mut g.y, 0.01);
-        if changed && !self.loaded {
+        if changed && !self.run.loaded {
             self.inspector_edit(ui, "edit settings", move |d| {
                 d.settings = s;
                 d.gravity = g;
             });
         }
-        if self.loaded {
+        if self.run.loaded {
             ui.label("(pause and edit: edits apply to the run's state on Play)");
         }
     }

@@ -32,12 +32,15 @@ impl SandApp {
                 self.step(1);
             }
             if ui
-                .add_enabled(!playing, egui::Button::new(format!("Step {}", self.step_n)))
+                .add_enabled(
+                    !playing,
+                    egui::Button::new(format!("Step {}", self.run.step_n)),
+                )
                 .clicked()
             {
-                self.step(self.step_n);
+                self.step(self.run.step_n);
             }
-            ui.add(egui::DragValue::new(&mut self.step_n).range(1..=1_000_000));
+            ui.add(egui::DragValue::new(&mut self.run.step_n).range(1..=1_000_000));
             if ui
                 .add_enabled(!playing, egui::Button::new("Run until ratio <"))
                 .on_hover_text(
@@ -46,10 +49,10 @@ impl SandApp {
                 )
                 .clicked()
             {
-                self.run_until_ratio(self.until_ratio);
+                self.run_until_ratio(self.run.until_ratio);
             }
             ui.add(
-                egui::DragValue::new(&mut self.until_ratio)
+                egui::DragValue::new(&mut self.run.until_ratio)
                     .range(1e-9..=1.0)
                     .speed(1e-4)
                     .custom_formatter(|v, _| format!("{v:.0e}")),
@@ -62,13 +65,15 @@ impl SandApp {
             ui.label("snapshot every");
             if ui
                 .add(
-                    egui::DragValue::new(&mut self.interval)
+                    egui::DragValue::new(&mut self.run.interval)
                         .range(10..=500)
                         .suffix(" steps"),
                 )
                 .changed()
             {
-                self.runner.send(Command::SetInterval(self.interval));
+                self.run
+                    .runner
+                    .send(Command::SetInterval(self.run.interval));
             }
             ui.separator();
             for t in Tool::ALL {
@@ -76,13 +81,12 @@ impl SandApp {
                 if ui
                     .add_enabled(
                         editing || t == Tool::Select,
-                        egui::Button::selectable(self.tool == t, t.label()),
+                        egui::Button::selectable(self.tools.tool == t, t.label()),
                     )
                     .on_hover_text(t.hint())
                     .clicked()
                 {
-                    self.tools.cancel();
-                    self.tool = t;
+                    self.tools.set_tool(t);
                 }
             }
             ui.separator();
@@ -186,7 +190,7 @@ impl SandApp {
             }
             ui.label(if self.playing() {
                 "running"
-            } else if self.loaded {
+            } else if self.run.loaded {
                 "paused"
             } else {
                 "editing"
@@ -234,7 +238,7 @@ impl SandApp {
         self.keep_framing(rect);
         self.canvas_input(ui, &response, rect);
         self.draw_grid(&painter, rect);
-        let selected_prims: Vec<usize> = match self.selection {
+        let selected_prims: Vec<usize> = match self.tools.selection {
             Selection::Wall(w) => {
                 let n = self.preview().prim_wall.len();
                 (0..n)
@@ -243,7 +247,7 @@ impl SandApp {
             }
             _ => Vec::new(),
         };
-        let selected_disc = match self.selection {
+        let selected_disc = match self.tools.selection {
             Selection::Disc(i) => Some(i),
             _ => self.tracked,
         };
@@ -282,7 +286,7 @@ impl SandApp {
                 egui::Color32::LIGHT_YELLOW,
             );
         }
-        if !self.loaded
+        if !self.run.loaded
             && let Some(p) = self.document_problem()
         {
             painter.text(

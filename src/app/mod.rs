@@ -31,7 +31,7 @@ use std::path::PathBuf;
 use std::sync::mpsc::Receiver;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-use tools::{Selection, Tool, ToolSettings};
+use tools::{Selection, ToolState};
 use view::View;
 
 /// The built-in default scene: the debris-flow slope on a spline bed.
@@ -156,6 +156,58 @@ pub struct Series {
     pub tracked_height: Vec<f64>,
 }
 
+/// The run of the document: the runner thread, whether a run is loaded in it, the snapshots
+/// taken from it and what is recorded from them. Its fields change together (loading,
+/// unloading and a failed runner set `loaded`, `snapshot` and the records at once: see
+/// [`SandApp::unload`], [`SandApp::ensure_loaded`]), so only the app changes them; the run's
+/// controls (`interval`, `step_n`, `until_ratio`) are free settings.
+pub struct RunState {
+    /// The runner thread.
+    pub(crate) runner: Runner,
+    /// A run of the document is loaded in the runner.
+    pub(crate) loaded: bool,
+    /// The last snapshot taken from the runner.
+    pub(crate) snapshot: Option<Arc<Snapshot>>,
+    /// The run's state, on its way from the runner.
+    capture: StateCapture,
+    /// Recorded series.
+    pub(crate) series: Series,
+    /// The step of the last snapshot recorded in `series`.
+    last_series_step: Option<u64>,
+    /// The probes' record as last read from the runner.
+    pub(crate) probe_copy: Option<crate::sim::probes::Recorder>,
+    /// A run state asked of the runner to be saved, and the file it goes to.
+    pub(crate) saving: Option<(Receiver<Scene>, PathBuf)>,
+    /// Publish a snapshot every this many steps.
+    pub interval: u64,
+    /// Steps of "Step N".
+    pub step_n: u64,
+    /// The bound of "Run until ratio <".
+    pub until_ratio: f64,
+}
+
+impl RunState {
+    /// The runner thread.
+    pub fn runner(&self) -> &Runner {
+        &self.runner
+    }
+
+    /// True when a run of the document is loaded in the runner.
+    pub fn loaded(&self) -> bool {
+        self.loaded
+    }
+
+    /// The last snapshot taken from the runner.
+    pub fn snapshot(&self) -> Option<&Arc<Snapshot>> {
+        self.snapshot.as_ref()
+    }
+
+    /// The series recorded from the run's snapshots.
+    pub fn series(&self) -> &Series {
+        &self.series
+    }
+}
+
 /// Something that would discard edits, waiting for the user's answer.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Pending {
@@ -173,28 +225,14 @@ pub struct SandApp {
     pub(crate) doc: Document,
     preview: Option<Preview>,
     preview_worker: Option<PreviewWorker>,
-    /// The runner thread.
-    pub runner: Runner,
     repaint: Arc<Mutex<Option<egui::Context>>>,
-    /// A run of the document is loaded in the runner.
-    pub loaded: bool,
-    /// The last snapshot taken from the runner.
-    pub snapshot: Option<Arc<Snapshot>>,
-    /// Publish a snapshot every this many steps.
-    pub interval: u64,
-    /// Steps of "Step N".
-    pub step_n: u64,
-    /// The bound of "Run until ratio <".
-    pub until_ratio: f64,
+    /// The run: the runner, its snapshots and what is recorded from them.
+    pub run: RunState,
     /// The canvas view.
     pub view: View,
     fitted: bool,
-    /// The active tool.
-    pub tool: Tool,
-    /// Tool parameters.
-    pub tools: ToolSettings,
-    /// What is selected.
-    pub selection: Selection,
+    /// The tools: the active one, its parameters, the selection, the gesture in progress.
+    pub tools: ToolState,
     /// Disc colouring.
     pub colour: ColourMode,
     /// Overlays shown.
@@ -209,9 +247,6 @@ pub struct SandApp {
     pub tracked: Option<usize>,
     /// Its path.
     pub track_path: Vec<DVec2>,
-    /// Recorded series.
-    pub series: Series,
-    last_series_step: Option<u64>,
     /// Messages for the user (errors), shown until dismissed.
     pub messages: Vec<String>,
     /// The last thing done that the user should know of (a file written), in the status bar.
@@ -224,8 +259,6 @@ pub struct SandApp {
     framing: Option<(egui::Rect, DVec2, DVec2)>,
     /// What the plot panel drew in the last frame (for the tests).
     pub plotted: Vec<plots::PlotInfo>,
-    /// The probes' record as last read from the runner.
-    probe_copy: Option<crate::sim::probes::Recorder>,
     /// What the last frame drew.
     pub drawn: Drawn,
     /// The canvas's meshes, kept between frames.
@@ -239,11 +272,8 @@ pub struct SandApp {
     pub typed_path: String,
     /// The inspector's field being dragged or typed into, and the undo step its edits join.
     field_edit: Option<(egui::Id, String)>,
-    /// The run's state, on its way from the runner.
-    capture: StateCapture,
     /// An action waiting on the unsaved-changes prompt.
     pub pending: Option<Pending>,
-    saving: Option<(Receiver<Scene>, PathBuf)>,
     /// Show the plot panel.
     pub show_plots: bool,
     /// Pause the run once its time reaches this (s), and say so on standard output (used by
@@ -269,18 +299,23 @@ impl SandApp {
             doc: Document::new(scene),
             preview: None,
             preview_worker: None,
-            runner,
+            run: RunState {
+                runner,
+                loaded: false,
+                snapshot: None,
+                capture: StateCapture::default(),
+                series: Series::default(),
+                last_series_step: None,
+                probe_copy: None,
+                saving: None,
+                interval: 50,
+                step_n: 100,
+                until_ratio: 1e-3,
+            },
             repaint,
-            loaded: false,
-            snapshot: None,
-            interval: 50,
-            step_n: 100,
-            until_ratio: 1e-3,
             view: View::default(),
             fitted: false,
-            tool: Tool::Select,
-            tools: ToolSettings::default(),
-            selection: Selection::None,
+            tools: ToolState::default(),
             colour: ColourMode::Material,
             overlays: Overlays::default(),
             layers: Vec::new(),
@@ -288,14 +323,11 @@ impl SandApp {
             reference: Vec::new(),
             tracked: None,
             track_path: Vec::new(),
-            series: Series::default(),
-            last_series_step: None,
             messages: Vec::new(),
             notice: None,
             native_dialogs: true,
             framing: None,
             plotted: Vec::new(),
-            probe_copy: None,
             drawn: Drawn::default(),
             paint_cache: canvas::PaintCache::default(),
             canvas_rect: egui::Rect::NOTHING,
@@ -303,9 +335,7 @@ impl SandApp {
             last_frame: None,
             typed_path: String::new(),
             field_edit: None,
-            capture: StateCapture::default(),
             pending: None,
-            saving: None,
             show_plots: true,
             pause_at: None,
             console: console::Console::default(),
@@ -345,7 +375,7 @@ impl SandApp {
     pub fn replace_document(&mut self, scene: Scene, path: Option<PathBuf>) {
         self.doc.replace(scene, path);
         self.unload();
-        self.selection = Selection::None;
+        self.tools.selection = Selection::None;
         self.tools.cancel();
         self.fitted = false;
         self.framing = None;
@@ -356,20 +386,20 @@ impl SandApp {
         self.reference.clear();
         self.tracked = None;
         self.track_path.clear();
-        if let Ok(mut rec) = self.runner.probes().lock() {
+        if let Ok(mut rec) = self.run.runner.probes().lock() {
             *rec = crate::sim::probes::Recorder::default();
         }
     }
 
     /// Drops the loaded run: the canvas shows the document again.
     pub fn unload(&mut self) {
-        if self.loaded {
-            self.runner.send(Command::Pause);
+        if self.run.loaded {
+            self.run.runner.send(Command::Pause);
         }
-        self.loaded = false;
-        self.snapshot = None;
-        self.series = Series::default();
-        self.last_series_step = None;
+        self.run.loaded = false;
+        self.run.snapshot = None;
+        self.run.series = Series::default();
+        self.run.last_series_step = None;
         self.track_path.clear();
     }
 
@@ -390,7 +420,7 @@ impl SandApp {
     /// Changes the document again within the undo step of the last edit (a drag that goes
     /// on): the step's scene before stays the one before the first change.
     pub fn edit_again(&mut self, f: impl FnOnce(&mut Scene) + 'static) {
-        if self.loaded {
+        if self.run.loaded {
             return self.edit("edit", f);
         }
         if let Err(f) = self.doc.edit_again(f) {
@@ -410,20 +440,22 @@ impl SandApp {
     /// waits for it: until it is at hand this returns false, and what needs it waits
     /// ([`SandApp::when_detached`]).
     pub fn detach_run(&mut self) -> bool {
-        if !self.loaded {
+        if !self.run.loaded {
             return true;
         }
         let current = self
+            .run
             .snapshot
             .as_ref()
             .filter(|s| !s.playing)
             .map(|s| s.steps);
         let Some(mut state) = self
+            .run
             .capture
             .at_hand
             .take_if(|sc| sc.state.as_ref().map(|st| st.step) == current)
         else {
-            self.capture.ask(&self.runner, self.playing());
+            self.run.capture.ask(&self.run.runner, self.playing());
             return false;
         };
         // The forces are evaluated anew on Play (with the history kept): an edit may change
@@ -433,10 +465,10 @@ impl SandApp {
             d.torque = None;
         }
         self.doc.take_run_state(state);
-        self.loaded = false;
-        self.snapshot = None;
+        self.run.loaded = false;
+        self.run.snapshot = None;
         // What waits for the state is done by the caller ([`SandApp::poll_capture`]).
-        self.capture.asked = None;
+        self.run.capture.asked = None;
         true
     }
 
@@ -446,7 +478,7 @@ impl SandApp {
         if self.detach_run() {
             f(self);
         } else {
-            self.capture.waiting.push(Box::new(f));
+            self.run.capture.waiting.push(Box::new(f));
         }
     }
 
@@ -454,13 +486,15 @@ impl SandApp {
     /// edit now applies at once.
     pub fn state_at_hand(&self) -> bool {
         let current = self
+            .run
             .snapshot
             .as_ref()
             .filter(|s| !s.playing)
             .map(|s| s.steps);
-        !self.loaded
+        !self.run.loaded
             || (current.is_some()
                 && self
+                    .run
                     .capture
                     .at_hand
                     .as_ref()
@@ -471,42 +505,44 @@ impl SandApp {
 
     /// True while something waits for the run's state.
     pub fn waiting_for_state(&self) -> bool {
-        !self.capture.waiting.is_empty()
+        !self.run.capture.waiting.is_empty()
     }
 
     /// Takes the runner's answer to a state request; asks for the state of a paused run
     /// before it is needed; and does what waited for it once it is at hand.
     fn poll_capture(&mut self) {
-        if !self.loaded {
-            self.capture = StateCapture::default();
+        if !self.run.loaded {
+            self.run.capture = StateCapture::default();
             return;
         }
-        if let Some(rx) = &self.capture.asked {
+        if let Some(rx) = &self.run.capture.asked {
             match rx.try_recv() {
                 Ok(scene) => {
-                    self.capture.asked = None;
-                    self.capture.at_hand = Some(scene);
+                    self.run.capture.asked = None;
+                    self.run.capture.at_hand = Some(scene);
                 }
                 Err(std::sync::mpsc::TryRecvError::Empty) => {}
-                Err(std::sync::mpsc::TryRecvError::Disconnected) => self.capture.asked = None,
+                Err(std::sync::mpsc::TryRecvError::Disconnected) => self.run.capture.asked = None,
             }
         }
         let paused_at = self
+            .run
             .snapshot
             .as_ref()
             .filter(|s| !s.playing)
             .map(|s| s.steps);
         let stale = self
+            .run
             .capture
             .at_hand
             .as_ref()
             .map(|sc| sc.state.as_ref().map(|st| st.step))
             != Some(paused_at);
-        if paused_at.is_some() && stale && self.capture.asked.is_none() {
-            self.capture.ask(&self.runner, false);
+        if paused_at.is_some() && stale && self.run.capture.asked.is_none() {
+            self.run.capture.ask(&self.run.runner, false);
         }
-        if !self.capture.waiting.is_empty() && self.detach_run() {
-            for f in std::mem::take(&mut self.capture.waiting) {
+        if !self.run.capture.waiting.is_empty() && self.detach_run() {
+            for f in std::mem::take(&mut self.run.capture.waiting) {
                 f(self);
             }
         }
@@ -516,7 +552,7 @@ impl SandApp {
     pub fn undo(&mut self) {
         if self.doc.undo() {
             self.unload();
-            self.selection = Selection::None;
+            self.tools.selection = Selection::None;
         }
     }
 
@@ -524,14 +560,14 @@ impl SandApp {
     pub fn redo(&mut self) {
         if self.doc.redo() {
             self.unload();
-            self.selection = Selection::None;
+            self.tools.selection = Selection::None;
         }
     }
 
     /// Loads the document into the runner, if not yet; false (with a message) when it does
     /// not build.
     pub fn ensure_loaded(&mut self) -> bool {
-        if self.loaded {
+        if self.run.loaded {
             return true;
         }
         // The preview's world when it is of this revision (no second build), else built now.
@@ -543,14 +579,16 @@ impl SandApp {
             .map_or_else(|| build(self.doc.scene()), Ok);
         match built {
             Ok(world) => {
-                self.runner.send(Command::SetInterval(self.interval));
-                self.runner.send(Command::Load(
+                self.run
+                    .runner
+                    .send(Command::SetInterval(self.run.interval));
+                self.run.runner.send(Command::Load(
                     Box::new(world),
                     Box::new(self.doc.scene().clone()),
                 ));
-                self.loaded = true;
-                self.series = Series::default();
-                self.last_series_step = None;
+                self.run.loaded = true;
+                self.run.series = Series::default();
+                self.run.last_series_step = None;
                 self.track_path.clear();
                 true
             }
@@ -565,26 +603,26 @@ impl SandApp {
     /// Play.
     pub fn play(&mut self) {
         if self.ensure_loaded() {
-            self.runner.send(Command::Play);
+            self.run.runner.send(Command::Play);
         }
     }
 
     /// Pause.
     pub fn pause(&mut self) {
-        self.runner.send(Command::Pause);
+        self.run.runner.send(Command::Pause);
     }
 
     /// Plays until the unbalanced-force ratio is below `x`, then pauses.
     pub fn run_until_ratio(&mut self, x: f64) {
         if self.ensure_loaded() {
-            self.runner.send(Command::PlayUntilRatio(x));
+            self.run.runner.send(Command::PlayUntilRatio(x));
         }
     }
 
     /// Runs `n` steps then pauses.
     pub fn step(&mut self, n: u64) {
         if self.ensure_loaded() {
-            self.runner.send(Command::Step(n));
+            self.run.runner.send(Command::Step(n));
         }
     }
 
@@ -595,13 +633,13 @@ impl SandApp {
 
     /// True while the runner plays.
     pub fn playing(&self) -> bool {
-        self.loaded && self.snapshot.as_ref().is_some_and(|s| s.playing)
+        self.run.loaded && self.run.snapshot.as_ref().is_some_and(|s| s.playing)
     }
 
     /// The snapshot drawn now: the run's, or the document's preview.
     pub fn shown(&mut self) -> Arc<Snapshot> {
-        if self.loaded
-            && let Some(s) = &self.snapshot
+        if self.run.loaded
+            && let Some(s) = &self.run.snapshot
         {
             return s.clone();
         }
@@ -655,26 +693,27 @@ impl SandApp {
 
     /// Takes the runner's latest snapshot and records the series.
     fn poll_runner(&mut self) {
-        if let Some(why) = self.runner.failure() {
+        if let Some(why) = self.run.runner.failure() {
             self.report(format!(
                 "{why}. The scene is kept; press Play to run it again."
             ));
             let repaint = self.repaint.clone();
-            self.runner = Runner::start(move || {
+            self.run.runner = Runner::start(move || {
                 if let Some(ctx) = repaint.lock().ok().and_then(|c| c.clone()) {
                     ctx.request_repaint();
                 }
             });
-            self.loaded = false;
-            self.snapshot = None;
+            self.run.loaded = false;
+            self.run.snapshot = None;
         }
-        if !self.loaded {
+        if !self.run.loaded {
             return;
         }
-        let Some(s) = self.runner.latest() else {
+        let Some(s) = self.run.runner.latest() else {
             return;
         };
         if self
+            .run
             .snapshot
             .as_ref()
             .is_some_and(|old| Arc::ptr_eq(old, &s))
@@ -682,21 +721,25 @@ impl SandApp {
             return;
         }
         if let Some(e) = &s.error
-            && self.snapshot.as_ref().is_none_or(|old| old.error.is_none())
+            && self
+                .run
+                .snapshot
+                .as_ref()
+                .is_none_or(|old| old.error.is_none())
         {
             self.report(format!("the run stopped: {e}"));
         }
-        if self.last_series_step != Some(s.steps) {
-            self.last_series_step = Some(s.steps);
-            self.series.time.push(s.time);
-            self.series.kinetic.push(s.kinetic_energy);
+        if self.run.last_series_step != Some(s.steps) {
+            self.run.last_series_step = Some(s.steps);
+            self.run.series.time.push(s.time);
+            self.run.series.kinetic.push(s.kinetic_energy);
             if let Some(i) = self.tracked.filter(|&i| i < s.pos.len()) {
-                self.series.tracked_speed.push(s.vel[i].length());
-                self.series.tracked_height.push(s.pos[i].y);
+                self.run.series.tracked_speed.push(s.vel[i].length());
+                self.run.series.tracked_height.push(s.pos[i].y);
                 self.track_path.push(s.pos[i]);
             } else {
-                self.series.tracked_speed.push(f64::NAN);
-                self.series.tracked_height.push(f64::NAN);
+                self.run.series.tracked_speed.push(f64::NAN);
+                self.run.series.tracked_height.push(f64::NAN);
             }
         }
         if let Some(t) = self.pause_at
@@ -707,7 +750,7 @@ impl SandApp {
             self.pause();
             println!("paused at t = {:.6} s", s.time);
         }
-        self.snapshot = Some(s);
+        self.run.snapshot = Some(s);
     }
 
     /// How many of the frames painted so far built the canvas's meshes anew, and how many

@@ -211,12 +211,12 @@ fn probe_figures(rec: &Recorder, k: usize) -> Vec<Figure> {
 impl SandApp {
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         // Never wait on the runner: when it is appending, the last copy is drawn.
-        if !self.loaded {
-            self.probe_copy = None;
-        } else if let Ok(r) = self.runner.probes().try_lock() {
-            self.probe_copy = Some(r.clone());
+        if !self.run.loaded {
+            self.run.probe_copy = None;
+        } else if let Ok(r) = self.run.runner.probes().try_lock() {
+            self.run.probe_copy = Some(r.clone());
         }
-        let copy = self.probe_copy.take();
+        let copy = self.run.probe_copy.take();
         let rec = copy.as_ref().filter(|r| !r.probes.is_empty());
         ui.horizontal(|ui| {
             match rec {
@@ -248,7 +248,7 @@ impl SandApp {
                 self.export_probes(r);
             }
         });
-        let s = &self.series;
+        let s = &self.run.series;
         let mut figures = vec![
             Figure::new("kinetic energy", "t (s)", "kinetic energy (J)")
                 .curve("kinetic", series(&s.time, &s.kinetic)),
@@ -288,7 +288,7 @@ impl SandApp {
                 }
             });
         self.plotted = plotted;
-        self.probe_copy = copy;
+        self.run.probe_copy = copy;
     }
 
     /// Writes the probes' series as CSV into the typed path (a folder) or a folder the user

@@ -123,9 +123,15 @@ enum Drag {
     Shape { start: DVec2 },
 }
 
-/// Parameters of the tools, edited in the inspector.
+/// The tools' state: the active tool, what is selected, the tools' parameters (edited in the
+/// inspector) and the gesture in progress. Choosing a tool drops the shape in progress: the
+/// tool is set through [`ToolState::set_tool`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct ToolSettings {
+pub struct ToolState {
+    /// The active tool.
+    pub(crate) tool: Tool,
+    /// What is selected.
+    pub(crate) selection: Selection,
     /// Material of new discs and walls.
     pub material: String,
     /// Radius of a clicked disc (m).
@@ -159,9 +165,11 @@ pub struct ToolSettings {
     hover: Option<DVec2>,
 }
 
-impl Default for ToolSettings {
+impl Default for ToolState {
     fn default() -> Self {
         Self {
+            tool: Tool::Select,
+            selection: Selection::None,
             material: String::new(),
             disc_radius: 0.003,
             dense: true,
@@ -183,7 +191,23 @@ impl Default for ToolSettings {
     }
 }
 
-impl ToolSettings {
+impl ToolState {
+    /// The active tool.
+    pub fn tool(&self) -> Tool {
+        self.tool
+    }
+
+    /// Makes `tool` the active tool, dropping the shape in progress.
+    pub fn set_tool(&mut self, tool: Tool) {
+        self.cancel();
+        self.tool = tool;
+    }
+
+    /// What is selected.
+    pub fn selection(&self) -> Selection {
+        self.selection
+    }
+
     /// Drops a shape in progress.
     pub fn cancel(&mut self) {
         self.points.clear();
@@ -202,7 +226,7 @@ impl ToolSettings {
 }
 
 /// The discs of a lattice filling the rectangle `[lo, hi]`, or none if it is too small.
-pub fn fill_discs(s: &ToolSettings, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
+pub fn fill_discs(s: &ToolState, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
     let rmax = s.radius[1];
     let size = hi - lo;
     if size.x < 2.0 * rmax || size.y < 2.0 * rmax {
@@ -281,7 +305,7 @@ impl SandApp {
 
     /// Removes the selection.
     pub fn delete_selection(&mut self) {
-        match self.selection {
+        match self.tools.selection {
             Selection::Disc(i) if i < self.doc.scene().discs.len() => {
                 self.edit("delete disc", move |s| {
                     s.discs.remove(i);
@@ -294,14 +318,14 @@ impl SandApp {
             }
             _ => {}
         }
-        self.selection = Selection::None;
+        self.tools.selection = Selection::None;
     }
 
     /// Ends a polyline or spline in progress and adds it.
     pub fn finish_shape(&mut self) {
         let pts = std::mem::take(&mut self.tools.points);
         let material = self.material_for_tools();
-        match self.tool {
+        match self.tools.tool {
             Tool::Polyline if pts.len() >= 2 => {
                 let closed = Some(self.tools.closed && pts.len() >= 3);
                 let w = WallSpec::new(
@@ -359,7 +383,7 @@ impl SandApp {
         self.tools.snapped = super::snap::Snapped::Free;
         let hover = pointer.map(|p| self.view.to_world(rect, p));
         self.tools.hover = match hover {
-            Some(p) if self.tool != Tool::Select => Some(self.snapped(p, None)),
+            Some(p) if self.tools.tool != Tool::Select => Some(self.snapped(p, None)),
             h => h,
         };
         let view = self.view;
@@ -370,11 +394,11 @@ impl SandApp {
             && let Some(p0) = response.interact_pointer_pos()
         {
             let mut start = world(p0 - response.drag_delta());
-            if self.tool != Tool::Select {
+            if self.tools.tool != Tool::Select {
                 start = self.snapped(start, None);
             }
-            self.tools.drag = Some(match self.tool {
-                Tool::Select if running || self.loaded => Drag::Pan,
+            self.tools.drag = Some(match self.tools.tool {
+                Tool::Select if running || self.run.loaded => Drag::Pan,
                 Tool::Select => self.select_drag(start, reach),
                 Tool::Disc
                 | Tool::Fill
@@ -448,7 +472,7 @@ impl SandApp {
     /// Starts a drag of the select tool: a control point of the selected wall, a disc, a wall,
     /// or else the view. The edit is recorded once, here; the drag then moves it live.
     fn select_drag(&mut self, start: DVec2, reach: f64) -> Drag {
-        if let Selection::Wall(w) = self.selection
+        if let Selection::Wall(w) = self.tools.selection
             && let Some(pts) = self.doc.scene().walls.get(w).and_then(|w| w.shape.points())
             && let Some(k) = (0..pts.len()).find(|&k| pts[k].distance(start) <= 2.0 * reach)
         {
@@ -456,13 +480,13 @@ impl SandApp {
             return Drag::MovePoint { wall: w, point: k };
         }
         if let Some(i) = self.disc_at(start) {
-            self.selection = Selection::Disc(i);
+            self.tools.selection = Selection::Disc(i);
             let offset = self.doc.scene().discs[i].pos - start;
             self.edit("move disc", move |_| {});
             return Drag::MoveDisc { index: i, offset };
         }
         if let Some(w) = self.wall_at(start, reach) {
-            self.selection = Selection::Wall(w);
+            self.tools.selection = Selection::Wall(w);
             self.edit("move wall", move |_| {});
             return Drag::MoveWall {
                 index: w,
@@ -492,23 +516,25 @@ impl SandApp {
     }
 
     fn click(&mut self, p: DVec2, reach: f64) {
-        let p = if self.tool == Tool::Select {
+        let p = if self.tools.tool == Tool::Select {
             p
         } else {
             self.snapped(p, None)
         };
         let material = self.material_for_tools();
-        match self.tool {
+        match self.tools.tool {
             Tool::Select => {
-                if self.loaded {
+                if self.run.loaded {
                     // Pick a disc of the run to track.
                     self.tracked = self.disc_at(p);
                     self.track_path.clear();
-                    self.series
+                    self.run
+                        .series
                         .tracked_speed
                         .iter_mut()
                         .for_each(|v| *v = f64::NAN);
-                    self.series
+                    self.run
+                        .series
                         .tracked_height
                         .iter_mut()
                         .for_each(|v| *v = f64::NAN);
@@ -516,11 +542,11 @@ impl SandApp {
                     .disc_at(p)
                     .filter(|&i| i < self.doc.scene().discs.len())
                 {
-                    self.selection = Selection::Disc(i);
+                    self.tools.selection = Selection::Disc(i);
                 } else if let Some(w) = self.wall_at(p, reach) {
-                    self.selection = Selection::Wall(w);
+                    self.tools.selection = Selection::Wall(w);
                 } else {
-                    self.selection = Selection::None;
+                    self.tools.selection = Selection::None;
                 }
             }
             Tool::Disc => self.add_disc(p, self.tools.disc_radius, material),
@@ -560,7 +586,7 @@ impl SandApp {
 
     fn finish_drag(&mut self, start: DVec2, end: DVec2) {
         let material = self.material_for_tools();
-        match self.tool {
+        match self.tools.tool {
             Tool::Disc => {
                 let r = start.distance(end);
                 self.add_disc(
@@ -635,7 +661,7 @@ impl SandApp {
         for q in &screen {
             painter.circle_stroke(*q, 4.0, stroke);
         }
-        match self.tool {
+        match self.tools.tool {
             Tool::Polyline if screen.len() >= 2 => {
                 painter.add(egui::Shape::line(screen, stroke));
             }
@@ -714,7 +740,7 @@ impl SandApp {
             );
         }
         // Control points of a selected spline or polyline, to drag.
-        if let super::Selection::Wall(w) = self.selection
+        if let super::Selection::Wall(w) = self.tools.selection
             && let Some(pts) = self.doc.scene().walls.get(w).and_then(|w| w.shape.points())
         {
             for p in pts {
@@ -726,7 +752,7 @@ impl SandApp {
                 self.view.to_screen(rect, start),
                 self.view.to_screen(rect, h),
             );
-            match self.tool {
+            match self.tools.tool {
                 Tool::Fill => {
                     painter.rect_stroke(
                         Rect::from_two_pos(a, b),
