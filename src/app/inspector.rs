@@ -153,10 +153,10 @@ impl SandApp {
     }
 
     fn selection_panel(&mut self, ui: &mut Ui) {
-        let editing = !self.loaded;
-        match self.selection {
-            Selection::Disc(i) if i < self.doc.discs.len() => {
-                let mut d = self.doc.discs[i].clone();
+        let editing = !self.run.loaded;
+        match self.tools.selection {
+            Selection::Disc(i) if i < self.doc.scene().discs.len() => {
+                let mut d = self.doc.scene().discs[i].clone();
                 ui.label(format!("disc {i}"));
                 let mut changed = false;
                 changed |= number(ui, "x (m)", &mut d.pos.x, 1e-4);
@@ -173,8 +173,8 @@ impl SandApp {
                     self.delete_selection();
                 }
             }
-            Selection::Wall(w) if w < self.doc.walls.len() => {
-                let mut spec = self.doc.walls[w].clone();
+            Selection::Wall(w) if w < self.doc.scene().walls.len() => {
+                let mut spec = self.doc.scene().walls[w].clone();
                 ui.label(format!(
                     "wall {w}: {}",
                     format!("{:?}", spec.kind()).to_lowercase()
@@ -232,7 +232,7 @@ impl SandApp {
         egui::ComboBox::from_id_salt(id)
             .selected_text(material.as_str())
             .show_ui(ui, |ui| {
-                for name in self.doc.materials.keys() {
+                for name in self.doc.scene().materials.keys() {
                     changed |= ui
                         .selectable_value(material, name.clone(), name.as_str())
                         .changed();
@@ -242,9 +242,9 @@ impl SandApp {
     }
 
     fn tool_panel(&mut self, ui: &mut Ui) {
-        ui.label(self.tool.hint());
+        ui.label(self.tools.tool.hint());
         // Only the tools that make discs or walls have a material; it is never blank.
-        if self.tool.uses_material() {
+        if self.tools.tool.uses_material() {
             let mut material = self.material_for_tools();
             ui.horizontal(|ui| {
                 ui.label("material");
@@ -254,7 +254,7 @@ impl SandApp {
             });
         }
         let t = &mut self.tools;
-        match self.tool {
+        match t.tool {
             Tool::Disc => {
                 number(ui, "radius (m)", &mut t.disc_radius, 1e-5);
             }
@@ -303,9 +303,9 @@ impl SandApp {
     }
 
     fn materials_panel(&mut self, ui: &mut Ui) {
-        let names: Vec<String> = self.doc.materials.keys().cloned().collect();
+        let names: Vec<String> = self.doc.scene().materials.keys().cloned().collect();
         for name in names {
-            let mut m = self.doc.materials[&name].clone();
+            let mut m = self.doc.scene().materials[&name].clone();
             let mut changed = false;
             egui::CollapsingHeader::new(&name).show(ui, |ui| {
                 changed |= number(ui, "density", &mut m.density, 10.0);
@@ -315,16 +315,16 @@ impl SandApp {
                 changed |= number(ui, "restitution", &mut m.restitution, 0.01);
                 changed |= number(ui, "rolling friction", &mut m.rolling_friction, 0.001);
             });
-            if changed && !self.loaded {
+            if changed && !self.run.loaded {
                 self.inspector_edit(ui, "edit material", move |s| {
                     s.materials.insert(name, m);
                 });
             }
         }
-        if !self.loaded && ui.button("Add material").clicked() {
+        if !self.run.loaded && ui.button("Add material").clicked() {
             let name = (1..)
                 .map(|k| format!("material{k}"))
-                .find(|n| !self.doc.materials.contains_key(n))
+                .find(|n| !self.doc.scene().materials.contains_key(n))
                 .expect("a free name");
             self.edit("add material", move |s| {
                 s.materials.insert(name, MaterialSpec::sand());
@@ -336,10 +336,10 @@ impl SandApp {
         use crate::scene::probes::ProbeSpec;
         let mut remove = None;
         let mut edited = None;
-        for (k, p) in self.doc.probes.iter().enumerate() {
+        for (k, p) in self.doc.scene().probes.iter().enumerate() {
             ui.horizontal(|ui| {
                 ui.label(format!("{k}: {}", p.name()));
-                if !self.loaded && ui.small_button("x").clicked() {
+                if !self.run.loaded && ui.small_button("x").clicked() {
                     remove = Some(k);
                 }
             });
@@ -350,7 +350,7 @@ impl SandApp {
                 changed |= number(ui, "  centre x (m)", &mut c.x, 1e-4);
                 changed |= number(ui, "  centre y (m)", &mut c.y, 1e-4);
                 changed |= number(ui, "  radius (m)", &mut r, 1e-4);
-                if changed && !self.loaded && r > 0.0 {
+                if changed && !self.run.loaded && r > 0.0 {
                     edited = Some((
                         k,
                         ProbeSpec::Circle {
@@ -369,7 +369,7 @@ impl SandApp {
                 s.probes.remove(k);
             });
         }
-        if self.loaded {
+        if self.run.loaded {
             return;
         }
         ui.label("the Probe tool draws depth lines and velocity stations");
@@ -393,12 +393,12 @@ impl SandApp {
                     direction: crate::sim::DVec2::X,
                 });
             }
-            if let Selection::Wall(w) = self.selection
+            if let Selection::Wall(w) = self.tools.selection
                 && ui.button("+ force on selected wall").clicked()
             {
                 add = Some(ProbeSpec::WallForce { wall: w });
             }
-            if let Selection::Disc(i) = self.selection
+            if let Selection::Disc(i) = self.tools.selection
                 && ui.button("+ track selected disc").clicked()
             {
                 add = Some(ProbeSpec::Track { disc: i });
@@ -407,7 +407,7 @@ impl SandApp {
         if let Some(p) = add {
             self.edit("add probe", move |s| s.probes.push(p));
         }
-        let mut every = self.doc.settings.probe_every;
+        let mut every = self.doc.scene().settings.probe_every;
         ui.horizontal(|ui| {
             ui.label("sample every");
             if ui
@@ -426,20 +426,20 @@ impl SandApp {
     }
 
     fn settings_panel(&mut self, ui: &mut Ui) {
-        let mut s = self.doc.settings.clone();
-        let mut g = self.doc.gravity;
+        let mut s = self.doc.scene().settings.clone();
+        let mut g = self.doc.scene().gravity;
         let mut changed = false;
         changed |= number(ui, "dt safety (of critical)", &mut s.dt_safety, 0.005);
         s.dt_safety = s.dt_safety.clamp(1e-4, 1.0);
         changed |= number(ui, "gravity x", &mut g.x, 0.01);
         changed |= number(ui, "gravity y", &mut g.y, 0.01);
-        if changed && !self.loaded {
+        if changed && !self.run.loaded {
             self.inspector_edit(ui, "edit settings", move |d| {
                 d.settings = s;
                 d.gravity = g;
             });
         }
-        if self.loaded {
+        if self.run.loaded {
             ui.label("(pause and edit: edits apply to the run's state on Play)");
         }
     }

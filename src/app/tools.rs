@@ -123,9 +123,15 @@ enum Drag {
     Shape { start: DVec2 },
 }
 
-/// Parameters of the tools, edited in the inspector.
+/// The tools' state: the active tool, what is selected, the tools' parameters (edited in the
+/// inspector) and the gesture in progress. Choosing a tool drops the shape in progress: the
+/// tool is set through [`ToolState::set_tool`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct ToolSettings {
+pub struct ToolState {
+    /// The active tool.
+    pub(crate) tool: Tool,
+    /// What is selected.
+    pub(crate) selection: Selection,
     /// Material of new discs and walls.
     pub material: String,
     /// Radius of a clicked disc (m).
@@ -159,9 +165,11 @@ pub struct ToolSettings {
     hover: Option<DVec2>,
 }
 
-impl Default for ToolSettings {
+impl Default for ToolState {
     fn default() -> Self {
         Self {
+            tool: Tool::Select,
+            selection: Selection::None,
             material: String::new(),
             disc_radius: 0.003,
             dense: true,
@@ -183,7 +191,23 @@ impl Default for ToolSettings {
     }
 }
 
-impl ToolSettings {
+impl ToolState {
+    /// The active tool.
+    pub fn tool(&self) -> Tool {
+        self.tool
+    }
+
+    /// Makes `tool` the active tool, dropping the shape in progress.
+    pub fn set_tool(&mut self, tool: Tool) {
+        self.cancel();
+        self.tool = tool;
+    }
+
+    /// What is selected.
+    pub fn selection(&self) -> Selection {
+        self.selection
+    }
+
     /// Drops a shape in progress.
     pub fn cancel(&mut self) {
         self.points.clear();
@@ -202,7 +226,7 @@ impl ToolSettings {
 }
 
 /// The discs of a lattice filling the rectangle `[lo, hi]`, or none if it is too small.
-pub fn fill_discs(s: &ToolSettings, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
+pub fn fill_discs(s: &ToolState, lo: DVec2, hi: DVec2) -> Vec<DiscSpec> {
     let rmax = s.radius[1];
     let size = hi - lo;
     if size.x < 2.0 * rmax || size.y < 2.0 * rmax {
@@ -240,9 +264,15 @@ impl SandApp {
     /// The tools' material: the one chosen, or the document's first when it has no such
     /// material (a new document, a material removed).
     pub fn material_for_tools(&mut self) -> String {
-        if !self.doc.materials.contains_key(&self.tools.material) {
+        if !self
+            .doc
+            .scene()
+            .materials
+            .contains_key(&self.tools.material)
+        {
             self.tools.material = self
                 .doc
+                .scene()
                 .materials
                 .keys()
                 .next()
@@ -275,27 +305,27 @@ impl SandApp {
 
     /// Removes the selection.
     pub fn delete_selection(&mut self) {
-        match self.selection {
-            Selection::Disc(i) if i < self.doc.discs.len() => {
+        match self.tools.selection {
+            Selection::Disc(i) if i < self.doc.scene().discs.len() => {
                 self.edit("delete disc", move |s| {
                     s.discs.remove(i);
                 });
             }
-            Selection::Wall(w) if w < self.doc.walls.len() => {
+            Selection::Wall(w) if w < self.doc.scene().walls.len() => {
                 self.edit("delete wall", move |s| {
                     s.walls.remove(w);
                 });
             }
             _ => {}
         }
-        self.selection = Selection::None;
+        self.tools.selection = Selection::None;
     }
 
     /// Ends a polyline or spline in progress and adds it.
     pub fn finish_shape(&mut self) {
         let pts = std::mem::take(&mut self.tools.points);
         let material = self.material_for_tools();
-        match self.tool {
+        match self.tools.tool {
             Tool::Polyline if pts.len() >= 2 => {
                 let closed = Some(self.tools.closed && pts.len() >= 3);
                 let w = WallSpec::new(
@@ -353,7 +383,7 @@ impl SandApp {
         self.tools.snapped = super::snap::Snapped::Free;
         let hover = pointer.map(|p| self.view.to_world(rect, p));
         self.tools.hover = match hover {
-            Some(p) if self.tool != Tool::Select => Some(self.snapped(p, None)),
+            Some(p) if self.tools.tool != Tool::Select => Some(self.snapped(p, None)),
             h => h,
         };
         let view = self.view;
@@ -364,11 +394,11 @@ impl SandApp {
             && let Some(p0) = response.interact_pointer_pos()
         {
             let mut start = world(p0 - response.drag_delta());
-            if self.tool != Tool::Select {
+            if self.tools.tool != Tool::Select {
                 start = self.snapped(start, None);
             }
-            self.tools.drag = Some(match self.tool {
-                Tool::Select if running || self.loaded => Drag::Pan,
+            self.tools.drag = Some(match self.tools.tool {
+                Tool::Select if running || self.run.loaded => Drag::Pan,
                 Tool::Select => self.select_drag(start, reach),
                 Tool::Disc
                 | Tool::Fill
@@ -387,29 +417,28 @@ impl SandApp {
                 Drag::Pan => self.view.pan(response.drag_delta()),
                 Drag::MoveDisc { index, offset } => {
                     let to = self.snapped(here + offset, None);
-                    if let Some(d) = self.doc.discs.get_mut(index) {
-                        d.pos = to;
-                        self.revision += 1;
+                    if index < self.doc.scene().discs.len() {
+                        self.doc.live().discs[index].pos = to;
                     }
                 }
                 Drag::MoveWall { index, last } => {
-                    if let Some(w) = self.doc.walls.get_mut(index) {
-                        translate(w, here - last);
-                        self.revision += 1;
+                    if index < self.doc.scene().walls.len() {
+                        translate(&mut self.doc.live().walls[index], here - last);
                     }
                     self.tools.drag = Some(Drag::MoveWall { index, last: here });
                 }
                 Drag::MovePoint { wall, point } => {
                     let to = self.snapped(here, Some((wall, point)));
-                    if let Some(pts) = self
-                        .doc
-                        .walls
-                        .get_mut(wall)
-                        .and_then(|w| w.shape.points_mut())
-                        && let Some(q) = pts.get_mut(point)
+                    let exists = (self.doc.scene().walls.get(wall))
+                        .and_then(|w| w.shape.points())
+                        .is_some_and(|pts| point < pts.len());
+                    if exists
+                        && let Some(q) = self.doc.live().walls[wall]
+                            .shape
+                            .points_mut()
+                            .and_then(|pts| pts.get_mut(point))
                     {
                         *q = to;
-                        self.revision += 1;
                     }
                 }
                 Drag::Shape { .. } => {}
@@ -443,21 +472,21 @@ impl SandApp {
     /// Starts a drag of the select tool: a control point of the selected wall, a disc, a wall,
     /// or else the view. The edit is recorded once, here; the drag then moves it live.
     fn select_drag(&mut self, start: DVec2, reach: f64) -> Drag {
-        if let Selection::Wall(w) = self.selection
-            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.shape.points())
+        if let Selection::Wall(w) = self.tools.selection
+            && let Some(pts) = self.doc.scene().walls.get(w).and_then(|w| w.shape.points())
             && let Some(k) = (0..pts.len()).find(|&k| pts[k].distance(start) <= 2.0 * reach)
         {
             self.edit("move control point", move |_| {});
             return Drag::MovePoint { wall: w, point: k };
         }
         if let Some(i) = self.disc_at(start) {
-            self.selection = Selection::Disc(i);
-            let offset = self.doc.discs[i].pos - start;
+            self.tools.selection = Selection::Disc(i);
+            let offset = self.doc.scene().discs[i].pos - start;
             self.edit("move disc", move |_| {});
             return Drag::MoveDisc { index: i, offset };
         }
         if let Some(w) = self.wall_at(start, reach) {
-            self.selection = Selection::Wall(w);
+            self.tools.selection = Selection::Wall(w);
             self.edit("move wall", move |_| {});
             return Drag::MoveWall {
                 index: w,
@@ -476,7 +505,7 @@ impl SandApp {
         let shown = self.shown();
         let (q, how) = super::snap::snap(
             p,
-            &self.doc,
+            self.doc.scene(),
             &shown.prims,
             self.tools.grid,
             self.view.scale,
@@ -487,32 +516,37 @@ impl SandApp {
     }
 
     fn click(&mut self, p: DVec2, reach: f64) {
-        let p = if self.tool == Tool::Select {
+        let p = if self.tools.tool == Tool::Select {
             p
         } else {
             self.snapped(p, None)
         };
         let material = self.material_for_tools();
-        match self.tool {
+        match self.tools.tool {
             Tool::Select => {
-                if self.loaded {
+                if self.run.loaded {
                     // Pick a disc of the run to track.
                     self.tracked = self.disc_at(p);
                     self.track_path.clear();
-                    self.series
+                    self.run
+                        .series
                         .tracked_speed
                         .iter_mut()
                         .for_each(|v| *v = f64::NAN);
-                    self.series
+                    self.run
+                        .series
                         .tracked_height
                         .iter_mut()
                         .for_each(|v| *v = f64::NAN);
-                } else if let Some(i) = self.disc_at(p).filter(|&i| i < self.doc.discs.len()) {
-                    self.selection = Selection::Disc(i);
+                } else if let Some(i) = self
+                    .disc_at(p)
+                    .filter(|&i| i < self.doc.scene().discs.len())
+                {
+                    self.tools.selection = Selection::Disc(i);
                 } else if let Some(w) = self.wall_at(p, reach) {
-                    self.selection = Selection::Wall(w);
+                    self.tools.selection = Selection::Wall(w);
                 } else {
-                    self.selection = Selection::None;
+                    self.tools.selection = Selection::None;
                 }
             }
             Tool::Disc => self.add_disc(p, self.tools.disc_radius, material),
@@ -552,7 +586,7 @@ impl SandApp {
 
     fn finish_drag(&mut self, start: DVec2, end: DVec2) {
         let material = self.material_for_tools();
-        match self.tool {
+        match self.tools.tool {
             Tool::Disc => {
                 let r = start.distance(end);
                 self.add_disc(
@@ -627,7 +661,7 @@ impl SandApp {
         for q in &screen {
             painter.circle_stroke(*q, 4.0, stroke);
         }
-        match self.tool {
+        match self.tools.tool {
             Tool::Polyline if screen.len() >= 2 => {
                 painter.add(egui::Shape::line(screen, stroke));
             }
@@ -665,7 +699,7 @@ impl SandApp {
             _ => {}
         }
         // Probes with a place: depth lines and velocity stations.
-        for p in &self.doc.probes {
+        for p in &self.doc.scene().probes {
             use crate::scene::probes::ProbeSpec;
             let (a, b, colour) = match *p {
                 ProbeSpec::Depth { from, to, .. } => (from, to, Color32::from_rgb(80, 220, 230)),
@@ -686,7 +720,12 @@ impl SandApp {
                         egui::Align2::CENTER_BOTTOM,
                         format!(
                             "circle {}",
-                            self.doc.probes.iter().position(|q| q == p).unwrap_or(0)
+                            self.doc
+                                .scene()
+                                .probes
+                                .iter()
+                                .position(|q| q == p)
+                                .unwrap_or(0)
                         ),
                         egui::FontId::proportional(12.0),
                         colour,
@@ -701,8 +740,8 @@ impl SandApp {
             );
         }
         // Control points of a selected spline or polyline, to drag.
-        if let super::Selection::Wall(w) = self.selection
-            && let Some(pts) = self.doc.walls.get(w).and_then(|w| w.shape.points())
+        if let super::Selection::Wall(w) = self.tools.selection
+            && let Some(pts) = self.doc.scene().walls.get(w).and_then(|w| w.shape.points())
         {
             for p in pts {
                 painter.circle_filled(self.view.to_screen(rect, *p), 4.0, Color32::YELLOW);
@@ -713,7 +752,7 @@ impl SandApp {
                 self.view.to_screen(rect, start),
                 self.view.to_screen(rect, h),
             );
-            match self.tool {
+            match self.tools.tool {
                 Tool::Fill => {
                     painter.rect_stroke(
                         Rect::from_two_pos(a, b),
