@@ -228,6 +228,8 @@ impl SandApp {
         }
     }
 
+    /// The Lua console's panel. Long by nature: egui lays widgets out in call order, so the
+    /// function reads as the panel does, top to bottom.
     pub(super) fn console_panel(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             ui.heading("Lua console");

@@ -332,6 +332,8 @@ impl SandApp {
         }
     }
 
+    /// The probes' panel. Long by nature: egui lays widgets out in call order, so the
+    /// function reads as the panel does, top to bottom.
     fn probes_panel(&mut self, ui: &mut Ui) {
         use crate::scene::probes::ProbeSpec;
         let mut remove = None;

@@ -10,6 +10,8 @@ use crate::sim::DVec2;
 use std::sync::Arc;
 
 impl SandApp {
+    /// The toolbar. Long by nature (a reason, as issue 17 asks): egui lays widgets out in
+    /// call order, so the function reads as the bar reads, left to right.
     pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             let playing = self.playing();

@@ -149,6 +149,7 @@ impl ReplayPanel {
     }
 
     /// Draws the panel: the controls, then the frame.
+    // Long by nature: egui lays widgets out in call order, so this reads as the panel does.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         if self.playing {
             let now = Instant::now();

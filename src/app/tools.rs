@@ -360,7 +360,9 @@ impl SandApp {
         w
     }
 
-    /// Handles the pointer on the canvas.
+    /// Handles the pointer on the canvas: one match over the tools for each pointer event
+    /// (press, drag, release), kept in one function so that each tool's three read side by
+    /// side (long for that reason).
     pub(super) fn canvas_input(&mut self, ui: &egui::Ui, response: &Response, rect: Rect) {
         let pointer = response.hover_pos();
         // Zoom about the cursor, from the wheel.
@@ -649,6 +651,7 @@ impl SandApp {
     }
 
     /// Draws the shape in progress and, for splines, their linearisation with its count.
+    /// One arm per tool, in the order of `canvas_input` (long for that reason).
     pub(super) fn draw_tool_preview(&mut self, painter: &Painter, rect: Rect) {
         let stroke = Stroke::new(1.5, Color32::LIGHT_GREEN);
         let mut pts = self.tools.points.clone();
