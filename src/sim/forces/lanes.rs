@@ -161,8 +161,11 @@ impl PairInput<'_> {
         // only a gravity component of -0.0 gives one, and then the sign of that zero alone),
         // so the discs' sums are those of emitting nothing.
         let live = r.lasting & bit != 0;
-        let pick = |x: f64| if live { x } else { -0.0 };
-        let keep = |x: f64| if live { x } else { 0.0 };
+        // Selected by masks of bits: written as `if`, the compiler made it a branch on
+        // `live` again (callgrind: 3.9e6 mispredictions in 500 steps of the flow, as before).
+        let mask = u64::from(live).wrapping_neg();
+        let keep = |x: f64| f64::from_bits(x.to_bits() & mask);
+        let pick = |x: f64| f64::from_bits(x.to_bits() & mask | (-0.0f64).to_bits() & !mask);
         l.touching = live;
         l.ft = keep(r.ft[s]);
         l.normal_force = keep(r.normal_force[s]);
