@@ -141,41 +141,22 @@ impl PairInput<'_> {
         k: u32,
         emit: &mut impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
-        let bit = 1 << s;
-        if (r.lasting | r.apart) & bit == 0 {
-            // Rare (an onset, a separation, coincident centres): a branch that is predicted.
-            if let Some((f, too_deep)) = self.neither(v, l) {
-                emit(k as usize, l, &f);
-                return too_deep;
-            }
-            return false;
+        if r.lasting & (1 << s) != 0 {
+            l.touching = true;
+            l.ft = r.ft[s];
+            l.normal_force = r.normal_force[s];
+            let f = PairForce {
+                f: DVec2::new(r.fx[s], r.fy[s]),
+                ti: r.ti[s],
+                tj: r.tj[s],
+            };
+            emit(k as usize, l, &f);
+        } else if r.apart & (1 << s) != 0 {
+            l.release();
+        } else if let Some((f, too_deep)) = self.neither(v, l) {
+            emit(k as usize, l, &f);
+            return too_deep;
         }
-        // A lasting contact or a pair apart, with no branch between them: in a near list
-        // about half the links are of each, in no order a predictor guesses (counted with
-        // callgrind's branch simulation: 29% of these branches mispredicted on the settled
-        // pile, 45% in the flow, some 0.5 and 0.8 per particle-step). A pair apart is
-        // released (its history is zero where it was not touching: the same writes) and
-        // emits a force of -0.0 everywhere: `x + -0.0 == x` for every `x`, and `x - -0.0 ==
-        // x` for every `x` but -0.0, which no sum of forces holds (a force starts at `m g`
-        // or 0.0, and a sum that is not -0.0 never becomes -0.0 under rounding to nearest;
-        // only a gravity component of -0.0 gives one, and then the sign of that zero alone),
-        // so the discs' sums are those of emitting nothing.
-        let live = r.lasting & bit != 0;
-        // Selected by masks of bits: written as `if`, the compiler made it a branch on
-        // `live` again (callgrind: 3.9e6 mispredictions in 500 steps of the flow, as before).
-        let mask = u64::from(live).wrapping_neg();
-        let keep = |x: f64| f64::from_bits(x.to_bits() & mask);
-        let pick = |x: f64| f64::from_bits(x.to_bits() & mask | (-0.0f64).to_bits() & !mask);
-        l.touching = live;
-        l.ft = keep(r.ft[s]);
-        l.normal_force = keep(r.normal_force[s]);
-        l.mr = keep(l.mr);
-        let f = PairForce {
-            f: DVec2::new(pick(r.fx[s]), pick(r.fy[s])),
-            ti: pick(r.ti[s]),
-            tj: pick(r.tj[s]),
-        };
-        emit(k as usize, l, &f);
         false
     }
 
