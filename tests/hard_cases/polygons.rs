@@ -1,12 +1,15 @@
 //! Hard cases with polygons (issue 18; docs/hard-cases.md, "Polygons"): stiff and light, a fast
-//! impact on a thin wall, corners (a V-groove, a polyline vertex, a spline joint) and a settled
-//! pile. The polygons are rounded polygons (docs/polygons.md): `kn delta` per contact point,
+//! impact on a thin wall, corners (a V-groove, a polyline vertex, a spline joint), a settled
+//! pile, a wide size ratio and moving walls (a gate, a piston). The polygons are rounded polygons (docs/polygons.md): `kn delta` per contact point,
 //! the dashpot of a pair's `N` points `2 zeta sqrt(kn m* / N)`.
 
 use super::{diverged, load, refused_above_critical, try_world, world};
 use crate::common::rel;
 use sand::scene::SceneError;
-use sand::sim::detect::polygons::PolygonPair;
+use sand::sim::detect::polygons::{PolygonKey, PolygonPair};
+use sand::sim::detect::{Candidates, DetectInput, HGrid, Nbs, brute_force};
+use sand::sim::polygon::narrow::polygon_polygon;
+use sand::sim::polygon::walls::polygon_walls;
 use sand::sim::{DVec2, Damping, World};
 use serde_json::json;
 
@@ -352,4 +355,262 @@ fn settled_pile_of_polygons_does_not_creep() {
     // steps gives KE/PE ~ 1e-20: the bound catches real motion, rattlers or an instability).
     assert!(moved < 1e-6, "creep: {moved:e} R");
     assert!(ke < 1e-12, "KE/PE {ke:e}");
+}
+
+/// The polygons' bounding circles as the broad phase sees them (no discs in these scenes).
+fn bounding_circles(w: &World) -> (Vec<DVec2>, Vec<f64>) {
+    let p = w.polygons();
+    let radius = (0..p.len()).map(|i| p.radius(i)).collect();
+    (p.pos.clone(), radius)
+}
+
+/// The candidate pairs of the bounding circles within `margin`: NBS, the hierarchy of grids
+/// or brute force.
+fn circle_candidates(w: &World, margin: f64, which: u8) -> Candidates {
+    let (pos, radius) = bounding_circles(w);
+    let input = DetectInput {
+        pos: &pos,
+        radius: &radius,
+        prims: w.prims(),
+        active: w.active(),
+        margin,
+    };
+    let mut out = Candidates::default();
+    match which {
+        0 => Nbs::new().detect(&input, &mut out),
+        1 => HGrid::new().detect(&input, &mut out),
+        _ => brute_force(&input, &mut out),
+    }
+    out.sort();
+    out
+}
+
+/// Every contact point in overlap (beyond `floor` m) of every pair of polygons and of every
+/// polygon with every active wall primitive, by the narrow phase alone (no broad phase, no
+/// list): the keys of the world's contacts.
+fn brute_force_contacts(w: &World, floor: f64) -> Vec<PolygonKey> {
+    let p = w.polygons();
+    let mut keys = Vec::new();
+    let mut points = Vec::new();
+    for a in 0..p.len() {
+        for b in a + 1..p.len() {
+            points.clear();
+            polygon_polygon(
+                p.core(a),
+                p.rounding(a),
+                p.core(b),
+                p.rounding(b),
+                &mut points,
+            );
+            keys.extend(
+                points
+                    .iter()
+                    .filter(|c| c.overlap > floor)
+                    .map(|c| (PolygonPair::Polygon, a as u32, b as u32, c.feature)),
+            );
+        }
+    }
+    let all: Vec<u32> = (0..w.prims().len() as u32)
+        .filter(|&k| w.active()[k as usize])
+        .collect();
+    let (mut hits, mut out) = (Vec::new(), Vec::new());
+    for a in 0..p.len() {
+        out.clear();
+        polygon_walls(
+            p.core(a),
+            p.rounding(a),
+            w.prims(),
+            &all,
+            &mut hits,
+            &mut out,
+        );
+        keys.extend(
+            out.iter()
+                .filter(|(_, c)| c.overlap > floor)
+                .map(|(k, c)| (PolygonPair::Wall, a as u32, *k, c.feature)),
+        );
+    }
+    keys.sort();
+    keys
+}
+
+#[test]
+fn polygons_of_a_wide_size_ratio_keep_every_contact_and_the_floor_carries_the_weight() {
+    let mut w = world(&load("polygons_wide_ratio"));
+    let p = w.polygons();
+    let r_min = (0..p.len())
+        .map(|i| p.radius(i))
+        .fold(f64::INFINITY, f64::min);
+    let ratio = p.max_radius() / r_min;
+    // Five squares of bounding radius 25 mm on the floor, 240 random polygons of bounding
+    // diameters 2 to 3 mm poured on them: the ratio of the bounding radii is at least 20, where
+    // the polygons' list leaves NBS (whose cells are of the largest diameter) for the hierarchy.
+    assert!(ratio >= 20.0, "Rmax/Rmin = {ratio}");
+    let (mut checks, mut compared) = (0, 0usize);
+    // Contacts whose overlap is within rounding of zero may fall on either side of it between
+    // the world's evaluation (the rounding grown by the step's margin, then the margin taken
+    // off) and this one: 1e-15 m is a few ulps of the coordinates.
+    let floor = 1e-15;
+    while w.time() < 1.5 {
+        w.step().unwrap();
+        if !w.steps().is_multiple_of(1000) {
+            continue;
+        }
+        checks += 1;
+        // The broad phase on the bounding circles: NBS and the hierarchy both find exactly the
+        // pairs of brute force, at zero margin and at a margin of 1e-4 m.
+        for margin in [0.0, 1e-4] {
+            let exact = circle_candidates(&w, margin, 2);
+            assert_eq!(
+                circle_candidates(&w, margin, 0),
+                exact,
+                "NBS, step {}",
+                w.steps()
+            );
+            assert_eq!(
+                circle_candidates(&w, margin, 1),
+                exact,
+                "hierarchy, step {}",
+                w.steps()
+            );
+        }
+        // The world's contacts (through its Verlet list and skin) are those of the narrow
+        // phase run on every pair: none lost, none made up.
+        let exact = brute_force_contacts(&w, floor);
+        let mut kept: Vec<PolygonKey> = w
+            .polygon_contacts()
+            .iter()
+            .filter(|c| c.overlap > floor)
+            .map(|c| c.key())
+            .collect();
+        kept.sort();
+        for key in &exact {
+            assert!(
+                kept.binary_search(key).is_ok(),
+                "contact {key:?} lost at step {}",
+                w.steps()
+            );
+        }
+        assert_eq!(kept.len(), exact.len(), "step {}", w.steps());
+        compared += exact.len();
+        // A contact kept with a gap is within the step's margin: the fastest point's motion in
+        // a step (1.1 of it, and twice that for the change of velocity between the prediction
+        // and the end of the step), plus 1e-9 of the largest size.
+        let p = w.polygons();
+        let fastest = (0..p.len())
+            .map(|i| p.vel[i].length() + p.radius(i) * p.omega[i].abs())
+            .fold(0.0, f64::max);
+        let margin = 2.2 * fastest * w.settings().dt + 1e-9 * p.max_radius();
+        for c in w.polygon_contacts() {
+            assert!(-c.overlap <= margin, "far contact {c:?}, margin {margin:e}");
+        }
+    }
+    let (reaction, wt) = (-w.wall_force()[0].y, weight(&w));
+    eprintln!(
+        "polygons_wide_ratio: {} polygons, Rmax/Rmin = {ratio:.2}, {checks} checks ({compared} \
+         contact points compared), floor reaction / weight - 1 = {:.3e}, KE {:.3e} J",
+        w.polygons().len(),
+        reaction / wt - 1.0,
+        w.polygons().kinetic_energy()
+    );
+    // Side walls frictionless: only the floor holds the pile up. The discs' tolerance (a pile
+    // settled 1.5 s by local damping, whose remaining unbalanced force is of the order of its
+    // kinetic energy over its size): 1e-9 leaves room for rounding, none for a lost contact.
+    assert!(
+        rel(reaction, wt) < 1e-9,
+        "reaction {reaction} vs weight {wt}"
+    );
+}
+
+/// Asserts that every core vertex of every polygon lies in `[x0, x1] x [0, top]`: a core
+/// reaching a wall has crossed the whole rounded skin (the run would stop on `max_overlap`,
+/// half of it, first).
+fn polygons_inside(w: &World, x0: f64, x1: f64, top: f64) {
+    let p = w.polygons();
+    for i in 0..p.len() {
+        for v in p.core(i).vertices() {
+            assert!(
+                v.x > x0 && v.x < x1 && v.y > 0.0 && v.y < top,
+                "polygon {i} outside the container at step {}: core vertex {v}",
+                w.steps()
+            );
+        }
+    }
+}
+
+#[test]
+fn gate_lifted_at_speed_keeps_every_polygon_in_the_box() {
+    // The discs' gate (`gate_lift.json`) with random polygons of 5 to 8 sides in the discs'
+    // place (bounding diameters 8 to 10 mm), 10 rows instead of 20, rounding 1 mm, kn 2e6 N/m:
+    // the gate rises at 2 m/s from 0.05 s to 0.3 s. The overlap bound is half the rounding, not
+    // half a radius: a polygon stops within it from v < 0.5 r_s sqrt(kn / m), 2 m/s here; from
+    // the discs' 20 rows the grains fall onto the floor at about 1.7 m/s, which kn 1e6 with a
+    // rounding of 0.5 mm did not hold (the run stopped on `max_overlap` at 0.17 s).
+    let mut w = world(&load("polygons_gate_lift"));
+    while w.time() < 1.0 {
+        w.step().unwrap();
+        polygons_inside(&w, 0.0, 0.5, 0.3);
+    }
+    let p = w.polygons();
+    let out = p.pos.iter().filter(|q| q.x > 0.1).count();
+    eprintln!(
+        "polygons_gate_lift: dt {:.3e} s, {out} of {} polygons passed the gate",
+        w.settings().dt,
+        p.len()
+    );
+    // Angular grains interlock and run out less than discs (the discs' gate lets 113 of 180
+    // through by 1 s, these 22 of 90): what is asked is that the gate opened and a flow went
+    // under it, a tenth of the polygons.
+    assert!(out > p.len() / 10, "the gate opened: {out} polygons out");
+}
+
+#[test]
+fn piston_compressing_a_pile_of_polygons_keeps_every_polygon_in_the_box() {
+    // The discs' piston (`piston.json`) on 80 random polygons of 4 to 8 sides (rounding 0.5 mm,
+    // kn 1e6 N/m): the lid comes down at 0.2 m/s from 0.1 s to 0.355 s (to y = 0.049 m, 1 mm
+    // below the top of the settled pile), then holds.
+    let mut w = world(&load("polygons_piston"));
+    let piston = |t: f64| 0.1 - 0.2 * (t.min(0.355) - 0.1).max(0.0);
+    let wt = weight(&w);
+    let (mut balance, mut samples, mut lid_sum) = (0.0, 0.0, 0.0);
+    while w.time() < 0.8 {
+        w.step().unwrap();
+        polygons_inside(&w, 0.0, 0.106, piston(w.time()));
+        if w.time() > 0.7 {
+            let (floor, lid) = (-w.wall_force()[0].y, w.wall_force()[3].y);
+            balance += floor - lid - wt;
+            lid_sum += lid;
+            samples += 1.0;
+        }
+    }
+    let (balance, lid) = (balance / samples, lid_sum / samples);
+    let p = w.polygons();
+    let top = (0..p.len())
+        .flat_map(|i| {
+            p.core(i)
+                .vertices()
+                .iter()
+                .map(move |v| v.y + p.rounding(i))
+        })
+        .fold(0.0, f64::max);
+    eprintln!(
+        "polygons_piston: top of the pile {top:.5} m, piston at {:.5} m",
+        piston(w.time())
+    );
+    eprintln!(
+        "polygons_piston: dt {:.3e} s, piston load {lid:.3} N ({:.1} weights), mean (floor - \
+         piston - weight) / weight over the last 0.1 s = {:.2e}",
+        w.settings().dt,
+        lid / wt,
+        balance / wt
+    );
+    // The polygons rearrange under the lid: 0.35 s after it stopped it still carries a fifth
+    // of the weight (the discs' pile 2.4 weights). Driven on towards 0.046 m, the pile jams as
+    // the lid passes 0.049 m and the run stops on `max_overlap` (t = 0.355 s). A tenth of the weight is a load that
+    // the balance below (to 1e-4) sees.
+    assert!(lid > 0.1 * wt, "the piston presses the pile");
+    // As for the discs: frictionless side walls, so the floor carries the weight and the
+    // piston's load; the mean over 0.1 s is the change of the pile's vertical momentum over it,
+    // 1e-4 of the weight a change of vertical speed of 1e-5 m/s, 0.4 s after the lid stopped.
+    assert!((balance / wt).abs() < 1e-4, "{:.3e}", balance / wt);
 }
