@@ -7,6 +7,7 @@ use egui::{Event, Key, Modifiers, PointerButton, Pos2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use sand::app::SandApp;
+use sand::app::snapshot::Particle;
 use sand::app::tools::{Selection, Tool, polygons};
 use sand::scene::polygons::PolygonSpec;
 use sand::scene::{LatticeKindSpec, Scene, WallShape, build};
@@ -623,5 +624,139 @@ fn a_body_form_polygon_is_selected_and_moved() {
         DVec2::new(0.05, 0.05) + moved,
         tiny(&h),
         "moved",
+    );
+}
+
+/// A box with one listed square, a lattice of 12 random polygons and a Voronoi fill of 6
+/// cells (generator entries), and a lattice of 8 discs beside them.
+const GENERATED: &str = r#"{
+  "version": 1,
+  "gravity": [0, -9.81],
+  "materials": {
+    "sand": {"density": 2650, "kn": 1000000.0, "kt": 500000.0, "friction": 0.5, "restitution": 0.5}
+  },
+  "walls": [
+    {"type": "polyline", "points": [[0, 0.1], [0, 0], [0.1, 0], [0.1, 0.1]],
+     "material": "sand", "name": "box"}
+  ],
+  "polygons": [
+    {"vertices": [[0.045, 0.075], [0.055, 0.075], [0.055, 0.085], [0.045, 0.085]],
+     "material": "sand"}
+  ],
+  "polygon_generators": [
+    {"kind": "dense", "n": 6, "m": 2, "origin": [0.006, 0.006], "size": [0.008, 0.01],
+     "sides": [4, 7], "material": "sand", "seed": 4}
+  ],
+  "voronoi_fills": [
+    {"rect": [[0.06, 0.03], [0.09, 0.05]], "cells": 6, "gap": 0.001, "seed": 2,
+     "material": "sand"}
+  ],
+  "generators": [
+    {"kind": "regular", "n": 4, "m": 2, "origin": [0.01, 0.04], "radius": [0.004, 0.004],
+     "material": "sand", "seed": 1}
+  ]
+}"#;
+
+/// Issue 18: a polygon made by a generator entry is selected by a click (its world index), and
+/// the inspector's "Make generated particles single" writes the generators' polygons one by
+/// one (one undo step; the same polygons in the same order), after which it is selected,
+/// moved and deleted like a polygon placed by hand. A generator's disc the same, and a drag on
+/// it before pans the view instead of moving (or indexing) a disc the document does not list.
+#[test]
+fn polygons_and_discs_of_generators_are_made_single_and_edited() {
+    let _serial = serial();
+    let mut h = harness(Scene::from_json(GENERATED).unwrap());
+    let before = h.state_mut().shown();
+    let n = before.polygons.len();
+    assert!(
+        n > 13,
+        "the square, 12 lattice polygons and the fragments: {n}"
+    );
+    // Polygon 5 is the lattice's fifth; polygon n - 1 the last Voronoi fragment.
+    for k in [5, n - 1] {
+        let at = screen(&h, before.polygons.pos[k]);
+        click_at(&mut h, at);
+        assert_eq!(
+            h.state().tools.selection(),
+            Selection::Generated(Particle::Polygon(k)),
+            "a click on generated polygon {k} selects it"
+        );
+    }
+    click(&mut h, "Make generated particles single");
+    assert_eq!(
+        h.state().tools.selection(),
+        Selection::Polygon(n - 1),
+        "the fragment, now listed"
+    );
+    let s = h.state().scene().clone();
+    assert_eq!(s.polygons.len(), n);
+    assert!(s.polygon_generators.is_empty() && s.voronoi_fills.is_empty());
+    assert_eq!(s.generators.len(), 1, "the discs' generator is left alone");
+    assert_eq!(
+        h.state().document().history().next_undo(),
+        Some(format!("make {} generated polygons single", n - 1).as_str())
+    );
+    let after = h.state_mut().shown();
+    assert_eq!(
+        after.polygons.pos, before.polygons.pos,
+        "the same polygons, in order"
+    );
+    for i in 0..n {
+        assert_eq!(
+            after.polygons.outline(i),
+            before.polygons.outline(i),
+            "polygon {i}"
+        );
+    }
+    // Now a polygon of the document: moved by a drag, then deleted.
+    h.run_steps(3);
+    let c0 = centroid(&h, 5);
+    let at = screen(&h, c0);
+    let to = at + vec2(30.0, 20.0);
+    drag(&mut h, at, to);
+    assert_eq!(h.state().tools.selection(), Selection::Polygon(5));
+    assert_near(
+        centroid(&h, 5),
+        c0 + (world(&h, to) - world(&h, at)),
+        tiny(&h),
+        "moved with the pointer",
+    );
+    press(&mut h, Key::Delete);
+    assert_eq!(h.state().scene().polygons.len(), n - 1, "deleted");
+    // Undo: the deletion, the move, then the generators are back.
+    for _ in 0..3 {
+        undo_key(&mut h);
+    }
+    let s = h.state().scene().clone();
+    assert_eq!((s.polygons.len(), s.polygon_generators.len()), (1, 1));
+    assert_eq!(s.voronoi_fills.len(), 1);
+
+    // A generator's disc (after the one listed disc: none here, so disc 3 is the lattice's
+    // fourth): a drag on it pans, a click selects it as generated.
+    let disc = h.state_mut().shown().pos[3];
+    let at = screen(&h, disc);
+    let centre = h.state().view.camera.center;
+    drag(&mut h, at, at + vec2(25.0, 0.0));
+    assert_eq!(
+        h.state().scene().discs.len(),
+        0,
+        "no disc written by a drag"
+    );
+    assert!(h.state().view.camera.center != centre, "the view panned");
+    let at = screen(&h, disc);
+    click_at(&mut h, at);
+    assert_eq!(
+        h.state().tools.selection(),
+        Selection::Generated(Particle::Disc(3))
+    );
+    click(&mut h, "Make generated particles single");
+    assert_eq!(h.state().tools.selection(), Selection::Disc(3));
+    let s = h.state().scene().clone();
+    assert_eq!((s.discs.len(), s.generators.len()), (8, 0));
+    assert_eq!(s.discs[3].pos, disc, "the same disc");
+    assert_eq!(
+        s.polygon_generators.len(),
+        1,
+        "the polygons' generators left alone"
     );
 }

@@ -2,6 +2,7 @@
 //! run settings.
 
 use super::SandApp;
+use super::snapshot::Particle;
 use super::tools::{FillKind, Selection, Tool, polygons};
 use crate::scene::{MaterialSpec, SplineWallSpec, WallShape, WallSpec};
 use crate::sim::DVec2;
@@ -213,6 +214,28 @@ impl SandApp {
             }
             Selection::Polygon(i) if i < self.doc.scene().polygons.len() => {
                 self.polygon_panel(ui, i, editing);
+            }
+            Selection::Generated(which) => {
+                let (name, entries) = match which {
+                    Particle::Disc(i) => (format!("disc {i}"), "generators"),
+                    Particle::Polygon(i) => (
+                        format!("polygon {i}"),
+                        "polygon generators and Voronoi fills",
+                    ),
+                };
+                ui.label(format!("{name}, made by a generator"));
+                ui.label(format!(
+                    "To edit it on its own, write the particles of the {entries} one by one                      (the same particles, in the same order)."
+                ));
+                if ui
+                    .add_enabled(
+                        editing,
+                        egui::Button::new("Make generated particles single"),
+                    )
+                    .clicked()
+                {
+                    self.make_generated_single();
+                }
             }
             Selection::Wall(w) if w < self.doc.scene().walls.len() => {
                 let mut spec = self.doc.scene().walls[w].clone();

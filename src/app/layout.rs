@@ -3,6 +3,7 @@
 
 use super::canvas::{self, ColourMode, DisplacementMode};
 use super::runner::{Command, Snapshot};
+use super::snapshot::Particle;
 use super::tools::{Selection, Tool};
 use super::{Preview, SandApp};
 use crate::scene::{Scene, build};
@@ -258,13 +259,14 @@ impl SandApp {
             _ => Vec::new(),
         };
         let selected = canvas::Selected {
+            // The listed discs and polygons come first in the world: the same index; a
+            // generated particle's selection holds its world index.
             disc: match self.tools.selection {
-                Selection::Disc(i) => Some(i),
+                Selection::Disc(i) | Selection::Generated(Particle::Disc(i)) => Some(i),
                 _ => None,
             },
-            // The listed polygons come first in the world: the same index.
             polygon: match self.tools.selection {
-                Selection::Polygon(i) => Some(i),
+                Selection::Polygon(i) | Selection::Generated(Particle::Polygon(i)) => Some(i),
                 _ => None,
             },
             prims: &selected_prims,

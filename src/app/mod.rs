@@ -65,13 +65,26 @@ impl Preview {
 /// The revision of [`Preview::waiting`]: none.
 const WAITING: u64 = u64::MAX;
 
-/// Documents of fewer discs (those written and those their generators make) have their
-/// preview built at once on the UI thread (a few milliseconds), so that what is drawn follows
-/// every edit in the same frame; larger ones on the [`PreviewWorker`].
+/// Documents of fewer particles (the discs and polygons written and those their generators
+/// make) have their preview built at once on the UI thread (a few milliseconds), so that what
+/// is drawn follows every edit in the same frame; larger ones on the [`PreviewWorker`].
 const PREVIEW_AT_ONCE: usize = 5_000;
 
-fn disc_estimate(doc: &Scene) -> usize {
-    doc.discs.len() + doc.generators.iter().map(|g| g.n * g.m).sum::<usize>()
+/// The particles of `doc`: its discs and those of its generators, its polygons and those of
+/// its polygon generators and Voronoi fills (a fill's `cells`, an upper bound: a cell too small
+/// for the gap is dropped). Saturating: a generator's `n * m` may overflow, and the document is
+/// then large whatever the sum.
+fn particle_estimate(doc: &Scene) -> usize {
+    let discs = doc.generators.iter().fold(doc.discs.len(), |t, g| {
+        t.saturating_add(g.n.saturating_mul(g.m))
+    });
+    let polygons = doc
+        .polygon_generators
+        .iter()
+        .map(|g| g.n.saturating_mul(g.m))
+        .chain(doc.voronoi_fills.iter().map(|v| v.cells))
+        .fold(doc.polygons.len(), usize::saturating_add);
+    discs.saturating_add(polygons)
 }
 
 /// Builds the previews of large documents on a thread of its own: an edit of a large scene
@@ -609,11 +622,13 @@ impl SandApp {
             }
         }
         if !current(&self.preview, self.doc.revision()) {
-            if self.preview_worker.is_none() && disc_estimate(self.doc.scene()) >= PREVIEW_AT_ONCE {
+            if self.preview_worker.is_none()
+                && particle_estimate(self.doc.scene()) >= PREVIEW_AT_ONCE
+            {
                 self.preview_worker = PreviewWorker::start(self.repaint.clone());
             }
             match &mut self.preview_worker {
-                Some(w) if disc_estimate(self.doc.scene()) >= PREVIEW_AT_ONCE => {
+                Some(w) if particle_estimate(self.doc.scene()) >= PREVIEW_AT_ONCE => {
                     if w.asked != Some(self.doc.revision())
                         && w.jobs
                             .send((self.doc.scene().clone(), self.doc.revision()))
@@ -840,4 +855,32 @@ pub fn run(app: SandApp) -> eframe::Result {
         ..Default::default()
     };
     eframe::run_native("sand", options, Box::new(|_cc| Ok(Box::new(app))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The estimate counts every particle the document makes: a document of generated
+    /// polygons alone (it read 0 when only discs counted) is built off the UI thread when large.
+    #[test]
+    fn particle_estimate_counts_polygons() {
+        let scene = Scene::from_json(
+            r#"{"version": 1, "materials": {"rock": {"density": 2650, "kn": 1e6, "kt": 5e5,
+                 "friction": 0.5, "restitution": 0.5}},
+               "discs": [{"pos": [0, 0], "radius": 0.01, "material": "rock"}],
+               "generators": [{"kind": "dense", "n": 10, "m": 10, "origin": [0, 0.1],
+                               "radius": [0.004, 0.005], "material": "rock"}],
+               "polygons": [{"vertices": [[0, 0.5], [0.01, 0.5], [0, 0.51]],
+                             "material": "rock"}],
+               "polygon_generators": [{"kind": "dense", "n": 60, "m": 50,
+                                       "origin": [1, 0], "size": [0.004, 0.005],
+                                       "sides": [4, 6], "material": "rock"}],
+               "voronoi_fills": [{"rect": [[2, 0], [3, 1]], "cells": 2500, "gap": 0.001,
+                                  "material": "rock"}]}"#,
+        )
+        .unwrap();
+        assert_eq!(particle_estimate(&scene), 1 + 100 + 1 + 3000 + 2500);
+        assert!(particle_estimate(&scene) >= PREVIEW_AT_ONCE);
+    }
 }

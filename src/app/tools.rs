@@ -1,9 +1,11 @@
 //! The editing tools: what a click or a drag on the canvas does to the document.
 
+pub mod generated;
 pub mod polygons;
 
 use super::SandApp;
 use super::snap::Skip;
+use super::snapshot::Particle;
 use crate::scene::{DiscSpec, LatticeKindSpec, SplineEndSpec, SplineWallSpec, WallShape, WallSpec};
 use crate::sim::DVec2;
 use crate::sim::lattice::{Lattice, LatticeKind};
@@ -131,6 +133,9 @@ pub enum Selection {
     Wall(usize),
     /// A polygon listed in the document's `polygons`.
     Polygon(usize),
+    /// A particle made by a generator entry (its index in the world): shown, not editable
+    /// until the generators are made single ([`SandApp::make_generated_single`]).
+    Generated(super::snapshot::Particle),
 }
 
 /// What a drag in progress is doing.
@@ -406,6 +411,48 @@ impl SandApp {
         polygons::polygon_at(&self.doc.scene().polygons, p)
     }
 
+    /// The polygon made by a generator entry under `p` (its index in the world), if any: the
+    /// listed polygons come first in the world, the generated ones after them.
+    pub fn generated_polygon_at(&mut self, p: DVec2) -> Option<usize> {
+        let listed = self.doc.scene().polygons.len();
+        self.shown().polygons.at(p, 0.0).filter(|&i| i >= listed)
+    }
+
+    /// The selection of disc `i` of the shown world: a listed disc, or a generator's.
+    fn disc_selection(&self, i: usize) -> Selection {
+        if i < self.doc.scene().discs.len() {
+            Selection::Disc(i)
+        } else {
+            Selection::Generated(Particle::Disc(i))
+        }
+    }
+
+    /// Makes the particles of the generator entries of the selected generated particle's kind
+    /// single (`generated::single`: written one by one, the world's order and every index
+    /// kept), as one edit, and selects that particle, now editable. Reports why not if the
+    /// document does not build.
+    pub fn make_generated_single(&mut self) {
+        let Selection::Generated(which) = self.tools.selection else {
+            return;
+        };
+        let discs = matches!(which, Particle::Disc(_));
+        match generated::single(self.doc.scene(), discs) {
+            Ok((scene, made)) => {
+                let what = if discs {
+                    format!("make {} generated discs single", made.discs)
+                } else {
+                    format!("make {} generated polygons single", made.polygons)
+                };
+                self.edit(&what, move |s| *s = scene);
+                self.tools.selection = match which {
+                    Particle::Disc(i) => Selection::Disc(i),
+                    Particle::Polygon(i) => Selection::Polygon(i),
+                };
+            }
+            Err(e) => self.report(format!("the generators cannot be made single: {e}")),
+        }
+    }
+
     /// Where the turning handle of polygon `i` is drawn: above its centroid along its body's
     /// y axis, out of its bounding circle by `gap` (m); with the centroid.
     fn rotate_handle(&self, i: usize, gap: f64) -> Option<(DVec2, DVec2)> {
@@ -658,7 +705,11 @@ impl SandApp {
             return Drag::MovePoint { wall: w, point: k };
         }
         if let Some(i) = self.disc_at(start) {
-            self.tools.selection = Selection::Disc(i);
+            self.tools.selection = self.disc_selection(i);
+            if i >= self.doc.scene().discs.len() {
+                // A generator's disc does not move on its own: the view pans.
+                return Drag::Pan;
+            }
             let offset = self.doc.scene().discs[i].pos - start;
             self.edit("move disc", move |_| {});
             return Drag::MoveDisc { index: i, offset };
@@ -724,13 +775,12 @@ impl SandApp {
                     // Pick a disc of the run to track.
                     let what = self.shown().particle_at(p);
                     self.track(what);
-                } else if let Some(i) = self
-                    .disc_at(p)
-                    .filter(|&i| i < self.doc.scene().discs.len())
-                {
-                    self.tools.selection = Selection::Disc(i);
+                } else if let Some(i) = self.disc_at(p) {
+                    self.tools.selection = self.disc_selection(i);
                 } else if let Some(i) = self.polygon_at(p) {
                     self.tools.selection = Selection::Polygon(i);
+                } else if let Some(i) = self.generated_polygon_at(p) {
+                    self.tools.selection = Selection::Generated(Particle::Polygon(i));
                 } else if let Some(w) = self.wall_at(p, reach) {
                     self.tools.selection = Selection::Wall(w);
                 } else {
