@@ -8,9 +8,13 @@
 mod common;
 
 use common::Scratch;
-use egui::{Event, Key, Modifiers, PointerButton, Pos2, vec2};
+#[path = "common/gui.rs"]
+mod gui_common;
+
+use egui::{Event, Key, Modifiers, Pos2, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use gui_common::*;
 use sand::app::SandApp;
 use sand::app::canvas::Drawn;
 use sand::app::runner::{Command, Particle};
@@ -25,16 +29,8 @@ fn ends(w: &WallSpec) -> Option<(DVec2, DVec2)> {
     }
 }
 use sand::sim::DVec2;
-use std::sync::{Mutex, MutexGuard};
+
 use std::time::{Duration, Instant};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-/// Holds the lock that makes the tests run one at a time (a failed test does not block the
-/// others: the poisoned lock is taken all the same).
-fn serial() -> MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
 
 /// A small box: 30 discs of a lattice resting just above the floor, and one disc high up that
 /// falls into the box.
@@ -59,30 +55,6 @@ const SMALL: &str = r#"{
 
 fn small_scene() -> Scene {
     Scene::from_json(SMALL).expect("the test scene parses")
-}
-
-/// The app on `scene` in a 1280x800 window.
-fn harness(scene: Scene) -> Harness<'static, SandApp> {
-    // The app has unlabelled number fields (DragValue): the accessibility check would refuse
-    // it. And egui's default fonts have no glyph for the toolbar's "▶", "⏸" and "⟲" (drawn as
-    // boxes): allow them, so the buttons are still found by their labels.
-    let mut h = Harness::builder()
-        .with_size(vec2(1280.0, 800.0))
-        .with_accessibility_check(false)
-        .allow_missing_glyphs()
-        .build_ui_state(|ui, app: &mut SandApp| app.show(ui), {
-            let mut app = SandApp::new(scene);
-            // No system dialog in a test: a missing path is reported instead.
-            app.native_dialogs = false;
-            app
-        });
-    h.run_steps(3);
-    assert!(
-        h.state().view.canvas_rect.width() > 300.0 && h.state().view.canvas_rect.height() > 200.0,
-        "the canvas is laid out: {:?}",
-        h.state().view.canvas_rect
-    );
-    h
 }
 
 /// Runs frames (with short sleeps, for the runner thread) until `done` holds; false on timeout.
@@ -111,71 +83,6 @@ fn time(app: &SandApp) -> f64 {
 
 fn steps(app: &SandApp) -> u64 {
     app.run.snapshot().map_or(0, |s| s.steps)
-}
-
-/// Clicks the widget labelled `label` (one frame per event).
-fn click(h: &mut Harness<'_, SandApp>, label: &str) {
-    h.get_by_label(label).click();
-    h.step();
-}
-
-fn button(h: &mut Harness<'_, SandApp>, p: Pos2, pressed: bool) {
-    h.event(Event::PointerButton {
-        pos: p,
-        button: PointerButton::Primary,
-        pressed,
-        modifiers: Modifiers::NONE,
-    });
-    h.step();
-}
-
-/// A click on the canvas at `p`: move there, press, release.
-fn click_at(h: &mut Harness<'_, SandApp>, p: Pos2) {
-    h.hover_at(p);
-    button(h, p, true);
-    button(h, p, false);
-}
-
-/// A drag on the canvas: press at `a`, move to `b` in one move, release at `b`.
-fn drag(h: &mut Harness<'_, SandApp>, a: Pos2, b: Pos2) {
-    h.hover_at(a);
-    button(h, a, true);
-    h.hover_at(b);
-    h.step();
-    button(h, b, false);
-}
-
-/// Ctrl+Z.
-fn undo_key(h: &mut Harness<'_, SandApp>) {
-    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
-    h.step();
-}
-
-/// Ctrl+Shift+Z.
-fn redo_key(h: &mut Harness<'_, SandApp>) {
-    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
-    h.step();
-}
-
-/// The world point under screen point `p`, with the app's view and canvas.
-fn world(h: &Harness<'_, SandApp>, p: Pos2) -> DVec2 {
-    h.state()
-        .view
-        .camera
-        .to_world(h.state().view.canvas_rect, p)
-}
-
-/// A world distance well below a pixel.
-fn tiny(h: &Harness<'_, SandApp>) -> f64 {
-    0.01 / h.state().view.camera.scale
-}
-
-fn assert_near(got: DVec2, want: DVec2, tol: f64, what: &str) {
-    assert!(
-        got.distance(want) <= tol,
-        "{what}: got {got:?}, want {want:?} (off by {:e} m, tolerance {tol:e} m)",
-        got.distance(want)
-    );
 }
 
 /// Plays until the simulated time passes `t`, then pauses and waits for the pause.
@@ -849,13 +756,6 @@ fn run_to(h: &mut Harness<'_, SandApp>, t: f64) {
 }
 
 /// The screen point of world point `p`.
-fn screen(h: &Harness<'_, SandApp>, p: DVec2) -> Pos2 {
-    h.state()
-        .view
-        .camera
-        .to_screen(h.state().view.canvas_rect, p)
-}
-
 /// Opens a menu and clicks one of its entries.
 fn menu(h: &mut Harness<'_, SandApp>, name: &str, entry: &str) {
     click(h, name);

@@ -3,23 +3,19 @@
 //! deleting a polygon, the inspector's polygon fields, snapping to a polygon's vertex, each
 //! with undo and redo. The real app driven headless by egui_kittest, as in tests/gui.rs.
 
-use egui::{Event, Key, Modifiers, PointerButton, Pos2, vec2};
+#[path = "common/gui.rs"]
+mod gui_common;
+
+use egui::{Key, vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use gui_common::*;
 use sand::app::SandApp;
 use sand::app::snapshot::Particle;
 use sand::app::tools::{Selection, Tool, polygons};
 use sand::scene::polygons::PolygonSpec;
 use sand::scene::{LatticeKindSpec, Scene, WallShape, build};
 use sand::sim::DVec2;
-use std::sync::{Mutex, MutexGuard};
-
-static SERIAL: Mutex<()> = Mutex::new(());
-
-/// The tests run one at a time, as in tests/gui.rs (the runner threads share the CPU).
-fn serial() -> MutexGuard<'static, ()> {
-    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
-}
 
 /// A box 0.1 m wide with a square polygon of side 1 cm whose centroid is at (0.05, 0.05).
 const BOX: &str = r#"{
@@ -41,96 +37,6 @@ const BOX: &str = r#"{
 
 fn box_scene() -> Scene {
     Scene::from_json(BOX).expect("the test scene parses")
-}
-
-/// The app on `scene` in a 1280x800 window (see tests/gui.rs).
-fn harness(scene: Scene) -> Harness<'static, SandApp> {
-    let mut h = Harness::builder()
-        .with_size(vec2(1280.0, 800.0))
-        .with_accessibility_check(false)
-        .allow_missing_glyphs()
-        .build_ui_state(|ui, app: &mut SandApp| app.show(ui), {
-            let mut app = SandApp::new(scene);
-            app.native_dialogs = false;
-            app
-        });
-    h.run_steps(3);
-    assert!(h.state().view.canvas_rect.width() > 300.0);
-    h
-}
-
-fn click(h: &mut Harness<'_, SandApp>, label: &str) {
-    h.get_by_label(label).click();
-    h.step();
-}
-
-fn button(h: &mut Harness<'_, SandApp>, p: Pos2, pressed: bool) {
-    h.event(Event::PointerButton {
-        pos: p,
-        button: PointerButton::Primary,
-        pressed,
-        modifiers: Modifiers::NONE,
-    });
-    h.step();
-}
-
-fn click_at(h: &mut Harness<'_, SandApp>, p: Pos2) {
-    h.hover_at(p);
-    button(h, p, true);
-    button(h, p, false);
-}
-
-fn drag(h: &mut Harness<'_, SandApp>, a: Pos2, b: Pos2) {
-    h.hover_at(a);
-    button(h, a, true);
-    h.hover_at(b);
-    h.step();
-    button(h, b, false);
-}
-
-fn key(h: &mut Harness<'_, SandApp>, k: Key, pressed: bool) {
-    h.event(Event::Key {
-        key: k,
-        physical_key: None,
-        pressed,
-        repeat: false,
-        modifiers: Modifiers::NONE,
-    });
-    h.step();
-}
-
-fn press(h: &mut Harness<'_, SandApp>, k: Key) {
-    h.key_press(k);
-    h.step();
-}
-
-fn undo_key(h: &mut Harness<'_, SandApp>) {
-    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
-    h.step();
-}
-
-fn redo_key(h: &mut Harness<'_, SandApp>) {
-    h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
-    h.step();
-}
-
-fn screen(h: &Harness<'_, SandApp>, p: DVec2) -> Pos2 {
-    h.state()
-        .view
-        .camera
-        .to_screen(h.state().view.canvas_rect, p)
-}
-
-fn world(h: &Harness<'_, SandApp>, p: Pos2) -> DVec2 {
-    h.state()
-        .view
-        .camera
-        .to_world(h.state().view.canvas_rect, p)
-}
-
-/// A world distance well below a pixel.
-fn tiny(h: &Harness<'_, SandApp>) -> f64 {
-    0.01 / h.state().view.camera.scale
 }
 
 fn centroid(h: &Harness<'_, SandApp>, i: usize) -> DVec2 {

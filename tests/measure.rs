@@ -3,6 +3,8 @@
 //! of a pile at rest against its weight; the "run until ratio" goal headless, from the CLI
 //! and from Lua.
 
+mod common;
+
 use sand::scene::{DampingSpec, DiscSpec, Scene, WallShape, WallSpec, build};
 use sand::sim::DVec2;
 use sand::sim::probes::{lens_area, measure_circle, unbalanced_ratio};
@@ -195,25 +197,7 @@ fn sand_run_until_ratio_stops_when_settled() {
         ));
     }
     sc.settings.damping = Some(DampingSpec::Viscous { c: 40.0 });
-    let dir = std::env::temp_dir().join(format!("sand-measure-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("settle.json");
-    sc.save(&path).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sand"))
-        .args(["run", "--quiet", "--until-ratio", "1e-4", "--time", "20"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        stdout.contains("settled: unbalanced-force ratio"),
-        "{stdout}"
-    );
+    let stdout = run_until_settled(&sc, "20");
     // It stopped well before the 20 s bound.
     let time: f64 = stdout
         .lines()
@@ -240,7 +224,30 @@ fn sand_run_until_ratio_stops_when_settled() {
         ["true\ttrue\ttrue", "1", "6\ttrue\ttrue"],
         "{lines:?}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Runs `sc` through `sand run --until-ratio 1e-4 --time <bound>` and returns what it
+/// printed, after asserting that it succeeded and said it settled.
+fn run_until_settled(sc: &Scene, bound: &str) -> String {
+    let scratch = common::Scratch::new("until_ratio");
+    let path = scratch.path("settle.json");
+    sc.save(&path).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sand"))
+        .args(["run", "--quiet", "--until-ratio", "1e-4", "--time", bound])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("settled: unbalanced-force ratio"),
+        "{stdout}"
+    );
+    stdout
 }
 
 /// A Voronoi fill of a square with a gap `g` between its fragments. A circle holding it all
@@ -327,25 +334,6 @@ fn sand_run_until_ratio_sees_polygons() {
         "walls": [{"type": "segment", "a": [-0.1, 0.0], "b": [0.1, 0.0], "material": "rock"}]
     }))
     .unwrap();
-    let dir = std::env::temp_dir().join(format!("sand-measure-poly-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("settle.json");
-    sc.save(&path).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sand"))
-        .args(["run", "--quiet", "--until-ratio", "1e-4", "--time", "5"])
-        .arg(&path)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        stdout.contains("settled: unbalanced-force ratio"),
-        "{stdout}"
-    );
+    let stdout = run_until_settled(&sc, "5");
     assert!(stdout.contains("polygons         3"), "{stdout}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -659,27 +659,33 @@ pub fn saved_contacts(
     Ok(out)
 }
 
+/// Polygon `i` of `p` as a listed polygon, written as a saved state writes it: its body-frame
+/// vertices, centroid, angle, rounding, density, motion, force and torque (`names`: the
+/// material names in the order of the world's material indices). Built again it is the same
+/// polygon to the bit.
+pub fn spec_of(p: &Polygons, i: usize, names: &[&String]) -> PolygonSpec {
+    PolygonSpec {
+        vertices: p.shape[i].vertices().to_vec(),
+        material: names[p.material[i] as usize].clone(),
+        density: Some(p.density[i]),
+        rounding: Some(p.rounding(i)),
+        pos: Some(p.pos[i]),
+        angle: p.angle[i],
+        vel: p.vel[i],
+        omega: p.omega[i],
+        fixed: p.is_fixed(i),
+        layer: p.layer[i],
+        force: Some(p.force[i]),
+        torque: Some(p.torque[i]),
+    }
+}
+
 /// The polygons and polygon contacts of `world`, for a saved state: each polygon one by one
 /// by its body-frame vertices and centroid, each contact with its history.
 pub fn capture(original: &Scene, world: &World) -> (Vec<PolygonSpec>, Vec<PolygonContactSpec>) {
     let p = world.polygons();
     let names: Vec<&String> = original.materials.keys().collect();
-    let polygons = (0..p.len())
-        .map(|i| PolygonSpec {
-            vertices: p.shape[i].vertices().to_vec(),
-            material: names[p.material[i] as usize].clone(),
-            density: Some(p.density[i]),
-            rounding: Some(p.rounding(i)),
-            pos: Some(p.pos[i]),
-            angle: p.angle[i],
-            vel: p.vel[i],
-            omega: p.omega[i],
-            fixed: p.is_fixed(i),
-            layer: p.layer[i],
-            force: Some(p.force[i]),
-            torque: Some(p.torque[i]),
-        })
-        .collect();
+    let polygons = (0..p.len()).map(|i| spec_of(p, i, &names)).collect();
     let contacts = world
         .polygon_contacts()
         .iter()

@@ -114,15 +114,7 @@ pub fn lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
 
 /// Reads the arguments, in the order their errors are reported.
 fn request(ctx: &Ctx, a: &Args) -> mlua::Result<Request> {
-    let kind = match a.string("kind")?.as_deref() {
-        Some("dense") | None => LatticeKindSpec::Dense,
-        Some("regular") => LatticeKindSpec::Regular,
-        Some(s) => {
-            return Err(api_err(format!(
-                "{F}: `kind` must be \"dense\" or \"regular\", got \"{s}\""
-            )));
-        }
-    };
+    let kind = super::rules::lattice_kind(F, a)?;
     let n = a.req_uint("n")? as usize;
     let m = a.req_uint("m")? as usize;
     let origin = DVec2::new(a.req_num("x0")?, a.req_num("y0")?);
@@ -157,7 +149,7 @@ fn request(ctx: &Ctx, a: &Args) -> mlua::Result<Request> {
         layer,
         keep: a.rule("keep")?,
         seed: a.uint("seed")?.unwrap_or(0),
-        vel: DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0)),
+        vel: super::rules::velocity(a)?,
     })
 }
 
@@ -276,13 +268,8 @@ fn disc_at(ctx: &Ctx, req: &Request, d: &LatticeDisc) -> mlua::Result<Option<Dis
     let density = match &req.density_rule {
         None => req.density.map(|_| d.density),
         Some(r) => {
-            let rho = rule_number(r, "density", i, j, p, d.density)?;
-            if rho <= 0.0 {
-                return Err(api_err(format!(
-                    "{F}: the density rule gave {rho} at i = {i}, j = {j}: it must be positive"
-                )));
-            }
-            Some(rho)
+            let v = call(r, "density", i, j, p, Some(d.density))?;
+            Some(super::rules::density(F, &v, &format!("i = {i}, j = {j}"))?)
         }
     };
     let material = material_at(ctx, &req.material, i, j, p)?;
@@ -306,21 +293,10 @@ fn material_at(
 ) -> mlua::Result<String> {
     match material {
         PerDisc::Fixed(name) => Ok(name.clone()),
-        PerDisc::Rule(r) => match call(r, "material", i, j, p, None)? {
-            Value::String(s) => {
-                let s = s.to_str()?.to_string();
-                if !ctx.scene.borrow().materials.contains_key(&s) {
-                    return Err(api_err(format!(
-                        "{F}: the material rule gave `{s}` at i = {i}, j = {j}, which is not defined"
-                    )));
-                }
-                Ok(s)
-            }
-            v => Err(api_err(format!(
-                "{F}: the material rule must return a material name, got {} at i = {i}, j = {j}",
-                type_of(&v)
-            ))),
-        },
+        PerDisc::Rule(r) => {
+            let v = call(r, "material", i, j, p, None)?;
+            super::rules::material(F, ctx, v, &format!("i = {i}, j = {j}"))
+        }
     }
 }
 
@@ -330,13 +306,7 @@ fn layer_at(layer: &PerDisc<u64>, i: usize, j: usize, p: DVec2) -> mlua::Result<
         PerDisc::Fixed(l) => Ok(*l),
         PerDisc::Rule(r) => {
             let v = call(r, "layer", i, j, p, None)?;
-            let l = number(F, &format!("layer rule (at i = {i}, j = {j})"), &v)?;
-            if !(l >= 0.0 && l.fract() == 0.0 && l <= u32::MAX as f64) {
-                return Err(api_err(format!(
-                    "{F}: the layer rule gave {l} at i = {i}, j = {j}: it must be an integer >= 0"
-                )));
-            }
-            Ok(l as u64)
+            Ok(super::rules::layer(F, &v, &format!("i = {i}, j = {j}"))?.into())
         }
     }
 }

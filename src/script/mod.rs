@@ -20,6 +20,7 @@ mod footprint;
 mod lattice;
 mod polygon_fill;
 mod polygons;
+mod rules;
 mod runner;
 mod sandbox;
 mod settings;

@@ -11,7 +11,7 @@
 
 use super::Ctx;
 use super::api::{check, material_or_default, scratch};
-use super::args::{Args, api_err, number, type_of};
+use super::args::{Args, api_err, number};
 use crate::scene::polygons::{MAX_POLYGONS, PolygonGeneratorSpec, PolygonSpec, VoronoiSpec};
 use crate::scene::{LatticeKindSpec, Scene};
 use crate::sim::lattice::Lattice;
@@ -92,55 +92,18 @@ fn listed(
             _ => {}
         }
     }
+    let at = site.name();
     let material = match &rules.material {
         None => base.to_string(),
-        Some(r) => match site.call(r, None)? {
-            Value::String(s) => {
-                let s = s.to_str()?.to_string();
-                if !ctx.scene.borrow().materials.contains_key(&s) {
-                    return Err(api_err(format!(
-                        "{func}: the material rule gave `{s}` at {}, which is not defined",
-                        site.name()
-                    )));
-                }
-                s
-            }
-            v => {
-                return Err(api_err(format!(
-                    "{func}: the material rule must return a material name, got {} at {}",
-                    type_of(&v),
-                    site.name()
-                )));
-            }
-        },
+        Some(r) => super::rules::material(func, ctx, site.call(r, None)?, &at)?,
     };
     let layer = match &rules.layer {
         None => made.layer[i],
-        Some(r) => {
-            let v = site.call(r, None)?;
-            let l = number(func, &format!("layer rule (at {})", site.name()), &v)?;
-            if !(l >= 0.0 && l.fract() == 0.0 && l <= u32::MAX as f64) {
-                return Err(api_err(format!(
-                    "{func}: the layer rule gave {l} at {}: it must be an integer >= 0",
-                    site.name()
-                )));
-            }
-            l as u32
-        }
+        Some(r) => super::rules::layer(func, &site.call(r, None)?, &at)?,
     };
     let density = match &rules.density {
         None => made.density[i],
-        Some(r) => {
-            let v = site.call(r, Some(made.density[i]))?;
-            let rho = number(func, &format!("density rule (at {})", site.name()), &v)?;
-            if !(rho > 0.0 && rho.is_finite()) {
-                return Err(api_err(format!(
-                    "{func}: the density rule gave {rho} at {}: it must be positive",
-                    site.name()
-                )));
-            }
-            rho
-        }
+        Some(r) => super::rules::density(func, &site.call(r, Some(made.density[i]))?, &at)?,
     };
     Ok(Some(PolygonSpec {
         vertices: made.shape[i].vertices().to_vec(),
@@ -248,15 +211,7 @@ pub fn polygon_lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         ],
         "sand.polygon_lattice{kind=\"dense\", n=10, m=5, x0=0.01, y0=0.01, size_min=0.008, size_max=0.01, sides_min=4, sides_max=8, material=\"rock\"}",
     )?;
-    let kind = match a.string("kind")?.as_deref() {
-        Some("dense") | None => LatticeKindSpec::Dense,
-        Some("regular") => LatticeKindSpec::Regular,
-        Some(s) => {
-            return Err(api_err(format!(
-                "{F}: `kind` must be \"dense\" or \"regular\", got \"{s}\""
-            )));
-        }
-    };
+    let kind = super::rules::lattice_kind(F, &a)?;
     let size = range(F, &a, "size")?.ok_or_else(|| {
         api_err(format!(
             "{F}: give `size_min` and `size_max`, or one `size`"
@@ -290,12 +245,8 @@ pub fn polygon_lattice(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         material: base.clone(),
         seed: a.uint("seed")?.unwrap_or(0),
         rounding: a.num("rounding")?,
-        vel: DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0)),
-        layer: match a.value("layer")? {
-            Value::Function(_) => 0,
-            _ => u32::try_from(a.uint("layer")?.unwrap_or(0))
-                .map_err(|_| api_err(format!("{F}: `layer` is too large")))?,
-        },
+        vel: super::rules::velocity(&a)?,
+        layer: super::rules::fixed_layer(F, &a)?,
     };
     if g.n.saturating_mul(g.m) > MAX_POLYGONS {
         return Err(api_err(format!("{F}: at most {MAX_POLYGONS} polygons")));
@@ -401,12 +352,8 @@ pub fn voronoi(ctx: &Ctx, v: Value) -> mlua::Result<usize> {
         density: range(F, &a, "density")?,
         material: base.clone(),
         rounding: a.num("rounding")?,
-        vel: DVec2::new(a.num("vx")?.unwrap_or(0.0), a.num("vy")?.unwrap_or(0.0)),
-        layer: match a.value("layer")? {
-            Value::Function(_) => 0,
-            _ => u32::try_from(a.uint("layer")?.unwrap_or(0))
-                .map_err(|_| api_err(format!("{F}: `layer` is too large")))?,
-        },
+        vel: super::rules::velocity(&a)?,
+        layer: super::rules::fixed_layer(F, &a)?,
     };
     let mut s = scratch(&ctx.scene.borrow());
     s.voronoi_fills.push(spec.clone());

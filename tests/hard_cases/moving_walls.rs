@@ -32,17 +32,25 @@ fn gate_lifted_at_speed_keeps_every_disc_in_the_box() {
     );
 }
 
-#[test]
-fn piston_compressing_a_pile_keeps_every_disc_in_the_box() {
-    let mut w = world(&load("piston"));
-    let piston = |t: f64| 0.1 - 0.2 * (t.min(0.31) - 0.1).max(0.0);
-    let wt = weight(&w);
-    // The vertical balance over the last 0.1 s, step by step: its mean is the change of the
-    // pile's vertical momentum over that time, which is small once the pile is at rest.
+/// The lid's height at `t` (m): down from 0.1 m at 0.2 m/s from 0.1 s to `until`, then held.
+pub(super) fn piston_at(t: f64, until: f64) -> f64 {
+    0.1 - 0.2 * (t.min(until) - 0.1).max(0.0)
+}
+
+/// Runs a piston scene (wall 0 the floor, wall 3 the lid stopping at `until`) to 0.8 s,
+/// calling `inside(w, lid height)` after every step; returns the means over the last 0.1 s of
+/// the lid's load and of floor - lid - weight `wt` (N), step by step: the latter's mean is the
+/// change of the pile's vertical momentum over that time, small once the pile is at rest.
+pub(super) fn press_and_hold(
+    w: &mut World,
+    until: f64,
+    wt: f64,
+    inside: impl Fn(&World, f64),
+) -> (f64, f64) {
     let (mut balance, mut samples, mut lid_sum) = (0.0, 0.0, 0.0);
     while w.time() < 0.8 {
         w.step().unwrap();
-        inside(&w, 0.0, 0.106, piston(w.time()));
+        inside(w, piston_at(w.time(), until));
         if w.time() > 0.7 {
             let (floor, lid) = (-w.wall_force()[0].y, w.wall_force()[3].y);
             balance += floor - lid - wt;
@@ -50,13 +58,20 @@ fn piston_compressing_a_pile_keeps_every_disc_in_the_box() {
             samples += 1.0;
         }
     }
-    let (balance, lid) = (balance / samples, lid_sum / samples);
+    (lid_sum / samples, balance / samples)
+}
+
+#[test]
+fn piston_compressing_a_pile_keeps_every_disc_in_the_box() {
+    let mut w = world(&load("piston"));
+    let wt = weight(&w);
+    let (lid, balance) = press_and_hold(&mut w, 0.31, wt, |w, top| inside(w, 0.0, 0.106, top));
     let top = (0..w.discs().len())
         .map(|i| w.discs().pos[i].y + w.discs().radius[i])
         .fold(0.0, f64::max);
     eprintln!(
         "piston: top of the pile {top:.5} m, piston at {:.5} m",
-        piston(w.time())
+        piston_at(w.time(), 0.31)
     );
     eprintln!(
         "piston: piston load {lid:.3} N ({:.1} weights), mean (floor - piston - weight) / weight \

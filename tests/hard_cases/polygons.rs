@@ -3,6 +3,7 @@
 //! pile, a wide size ratio and moving walls (a gate, a piston). The polygons are rounded polygons (docs/polygons.md): `kn delta` per contact point,
 //! the dashpot of a pair's `N` points `2 zeta sqrt(kn m* / N)`.
 
+use super::moving_walls::{piston_at, press_and_hold};
 use super::{diverged, load, refused_above_critical, try_world, world};
 use crate::common::rel;
 use sand::scene::SceneError;
@@ -570,20 +571,11 @@ fn piston_compressing_a_pile_of_polygons_keeps_every_polygon_in_the_box() {
     // kn 1e6 N/m): the lid comes down at 0.2 m/s from 0.1 s to 0.355 s (to y = 0.049 m, 1 mm
     // below the top of the settled pile), then holds.
     let mut w = world(&load("polygons_piston"));
-    let piston = |t: f64| 0.1 - 0.2 * (t.min(0.355) - 0.1).max(0.0);
     let wt = weight(&w);
-    let (mut balance, mut samples, mut lid_sum) = (0.0, 0.0, 0.0);
-    while w.time() < 0.8 {
-        w.step().unwrap();
-        polygons_inside(&w, 0.0, 0.106, piston(w.time()));
-        if w.time() > 0.7 {
-            let (floor, lid) = (-w.wall_force()[0].y, w.wall_force()[3].y);
-            balance += floor - lid - wt;
-            lid_sum += lid;
-            samples += 1.0;
-        }
-    }
-    let (balance, lid) = (balance / samples, lid_sum / samples);
+    let until = 0.355;
+    let (lid, balance) = press_and_hold(&mut w, until, wt, |w, top| {
+        polygons_inside(w, 0.0, 0.106, top)
+    });
     let p = w.polygons();
     let top = (0..p.len())
         .flat_map(|i| {
@@ -595,7 +587,7 @@ fn piston_compressing_a_pile_of_polygons_keeps_every_polygon_in_the_box() {
         .fold(0.0, f64::max);
     eprintln!(
         "polygons_piston: top of the pile {top:.5} m, piston at {:.5} m",
-        piston(w.time())
+        piston_at(w.time(), until)
     );
     eprintln!(
         "polygons_piston: dt {:.3e} s, piston load {lid:.3} N ({:.1} weights), mean (floor - \
@@ -606,8 +598,8 @@ fn piston_compressing_a_pile_of_polygons_keeps_every_polygon_in_the_box() {
     );
     // The polygons rearrange under the lid: 0.35 s after it stopped it still carries a fifth
     // of the weight (the discs' pile 2.4 weights). Driven on towards 0.046 m, the pile jams as
-    // the lid passes 0.049 m and the run stops on `max_overlap` (t = 0.355 s). A tenth of the weight is a load that
-    // the balance below (to 1e-4) sees.
+    // the lid passes 0.049 m and the run stops on `max_overlap` (t = 0.355 s). A tenth of the
+    // weight is a load that the balance below (to 1e-4) sees.
     assert!(lid > 0.1 * wt, "the piston presses the pile");
     // As for the discs: frictionless side walls, so the floor carries the weight and the
     // piston's load; the mean over 0.1 s is the change of the pile's vertical momentum over it,

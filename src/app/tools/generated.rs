@@ -11,7 +11,7 @@
 //! holds the same particles to the bit.
 
 use crate::scene::build::{discs, material_indices};
-use crate::scene::polygons::PolygonSpec;
+use crate::scene::polygons::{PolygonSpec, spec_of};
 use crate::scene::validate::validate;
 use crate::scene::{DiscSpec, Scene, SceneError};
 
@@ -57,19 +57,11 @@ pub fn single(scene: &Scene, discs_too: bool) -> Result<(Scene, Made), SceneErro
     } else {
         let (p, _) = crate::scene::polygons::polygons(scene, &index)?;
         let listed = scene.polygons.len();
+        // Before a run a polygon's force and torque are not the scene's to give.
         out.polygons.extend((listed..p.len()).map(|i| PolygonSpec {
-            vertices: p.shape[i].vertices().to_vec(),
-            material: names[p.material[i] as usize].clone(),
-            density: Some(p.density[i]),
-            rounding: Some(p.rounding(i)),
-            pos: Some(p.pos[i]),
-            angle: p.angle[i],
-            vel: p.vel[i],
-            omega: p.omega[i],
-            fixed: p.is_fixed(i),
-            layer: p.layer[i],
             force: None,
             torque: None,
+            ..spec_of(&p, i, &names)
         }));
         out.polygon_generators.clear();
         out.voronoi_fills.clear();
