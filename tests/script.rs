@@ -17,10 +17,16 @@ sand.material{name="sand", density=2650, kn=1e5, kt=5e4, friction=0.5, restituti
 sand.material{name="steel", density=7800, kn=2e5, kt=1e5, friction=0.3, restitution=0.8}
 "#;
 
+/// The tests' limits: a runaway script is stopped by its instruction count, never by the
+/// clock, so that no verdict depends on the machine's speed or load (a chunk that must finish
+/// cannot be stopped by a slow frame; an endless loop is stopped at the same instruction
+/// everywhere). 5e7 instructions: a fraction of a second of Lua, and far above what any chunk
+/// here that must finish executes.
 fn limits() -> Limits {
     Limits {
         memory_bytes: 32 << 20,
-        time: Some(Duration::from_millis(500)),
+        time: None,
+        instructions: Some(50_000_000),
         ..Limits::default()
     }
 }
@@ -449,11 +455,11 @@ fn example_scripts_build_valid_scenes() {
 
 /// A chunk that must be stopped by a limit, soon, leaving the state usable.
 fn stopped(code: &str, reason: StopReason) {
-    // A memory bomb meets no time limit: which limit comes first must not depend on how fast
+    // A memory bomb meets no other limit: which limit comes first must not depend on how fast
     // the machine allocates (it did, on a loaded machine: Stopped(Time) instead of Memory).
     let limits = match reason {
         StopReason::Memory => Limits {
-            time: None,
+            instructions: None,
             ..limits()
         },
         _ => limits(),
@@ -514,26 +520,26 @@ fn binary_chunks_are_refused() {
 
 #[test]
 fn infinite_loop_is_stopped() {
-    stopped("while true do end", StopReason::Time);
+    stopped("while true do end", StopReason::Instructions);
 }
 
 #[test]
 fn infinite_loop_in_pcall_is_stopped() {
     stopped(
         "while true do pcall(function() while true do end end) end",
-        StopReason::Time,
+        StopReason::Instructions,
     );
     stopped(
         "local n = 0 while true do local ok, e = pcall(function() n = n + 1 end) end",
-        StopReason::Time,
+        StopReason::Instructions,
     );
     stopped(
         "while true do xpcall(function() while true do end end, function(m) return m end) end",
-        StopReason::Time,
+        StopReason::Instructions,
     );
     stopped(
         "while true do load(function() while true do end end) end",
-        StopReason::Time,
+        StopReason::Instructions,
     );
 }
 
@@ -541,11 +547,11 @@ fn infinite_loop_in_pcall_is_stopped() {
 fn infinite_loop_in_a_coroutine_is_stopped() {
     stopped(
         "while true do coroutine.resume(coroutine.create(function() while true do end end)) end",
-        StopReason::Time,
+        StopReason::Instructions,
     );
     stopped(
         "local f = coroutine.wrap(function() while true do end end) while true do pcall(f) end",
-        StopReason::Time,
+        StopReason::Instructions,
     );
 }
 
@@ -554,7 +560,7 @@ fn infinite_loop_in_a_rule_is_stopped() {
     stopped(
         "while true do pcall(sand.lattice, {n=2, m=2, x0=0, y0=0, rmax=0.01, \
          material='sand', radius=function() while true do end end}) end",
-        StopReason::Time,
+        StopReason::Instructions,
     );
 }
 
@@ -598,10 +604,11 @@ fn c_functions_that_would_not_return_are_refused() {
 
 #[test]
 fn stop_handle_stops_a_script_and_a_run() {
+    // No other limit: only the stop handle can end these endless chunks.
     let mut h = ScriptHost::new(
         Scene::empty(),
         Limits {
-            time: None,
+            instructions: None,
             ..limits()
         },
     )
@@ -641,20 +648,57 @@ fn stop_handle_stops_a_script_and_a_run() {
     still_usable(&mut h);
 }
 
-/// Time spent in `sand.run` does not count against the script's time limit (0.5 s here): runs
-/// that take longer than that together leave the script free to go on.
+/// Time spent in `sand.run` does not count against the script's time limit (0.5 s here): the
+/// runs take 0.8 s of wall time together, so a limit that counted them would stop the chunk at
+/// its first check after them, on any machine. No verdict here races the clock: were the chunk
+/// stopped by the limit all the same, its own time (the chunk's, less what its runs printed
+/// they took, which the limit's extension covers) must have reached the limit, which a loaded
+/// machine may make happen, and a stop before that is the failure.
 #[test]
 fn simulation_time_is_not_script_time() {
-    let mut h = host();
-    let out = run(
-        &mut h,
+    let limit = Duration::from_millis(500);
+    let mut h = ScriptHost::new(
+        Scene::empty(),
+        Limits {
+            time: Some(limit),
+            instructions: None,
+            ..limits()
+        },
+    )
+    .unwrap();
+    h.run_chunk("materials", MATERIALS).expect("materials");
+    let printed = std::rc::Rc::new(std::cell::RefCell::new(Vec::<String>::new()));
+    let sink = printed.clone();
+    h.set_print_sink(Some(Box::new(move |line: &str| {
+        sink.borrow_mut().push(line.to_string())
+    })));
+    let start = std::time::Instant::now();
+    let result = h.run_chunk(
+        "runs",
         "sand.lattice{n=30, m=30, x0=0, y0=0, rmin=0.004, rmax=0.005, material='sand'}\n\
          sand.plane{point={0, -0.01}, normal={0, 1}, material='steel'}\n\
-         local total = 0 while total < 0.8 do total = total + sand.run{steps=2000}.wall_s end\n\
+         local total = 0 while total < 0.8 do\n\
+           total = total + sand.run{steps=2000}.wall_s print(total) end\n\
          local x = 0 for i = 1, 100000 do x = x + i end\n\
          print(total >= 0.8, x)",
     );
-    assert_eq!(out, vec!["true\t5000050000"]);
+    let elapsed = start.elapsed().as_secs_f64();
+    let printed = printed.borrow();
+    let runs: f64 = printed
+        .iter()
+        .filter_map(|l| l.parse().ok())
+        .fold(0.0, f64::max);
+    match result {
+        Ok(_) => assert_eq!(printed.last().map(String::as_str), Some("true\t5000050000")),
+        Err(e) => {
+            assert_eq!(e.kind, ErrorKind::Stopped(StopReason::Time), "{e}");
+            let own = elapsed - runs;
+            assert!(
+                own >= limit.as_secs_f64(),
+                "stopped after {own} s of the script's own time (runs {runs} s of {elapsed} s)"
+            );
+        }
+    }
 }
 
 // ---------------------------------------------------------------- the command

@@ -51,6 +51,11 @@ pub struct Limits {
     /// Wall-clock time a chunk may take, not counting the simulation time of `sand.run`;
     /// `None`: no limit (the stop handle still works).
     pub time: Option<Duration>,
+    /// Lua VM instructions a chunk may execute (counted by the guard's hook, so to within
+    /// 1,000), rules and coroutines included, the C functions it calls not; `None`: no
+    /// limit. A count, unlike a time, does not depend on the machine's speed or load: the
+    /// limit of tests that must stop a runaway script the same way everywhere.
+    pub instructions: Option<u64>,
     /// Largest number of discs in the scene.
     pub max_discs: usize,
     /// Largest number of wall points (control points and vertices, plus one per wall).
@@ -66,6 +71,7 @@ impl Default for Limits {
         Self {
             memory_bytes: 256 << 20,
             time: Some(Duration::from_secs(60)),
+            instructions: None,
             max_discs: 5_000_000,
             max_points: 1_000_000,
             files: true,

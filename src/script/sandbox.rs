@@ -1,7 +1,7 @@
 //! The sandboxed Lua state: only the safe standard libraries, binary chunks refused, the C-level
 //! functions that could run unboundedly without executing a Lua instruction guarded, and a guard
-//! (instruction-count hook, deadline, stop flag, memory limit) that stops a runaway script and
-//! keeps it stopped whatever `pcall` does.
+//! (instruction-count hook, deadline, instruction limit, stop flag, memory limit) that stops a
+//! runaway script and keeps it stopped whatever `pcall` does.
 //!
 //! Why a count hook alone is not enough: once the hook raises, `pcall` catches the error, and a
 //! loop `while true do pcall(f) end` can land every later hook call inside `f` again. So the
@@ -26,6 +26,8 @@ const HOOK_EVERY: u32 = 1000;
 pub enum StopReason {
     /// The time limit passed.
     Time,
+    /// The instruction limit was reached.
+    Instructions,
     /// The memory limit was reached.
     Memory,
     /// The host asked (the console's Stop button).
@@ -51,6 +53,8 @@ pub struct Guard {
     pub stop: Arc<AtomicBool>,
     /// When the running chunk must have finished.
     deadline: Cell<Option<Instant>>,
+    /// Lua instructions the running chunk has executed, as the hook counts them.
+    executed: Cell<u64>,
     /// Set once a limit is hit; cleared by [`Guard::reset`].
     tripped: RefCell<Option<Trip>>,
     limits: Limits,
@@ -61,6 +65,7 @@ impl Guard {
         Self {
             stop: Arc::new(AtomicBool::new(false)),
             deadline: Cell::new(None),
+            executed: Cell::new(0),
             tripped: RefCell::new(None),
             limits,
         }
@@ -70,6 +75,7 @@ impl Guard {
     pub fn reset(&self) {
         self.stop.store(false, Ordering::SeqCst);
         self.tripped.replace(None);
+        self.executed.set(0);
         // A limit too far for an Instant (1e19 s) is no limit: it would never pass.
         self.deadline
             .set(self.limits.time.and_then(|t| Instant::now().checked_add(t)));
@@ -101,6 +107,10 @@ impl Guard {
                 "script stopped: time limit of {} s exceeded",
                 self.limits.time.map_or(0.0, |t| t.as_secs_f64())
             ),
+            StopReason::Instructions => format!(
+                "script stopped: instruction limit of {} exceeded",
+                self.limits.instructions.unwrap_or(0)
+            ),
             StopReason::Memory => format!(
                 "script stopped: memory limit of {} MiB exceeded",
                 self.limits.memory_bytes as f64 / (1024.0 * 1024.0)
@@ -125,10 +135,28 @@ impl Guard {
             self.set_trip(StopReason::Stopped, chunk, line)
         } else if self.deadline.get().is_some_and(|d| Instant::now() >= d) {
             self.set_trip(StopReason::Time, chunk, line)
+        } else if self.out_of_instructions() {
+            self.set_trip(StopReason::Instructions, chunk, line)
         } else {
             return None;
         };
         Some(t.message)
+    }
+
+    /// Has the chunk executed its instruction limit?
+    fn out_of_instructions(&self) -> bool {
+        self.limits
+            .instructions
+            .is_some_and(|n| self.executed.get() >= n)
+    }
+
+    /// Is a limit passed (or the guard tripped, or a stop asked) now? What the hook and the
+    /// wrappers look at before they find the place and raise.
+    fn passed(&self) -> bool {
+        self.trip().is_some()
+            || self.stop_requested()
+            || self.deadline.get().is_some_and(|d| Instant::now() >= d)
+            || self.out_of_instructions()
     }
 
     /// Trips on a memory error seen by a `pcall` wrapper.
@@ -439,11 +467,8 @@ pub fn new_state(limits: Limits) -> mlua::Result<(Lua, Rc<Guard>, mlua::Function
         if is_memory_error(&err) {
             return Ok(Some(g.memory_error()));
         }
-        if g.trip().is_none() && !g.stop_requested() {
-            match g.deadline.get() {
-                Some(d) if Instant::now() >= d => {}
-                _ => return Ok(None),
-            }
+        if !g.passed() {
+            return Ok(None);
         }
         let (chunk, line) = user_place(lua);
         Ok(g.check(chunk, line))
@@ -471,11 +496,10 @@ pub fn new_state(limits: Limits) -> mlua::Result<(Lua, Rc<Guard>, mlua::Function
     lua.set_global_hook(
         HookTriggers::new().every_nth_instruction(HOOK_EVERY),
         move |lua, debug| {
-            if g.trip().is_none() && !g.stop_requested() {
-                match g.deadline.get() {
-                    Some(d) if Instant::now() >= d => {}
-                    _ => return Ok(VmState::Continue),
-                }
+            g.executed
+                .set(g.executed.get().saturating_add(HOOK_EVERY.into()));
+            if !g.passed() {
+                return Ok(VmState::Continue);
             }
             let src = debug.source();
             let (chunk, line) = match src.short_src.as_deref() {
