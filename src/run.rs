@@ -34,6 +34,10 @@ pub struct Summary {
     pub time: f64,
     /// Wall-clock seconds.
     pub wall_s: f64,
+    /// Processor seconds of the whole process over the same span, every thread's (`None`
+    /// where the system does not tell, see [`process_cpu_seconds`]): on a loaded machine the
+    /// wall clock counts the time other processes held the cores, this does not.
+    pub cpu_s: Option<f64>,
     /// Discs.
     pub discs: usize,
     /// Polygons.
@@ -58,11 +62,30 @@ impl std::fmt::Display for Summary {
         writeln!(f, "simulated time   {:.6} s", self.time)?;
         writeln!(f, "wall time        {:.3} s", self.wall_s)?;
         writeln!(f, "particle-steps/s {:.3e}", self.throughput())?;
+        if let Some(cpu) = self.cpu_s {
+            writeln!(f, "cpu time         {cpu:.3} s")?;
+        }
         writeln!(f, "discs            {}", self.discs)?;
         writeln!(f, "polygons         {}", self.polygons)?;
         writeln!(f, "contacts         {}", self.contacts)?;
         write!(f, "kinetic energy   {:.6e} J", self.kinetic_energy)
     }
+}
+
+/// Processor seconds used so far by every thread of this process, from Linux's
+/// `/proc/self/task/*/schedstat` (the first field: nanoseconds on a processor); `None`
+/// elsewhere. A thread that ended before the call is not counted, so a span measured with it
+/// must keep its threads (a run's pool does).
+pub fn process_cpu_seconds() -> Option<f64> {
+    let mut ns = 0u64;
+    for task in std::fs::read_dir("/proc/self/task").ok()? {
+        let path = task.ok()?.path().join("schedstat");
+        // A thread may end between the listing and the read: it is left out.
+        if let Ok(text) = std::fs::read_to_string(path) {
+            ns += text.split_whitespace().next()?.parse::<u64>().ok()?;
+        }
+    }
+    Some(ns as f64 * 1e-9)
 }
 
 /// Steps between two calls of the progress callback.
@@ -143,6 +166,7 @@ pub fn run_cut<E: From<SimError>>(
     mut on_progress: impl FnMut(u64),
 ) -> Result<Summary, E> {
     let start = Instant::now();
+    let cpu = process_cpu_seconds();
     let mut k = 0;
     while k < steps {
         // To the next cut or progress call, in one stretch.
@@ -166,6 +190,7 @@ pub fn run_cut<E: From<SimError>>(
         steps: k,
         time: world.time(),
         wall_s: start.elapsed().as_secs_f64(),
+        cpu_s: cpu.zip(process_cpu_seconds()).map(|(a, b)| b - a),
         discs: world.discs().len(),
         polygons: world.polygons().len(),
         contacts: world.contact_count(),

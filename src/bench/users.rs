@@ -4,7 +4,7 @@
 
 use super::pile::{self, Pile};
 use super::report::{Table, num};
-use super::scaling::{Rate, rate};
+use super::scaling::Rate;
 use crate::scene::{Scene, build};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -46,6 +46,9 @@ pub struct Outcome {
     pub front: f64,
     /// Translational kinetic energy at the end (J).
     pub kinetic: f64,
+    /// Particle-steps per processor second of the whole process (`sand run`'s summary's `cpu
+    /// time`), where the system tells it; none for LAMMPS.
+    pub cpu_rate: Option<f64>,
 }
 
 /// A scratch folder for the scene files and LAMMPS's inputs of one bench run.
@@ -77,18 +80,21 @@ pub fn sand_run(scene: &Path, steps: u64, threads: usize) -> Option<Outcome> {
         return None;
     }
     let text = String::from_utf8_lossy(&out.stdout);
-    let rate = text
-        .lines()
-        .find_map(|l| l.strip_prefix("particle-steps/s"))?
-        .trim()
-        .parse()
-        .ok()?;
+    let field = |label: &str| -> Option<f64> {
+        let rest = text.lines().find_map(|l| l.strip_prefix(label))?;
+        rest.split_whitespace().next()?.parse().ok()
+    };
+    let rate = field("particle-steps/s")?;
+    let cpu_rate = field("cpu time")
+        .zip(field("discs").zip(field("steps")))
+        .map(|(cpu, (discs, done))| discs * done / cpu);
     let w = build(&Scene::load(&end).ok()?).ok()?;
     let _ = std::fs::remove_file(&end);
     Some(Outcome {
         rate,
         front: pile::front(&w),
         kinetic: pile::translational_energy(&w),
+        cpu_rate,
     })
 }
 
@@ -184,6 +190,7 @@ fn parse_lammps(text: &str) -> Option<Outcome> {
         rate: atoms * done / secs,
         front: row[3],
         kinetic: row[2],
+        cpu_rate: None,
     })
 }
 
@@ -297,20 +304,26 @@ fn row(
 }
 
 /// `sand run` against the bench's own timing of the same scene: the scene file run by a fresh
-/// `sand run`, and the same file built in this process and timed in blocks of
-/// [`crate::sim::World::advance`], interleaved.
+/// `sand run`, and the same file loaded and built in this process and run by the same driver
+/// ([`crate::run::run_cut`], the stretches `sand run` takes, from the built state, timed by its
+/// summary), interleaved. Both figures come with their processor-time rates, which a loaded
+/// machine does not change as it does the wall clock.
 pub fn run_vs_bench(pile: &Pile, steps: u64, repeats: usize) -> Table {
     let mut t = Table::new(
         "sand run against the bench, the same scene",
         "the settled pile's scene file (masses matched), one thread: `sand --threads 1 run FILE \
-         --steps N` (its summary) and the bench's blocks of World::advance on the same file \
-         built in this process, interleaved; median [min - max]",
+         --steps N` in a fresh process and the same file loaded and built in this process, run \
+         by the same driver (run::run_cut, from the built state), interleaved; each timed by \
+         its summary: particle-steps per wall-clock second and per processor second of the \
+         process; median [min - max]",
         &[
             "how",
             "steps",
             "runs",
             "particle-steps/s median [min - max]",
             "relative to the bench",
+            "particle-steps per cpu second",
+            "relative to the bench (cpu)",
         ],
     );
     let Some(dir) = scratch() else {
@@ -324,22 +337,36 @@ pub fn run_vs_bench(pile: &Pile, steps: u64, repeats: usize) -> Table {
     let (mut run, mut bench) = (Vec::new(), Vec::new());
     for _ in 0..repeats.max(1) {
         if let Some(o) = sand_run(&path, steps, 1) {
-            run.push(o.rate);
+            run.push((o.rate, o.cpu_rate));
         }
-        let loaded = Scene::load(&path).ok().and_then(|s| build(&s).ok());
-        if let Some(mut w) = loaded {
-            let r = super::race::with_threads(1, || rate(&mut w, steps));
-            bench.push(r.median);
+        if let Some(s) = in_process(&path, steps) {
+            let cpu = s.cpu_s.map(|c| (s.discs * s.steps as usize) as f64 / c);
+            bench.push((s.throughput(), cpu));
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
-    let b = Rate::of(bench);
-    let r = Rate::of(run);
+    let spread = |v: &[(f64, Option<f64>)]| {
+        (
+            Rate::of(v.iter().map(|r| r.0).collect()),
+            Rate::of(v.iter().filter_map(|r| r.1).collect()),
+        )
+    };
+    let (b, bc) = spread(&bench);
+    let (r, rc) = spread(&run);
+    let ratio = |a: &Rate, b: &Rate| {
+        if a.count > 0 && b.count > 0 {
+            format!("{:.3}", a.median / b.median)
+        } else {
+            "-".into()
+        }
+    };
     t.row(vec![
         "bench (in process)".into(),
         steps.to_string(),
         b.count.to_string(),
         b.to_string(),
+        "1".into(),
+        bc.to_string(),
         "1".into(),
     ]);
     t.row(vec![
@@ -347,9 +374,33 @@ pub fn run_vs_bench(pile: &Pile, steps: u64, repeats: usize) -> Table {
         steps.to_string(),
         r.count.to_string(),
         r.to_string(),
-        format!("{:.3}", r.median / b.median),
+        ratio(&r, &b),
+        rc.to_string(),
+        ratio(&rc, &bc),
     ]);
     t
+}
+
+/// The scene file at `path` loaded and built in this process and run `steps` steps on a pool
+/// of one thread by `sand run`'s driver, with `sand run`'s stretches (no frames, no probes):
+/// its summary.
+fn in_process(path: &Path, steps: u64) -> Option<crate::run::Summary> {
+    let mut w = build(&Scene::load(path).ok()?).ok()?;
+    super::race::with_threads(1, || {
+        let cuts = crate::run::Cuts {
+            periods: &[0, 0],
+            origin: 0,
+        };
+        crate::run::run_cut(
+            &mut w,
+            steps,
+            cuts,
+            |_| false,
+            |_, _| Ok::<(), crate::sim::SimError>(()),
+            |_| {},
+        )
+        .ok()
+    })
 }
 
 /// Timed blocks of each skin's run in [`skins`].

@@ -58,9 +58,11 @@ const HOT_IDLE_MAX: std::time::Duration = std::time::Duration::from_millis(20);
 fn hot<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     let done = AtomicBool::new(false);
     let done = &done;
+    let team = Team::new(rayon::current_num_threads());
+    let team = &team;
     rayon::scope(|s| {
         let owner = rayon::current_thread_index();
-        for _ in 1..rayon::current_num_threads() {
+        for member in 1..team.members {
             s.spawn(move |_| {
                 // The owner pops a spinner left in its queue while it waits on a join: it
                 // must not spin on its own flag.
@@ -68,17 +70,22 @@ fn hot<R: Send>(f: impl FnOnce() -> R + Send) -> R {
                     return;
                 }
                 let mut idle_since = None;
+                let mut seen = 0;
                 while !done.load(Ordering::Acquire) {
-                    if rayon::yield_now() == Some(rayon::Yield::Executed) {
+                    if team.serve(member, &mut seen)
+                        || rayon::yield_now() == Some(rayon::Yield::Executed)
+                    {
                         idle_since = None;
                         continue;
                     }
                     // Long idle: nothing of this stretch is coming (or it waits on a job
-                    // below this spinner on the stack: two runs sharing the pool).
-                    if idle_since.get_or_insert_with(Instant::now).elapsed() > HOT_IDLE_MAX {
+                    // below this spinner on the stack: two runs sharing the pool). The owner
+                    // takes a part nobody claimed itself: leaving never stalls it.
+                    let idle = idle_since.get_or_insert_with(Instant::now).elapsed();
+                    if idle > HOT_IDLE_MAX {
                         return;
                     }
-                    std::thread::yield_now();
+                    pause(idle);
                 }
             });
         }
@@ -90,8 +97,185 @@ fn hot<R: Send>(f: impl FnOnce() -> R + Send) -> R {
             }
         }
         let _done = Done(done);
+        let _on = TEAM.with(|t| OnTeam(t.replace(team as *const Team)));
         f()
     })
+}
+
+/// How long a waiter of the team polls in place (`spin_loop`) before it yields its core at
+/// each poll: above the serial work between two phases of a step at 1e4 discs (some 10 us),
+/// so that on a machine with a little other work a member does not hand its core to that work
+/// between two phases of a step (a yield there can cost a time slice, milliseconds), and short
+/// enough that on a loaded machine a waiter gives its core back soon (see [`hot`]).
+const SPIN_MAX: std::time::Duration = std::time::Duration::from_micros(50);
+
+/// One poll's wait of an idle member or of the owner waiting on a part, `idle` into the wait.
+fn pause(idle: std::time::Duration) {
+    if idle < SPIN_MAX {
+        for _ in 0..32 {
+            std::hint::spin_loop();
+        }
+    } else {
+        std::thread::yield_now();
+    }
+}
+
+std::thread_local! {
+    /// The team of the stretch this thread owns, if any (see [`parts`]).
+    static TEAM: std::cell::Cell<*const Team> = const { std::cell::Cell::new(std::ptr::null()) };
+}
+
+/// Puts back the thread's team of before on the way out of [`hot`]'s stretch.
+struct OnTeam(*const Team);
+
+impl Drop for OnTeam {
+    fn drop(&mut self) {
+        TEAM.with(|t| t.set(self.0));
+    }
+}
+
+/// The parts of a phase, one per thread of a hot stretch: the owner publishes a job, member
+/// `k` claims part `k` (so that a thread takes the same discs in every phase and step, and
+/// they stay in its core's cache), the owner runs part 0, takes any part still unclaimed, and
+/// waits, polling in place, for the claimed ones. No job is pushed, stolen, or slept on.
+struct Team {
+    /// The threads: the owner and its members.
+    members: usize,
+    /// The job's number, raised by the owner to publish it.
+    epoch: std::sync::atomic::AtomicU64,
+    /// The job: a pointer to a `&(dyn Fn(usize) + Sync)` on the owner's stack, valid while
+    /// any part of its epoch is claimed and not done.
+    job: std::sync::atomic::AtomicPtr<()>,
+    /// The parts of the job.
+    parts: std::sync::atomic::AtomicUsize,
+    /// Per part: `2 epoch` while unclaimed, `2 epoch + 1` once claimed.
+    claims: Vec<std::sync::atomic::AtomicU64>,
+    /// Parts done by members in this epoch.
+    done: std::sync::atomic::AtomicUsize,
+    /// A member's part panicked in this epoch.
+    panicked: AtomicBool,
+}
+
+/// A phase's job as the members see it.
+type Job<'a> = &'a (dyn Fn(usize) + Sync);
+
+impl Team {
+    fn new(members: usize) -> Self {
+        use std::sync::atomic::{AtomicU64, AtomicUsize};
+        Self {
+            members,
+            epoch: AtomicU64::new(0),
+            job: std::sync::atomic::AtomicPtr::new(std::ptr::null_mut()),
+            parts: AtomicUsize::new(0),
+            claims: (0..members).map(|_| AtomicU64::new(0)).collect(),
+            done: AtomicUsize::new(0),
+            panicked: AtomicBool::new(false),
+        }
+    }
+
+    /// Claims part `t` of epoch `e`.
+    fn claim(&self, t: usize, e: u64) -> bool {
+        self.claims[t]
+            .compare_exchange(2 * e, 2 * e + 1, Ordering::AcqRel, Ordering::Relaxed)
+            .is_ok()
+    }
+
+    /// Member `k`: runs its part of a job published since `seen`; true if it ran one.
+    fn serve(&self, k: usize, seen: &mut u64) -> bool {
+        let e = self.epoch.load(Ordering::Acquire);
+        if e == *seen {
+            return false;
+        }
+        *seen = e;
+        if k >= self.parts.load(Ordering::Acquire) || !self.claim(k, e) {
+            return false;
+        }
+        // SAFETY: part `k` of epoch `e` is claimed and not done: the owner does not return
+        // from `run` (where the job lives) before it is.
+        let job: Job = unsafe { *(self.job.load(Ordering::Acquire) as *const Job) };
+        if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(k))).is_err() {
+            self.panicked.store(true, Ordering::Release);
+        }
+        self.done.fetch_add(1, Ordering::AcqRel);
+        true
+    }
+
+    /// The owner: runs `job`'s `parts` (see [`Team`]).
+    fn run(&self, parts: usize, job: Job) {
+        let e = self.epoch.load(Ordering::Relaxed) + 1;
+        for c in &self.claims {
+            c.store(2 * e, Ordering::Relaxed);
+        }
+        self.done.store(0, Ordering::Relaxed);
+        self.panicked.store(false, Ordering::Relaxed);
+        self.parts.store(parts, Ordering::Relaxed);
+        self.job
+            .store(&job as *const Job as *mut (), Ordering::Relaxed);
+        self.epoch.store(e, Ordering::Release);
+        let mut mine = Ok(());
+        let mut others = 0;
+        for t in 0..parts {
+            // Part 0 first, then any its member has not claimed (beyond the members: all).
+            if t == 0 || t >= self.members || self.claim(t, e) {
+                let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(t)));
+                mine = mine.and(r);
+            } else {
+                others += 1;
+            }
+        }
+        let start = Instant::now();
+        while self.done.load(Ordering::Acquire) < others {
+            pause(start.elapsed());
+        }
+        if let Err(p) = mine {
+            std::panic::resume_unwind(p);
+        }
+        assert!(
+            !self.panicked.load(Ordering::Acquire),
+            "a part of the step panicked on another thread"
+        );
+    }
+}
+
+/// Runs `f(t, item)` for each of `items` (a phase's parts) and returns the results in order:
+/// on the team of the hot stretch this thread owns, else on rayon's pool. Where the parts are
+/// as many as the threads, thread `t` takes part `t` (see [`Team`]).
+pub(crate) fn parts<T: Send, R: Send>(items: Vec<T>, f: impl Fn(usize, T) -> R + Sync) -> Vec<R> {
+    use rayon::prelude::*;
+    let team = TEAM.with(|t| t.get());
+    if team.is_null() || items.len() < 2 {
+        return items
+            .into_par_iter()
+            .enumerate()
+            .map(|(t, x)| f(t, x))
+            .collect();
+    }
+    // SAFETY: set by `hot` for the span of its stretch on this thread, which this call is in.
+    let team = unsafe { &*team };
+    let n = items.len();
+    let items: Vec<std::sync::Mutex<Option<T>>> = items
+        .into_iter()
+        .map(|x| std::sync::Mutex::new(Some(x)))
+        .collect();
+    let out: Vec<std::sync::Mutex<Option<R>>> =
+        (0..n).map(|_| std::sync::Mutex::new(None)).collect();
+    let job = |t: usize| {
+        let x = items[t]
+            .lock()
+            .expect("a part's item")
+            .take()
+            .expect("taken once");
+        let r = f(t, x);
+        *out[t].lock().expect("a part's result") = Some(r);
+    };
+    team.run(n, &job);
+    out.into_iter()
+        .map(|r| {
+            r.into_inner()
+                .expect("a part's result")
+                .expect("every part ran")
+        })
+        .collect()
 }
 
 impl World {
@@ -294,5 +478,61 @@ impl World {
             ),
         };
         self.divergence(i, reason)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pool(threads: usize) -> rayon::ThreadPool {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a pool")
+    }
+
+    /// On a hot stretch's team, every part runs once, with its own item, and the results come
+    /// back in the parts' order: as many parts as threads, fewer, and more; many phases in a
+    /// row (the members claim each epoch's parts anew).
+    #[test]
+    fn a_teams_parts_run_once_each_in_order() {
+        for threads in [2, 3] {
+            let out = pool(threads).install(|| {
+                hot(|| {
+                    let mut all = Vec::new();
+                    for phase in 0..200usize {
+                        let n = 1 + phase % 5;
+                        let items: Vec<usize> = (0..n).map(|t| 10 * t + phase).collect();
+                        all.push(parts(items, |t, x| (t, x, rayon::current_thread_index())));
+                    }
+                    all
+                })
+            });
+            for (phase, r) in out.iter().enumerate() {
+                let want: Vec<(usize, usize)> =
+                    (0..1 + phase % 5).map(|t| (t, 10 * t + phase)).collect();
+                let got: Vec<(usize, usize)> = r.iter().map(|&(t, x, _)| (t, x)).collect();
+                assert_eq!(got, want, "{threads} threads, phase {phase}");
+            }
+        }
+    }
+
+    /// A part that panics on a member's thread or the owner's stops the stretch with a panic
+    /// once every part has finished (none is left running on borrowed items).
+    #[test]
+    fn a_panicking_part_panics_the_stretch() {
+        for bad in [0, 1] {
+            let caught = pool(2).install(|| {
+                std::panic::catch_unwind(|| {
+                    hot(|| {
+                        for _ in 0..50 {
+                            parts(vec![0usize, 1], |t, _| assert!(t != bad, "part {t}"));
+                        }
+                    })
+                })
+            });
+            assert!(caught.is_err(), "part {bad} panicked, the stretch did not");
+        }
     }
 }

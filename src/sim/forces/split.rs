@@ -19,7 +19,6 @@
 use super::{PairForce, PairInput};
 use crate::sim::detect::neighbours::{Link, NearPart};
 use glam::DVec2;
-use rayon::prelude::*;
 
 /// What a cut of the list is of: the list build, over that many discs, into that many parts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,37 +115,37 @@ impl Split {
             work.push((t, l, near, f, q, held));
         }
         let (disc, link, shared) = (&self.disc, &self.link, &self.shared);
-        let deep = work
-            .into_par_iter()
-            .map(|(t, links, near, force, torque, held)| {
-                let (d0, d1, k0) = (disc[t], disc[t + 1], link[t]);
-                // The closure inlined into the pair loop (compiled for AVX2 where it is),
-                // which would not take one this size of its own accord.
-                input.run(
-                    links,
-                    near,
-                    sift,
-                    #[inline(always)]
-                    |k, l, o| {
-                        let (iu, ju) = (l.i as usize, l.j as usize);
-                        let mut hold = shared[iu];
-                        if !hold {
-                            force[iu - d0] += o.f;
-                            torque[iu - d0] += o.ti;
-                        }
-                        if ju >= d1 || shared[ju] {
-                            hold = true;
-                        } else {
-                            force[ju - d0] -= o.f;
-                            torque[ju - d0] += o.tj;
-                        }
-                        if hold {
-                            held.push((k0 + k, *o));
-                        }
-                    },
-                )
-            })
-            .reduce(|| false, |a, b| a || b);
+        // Part `t` on thread `t` of a hot stretch, as the drift's chunk `t`.
+        let deep = crate::sim::step::parts(work, |_, (t, links, near, force, torque, held)| {
+            let (d0, d1, k0) = (disc[t], disc[t + 1], link[t]);
+            // The closure inlined into the pair loop (compiled for AVX2 where it is),
+            // which would not take one this size of its own accord.
+            input.run(
+                links,
+                near,
+                sift,
+                #[inline(always)]
+                |k, l, o| {
+                    let (iu, ju) = (l.i as usize, l.j as usize);
+                    let mut hold = shared[iu];
+                    if !hold {
+                        force[iu - d0] += o.f;
+                        torque[iu - d0] += o.ti;
+                    }
+                    if ju >= d1 || shared[ju] {
+                        hold = true;
+                    } else {
+                        force[ju - d0] -= o.f;
+                        torque[ju - d0] += o.tj;
+                    }
+                    if hold {
+                        held.push((k0 + k, *o));
+                    }
+                },
+            )
+        })
+        .into_iter()
+        .fold(false, |a, b| a || b);
         self.settle(links, force, torque);
         deep
     }

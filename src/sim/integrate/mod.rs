@@ -242,42 +242,62 @@ fn drift_pass<const KICK: bool>(
 ) -> Drifted {
     bodies.resize(d.len(), Body::default());
     let len = chunk_len(d.len());
-    (
-        d.pos.par_chunks_mut(len),
-        d.vel.par_chunks_mut(len),
-        d.angle.par_chunks_mut(len),
-        d.omega.par_chunks_mut(len),
-        d.force.par_chunks_mut(len),
-        d.torque.par_chunks_mut(len),
-        d.mass.par_chunks(len),
-        d.inv_mass.par_chunks(len),
-        d.inv_inertia.par_chunks(len),
-        d.radius.par_chunks(len),
-        bodies.par_chunks_mut(len),
-    )
-        .into_par_iter()
-        .enumerate()
-        .map(|(c, (x, v, angle, omega, f, t, m, im, ii, r, b))| {
-            let chunk = Chunk {
-                x,
-                v,
-                angle,
-                omega,
-                f,
-                t,
-                m,
-                im,
-                ii,
-                r,
-                b,
-            };
-            let n = chunk.x.len();
-            let mut out = Drifted::NONE;
-            let first = drift_chunk::<KICK>(chunk, p, avx2, &mut out);
-            out.fault = (first < n).then(|| c * len + first);
-            out
-        })
-        .reduce(|| Drifted::NONE, Drifted::join)
+    let count = d.len().div_ceil(len);
+    let (mut x, mut v, mut angle, mut omega, mut f, mut t) = (
+        d.pos.chunks_mut(len),
+        d.vel.chunks_mut(len),
+        d.angle.chunks_mut(len),
+        d.omega.chunks_mut(len),
+        d.force.chunks_mut(len),
+        d.torque.chunks_mut(len),
+    );
+    let (mut m, mut im, mut ii, mut r, mut b) = (
+        d.mass.chunks(len),
+        d.inv_mass.chunks(len),
+        d.inv_inertia.chunks(len),
+        d.radius.chunks(len),
+        bodies.chunks_mut(len),
+    );
+    let mut chunks = Vec::with_capacity(count);
+    // Every array has the discs' length: the chunks come out together.
+    while let (Some(x), Some(v), Some(angle), Some(omega), Some(f), Some(t)) = (
+        x.next(),
+        v.next(),
+        angle.next(),
+        omega.next(),
+        f.next(),
+        t.next(),
+    ) {
+        let (Some(m), Some(im), Some(ii), Some(r), Some(b)) =
+            (m.next(), im.next(), ii.next(), r.next(), b.next())
+        else {
+            break;
+        };
+        chunks.push(Chunk {
+            x,
+            v,
+            angle,
+            omega,
+            f,
+            t,
+            m,
+            im,
+            ii,
+            r,
+            b,
+        });
+    }
+    // Chunk `c` on thread `c` of a hot stretch, as the pair loop's part `c` (see
+    // `crate::sim::step::parts`).
+    crate::sim::step::parts(chunks, |c, chunk| {
+        let n = chunk.x.len();
+        let mut out = Drifted::NONE;
+        let first = drift_chunk::<KICK>(chunk, p, avx2, &mut out);
+        out.fault = (first < n).then(|| c * len + first);
+        out
+    })
+    .into_iter()
+    .fold(Drifted::NONE, Drifted::join)
 }
 
 /// [`drift_pass`] for one chunk of the discs: four at a time with an `avx2` token, else one by
