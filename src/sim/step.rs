@@ -45,16 +45,20 @@ const HOT_IDLE_MAX: std::time::Duration = std::time::Duration::from_millis(20);
 /// waking a sleeping worker (a futex, an IPI to a halted vCPU) takes a good part of that, so
 /// the first thread had done the second one's half before it came: two threads ran at 1.03x
 /// one (counted: 6 futex calls and 15 `sched_yield` per step). Here each other worker runs a
-/// spinner that takes any pending job of the pool (`rayon::yield_now`) and polls again between
-/// them, as an MPI rank does; the jobs stolen are the same as without it, so are the bits.
-/// Called off the pool (`sand run`'s main thread, the GUI's runner), the whole of `f` moves
-/// onto a worker once, instead of each phase being injected and waited for.
+/// member of a [`Team`]: it claims its own part of each phase (the drift's chunk, the pair
+/// loop's part of the list: the same discs in every phase and step, so they stay in its
+/// core's cache, where rayon's stealing let the owner take the second half whenever the thief
+/// was late), and between phases takes any pending job of the pool (`rayon::yield_now`, for
+/// the loops left to rayon) and polls again, as an MPI rank does. The parts are the ones
+/// rayon's loops had, so are the bits. Called off the pool (`sand run`'s main thread, the
+/// GUI's runner), the whole of `f` moves onto a worker once, instead of each phase being
+/// injected and waited for.
 ///
-/// Between jobs the spinner yields its core (`sched_yield`, a fraction of a microsecond when
-/// nothing else wants the core) rather than spinning in place: on a loaded machine a pure
-/// spin took the time slices the other thread needed, and two threads ran at half the speed of one
-/// (measured with five other builds running: pure spin 3.5e6 to 5.9e6 particle-steps/s,
-/// yielding 8.8e6 to 1.4e7, rayon's own sleep 9.2e6 to 1.1e7).
+/// A waiter (a member between phases, the owner on a member's part) polls in place for
+/// [`SPIN_MAX`], then yields its core at each poll (`sched_yield`) rather than spinning on: on
+/// a loaded machine a pure spin took the time slices the other thread needed, and two threads
+/// ran at half the speed of one (measured with five other builds running: pure spin 3.5e6 to
+/// 5.9e6 particle-steps/s, yielding 8.8e6 to 1.4e7, rayon's own sleep 9.2e6 to 1.1e7).
 fn hot<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     let done = AtomicBool::new(false);
     let done = &done;
