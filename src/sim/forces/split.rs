@@ -145,7 +145,7 @@ impl Split {
             )
         })
         .into_iter()
-        .fold(false, |a, b| a || b);
+        .any(|deep| deep);
         self.settle(links, force, torque);
         deep
     }
