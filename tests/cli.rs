@@ -694,10 +694,25 @@ fn polygon_frames_dump_and_refusals() {
         scene.to_str().unwrap(),
         lmp_dir.to_str().unwrap(),
     ]);
-    let err = text(&export.stderr);
-    assert_ne!(export.status.code(), Some(0));
-    assert!(
-        err.contains("polygon_generators") && err.contains("576 polygons"),
-        "{err}"
-    );
+    // A scene with polygons goes to LAMMPS as rounded/polygon bodies (tests/lammps.rs runs
+    // them).
+    assert_eq!(export.status.code(), Some(0), "{}", text(&export.stderr));
+    let deck = std::fs::read_to_string(lmp_dir.join("in.sand")).unwrap();
+    assert!(deck.contains("atom_style body rounded/polygon"), "{deck}");
+    let data = std::fs::read_to_string(lmp_dir.join("data.sand")).unwrap();
+    // Each body's header is `id 1 ndouble`, ndouble = 6 + 3 n + 1 for n vertices: the
+    // polygons are the bodies of 3 vertices or more (the discs one, the wall rods two).
+    let bodies = data.split("\nBodies\n").nth(1).unwrap();
+    let shaped = bodies
+        .lines()
+        .filter_map(|l| {
+            let f: Vec<usize> = l
+                .split_whitespace()
+                .map(|v| v.parse().ok())
+                .collect::<Option<_>>()?;
+            (f.len() == 3 && f[1] == 1).then(|| (f[2] - 7) / 3)
+        })
+        .filter(|&n| n >= 3)
+        .count();
+    assert_eq!(shaped, polygons);
 }

@@ -639,3 +639,87 @@ fn export_and_import_commands() {
     assert!(text.contains("3 frames written"), "{text}");
     assert!(dir.0.join("csv/frame_000002.csv").is_file());
 }
+
+/// A square and a disc resting on a floor, exported as LAMMPS bodies (`atom_style body
+/// rounded/polygon`) and run by `lmp`: each settles where the law written in the deck puts
+/// it. The floor is a chain of frozen rods whose surface is the plane, with joints at whole
+/// rod lengths (`WALL_ROD_LENGTH` times the largest size, here 2 x 2 sqrt(2) mm) from the
+/// plane's point, so that both rest in the middle of a rod. The square's face carries two
+/// vertex-edge contacts, each `kn (1 + mu)` in LAMMPS 2021 (its `mu` adds `mu` times the
+/// elastic force along the normal, as the deck's DIFFERS says): the centroid sinks by
+/// `m g / (2 kn (1 + mu))` below its touching height (the rounding and the core half-side, 1
+/// mm); the disc, one vertex on the rod's edge, by `m g / (kn (1 + mu))`. After 0.02 s the
+/// dashpots (damping ratio 0.215 at e = 0.5, `zeta w` about 3.7e3 /s) have left e^-70 of
+/// the start: the tolerance is the dump's 10 significant digits on a micrometre position.
+#[test]
+fn polygons_export_as_lammps_bodies_and_settle_on_a_floor() {
+    if !have_lmp("polygons_export_as_lammps_bodies_and_settle_on_a_floor") {
+        return;
+    }
+    let x = 2.0 * 2f64.sqrt() * 1e-3; // half a rod: mid-rod
+    let s = scene(json!({
+        "version": 1, "gravity": [0, -9.81], "settings": {"dt": 1e-6},
+        "materials": {"grain": {"density": 2500, "kn": 1e6, "kt": 285714.0, "friction": 0.5,
+                                "restitution": 0.5}},
+        "walls": [{"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "grain"}],
+        "discs": [{"pos": [-x, 0.001], "radius": 0.001, "material": "grain"}],
+        "polygons": [{"vertices": [[-0.001, -0.001], [0.001, -0.001], [0.001, 0.001],
+                                   [-0.001, 0.001]],
+                      "pos": [x, 0.001], "material": "grain", "rounding": 0.0002}]
+    }));
+    let w = build(&s).unwrap();
+    let e = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: 0.02,
+            dump_every: 20_000,
+        },
+    )
+    .unwrap();
+    assert!(e.deck.contains("atom_style body rounded/polygon 1 4"));
+    assert!(e.deck.contains("pair_style body/rounded/polygon"));
+    assert_eq!(e.manifest.polygons, 1);
+    assert_eq!(e.manifest.discs, 1);
+    assert!(e.manifest.wall_atoms > 0, "the floor's rods");
+    assert!(
+        e.differences()
+            .iter()
+            .any(|d| d.contains("no Coulomb limit")),
+        "{:?}",
+        e.differences()
+    );
+    let dir = Scratch::new("bodies");
+    e.write(&dir.0).unwrap();
+    let text = lmp(&dir.0, "in.sand");
+    assert!(text.contains("Loop time of"), "{text}");
+    let dump = std::fs::read_to_string(dir.0.join("dump.sand")).unwrap();
+    let last = dump.rsplit("ITEM: ATOMS").next().unwrap();
+    let mut rows: Vec<Vec<f64>> = last
+        .lines()
+        .skip(1)
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    assert_eq!(rows.len(), 2, "the two particles, not the rods");
+    let (g, kn, mu) = (9.81, 1e6, 0.5);
+    let (m_disc, m_square) = (2500.0 * std::f64::consts::PI * 1e-6, 2500.0 * 4e-6);
+    let um = 1e-6;
+    let disc_y = rows[0][3] * um;
+    let square_y = rows[1][3] * um;
+    let disc_sink = m_disc * g / (kn * (1.0 + mu));
+    let square_sink = m_square * g / (2.0 * kn * (1.0 + mu));
+    assert!(
+        ((0.001 - disc_y) - disc_sink).abs() < 1e-3 * disc_sink,
+        "disc at {disc_y}: sank {} against {disc_sink}",
+        0.001 - disc_y
+    );
+    assert!(
+        ((0.001 - square_y) - square_sink).abs() < 1e-3 * square_sink,
+        "square at {square_y}: sank {} against {square_sink}",
+        0.001 - square_y
+    );
+    // The masses are sand's.
+    assert!((rows[0][9] - m_disc).abs() < 1e-9 * m_disc);
+    assert!((rows[1][9] - m_square).abs() < 1e-9 * m_square);
+}

@@ -113,6 +113,15 @@ pub struct Manifest {
     /// What was exported but behaves differently in LAMMPS.
     #[serde(default)]
     pub differences: Vec<String>,
+    /// Polygons of the scene (bodies after the discs: polygon `k` is atom `discs + k + 1`);
+    /// 0 for a disc export.
+    #[serde(default)]
+    pub polygons: usize,
+    /// The deck's length unit in metres when it is not the metre (the body export's
+    /// micrometre, [`super::lammps_body::LENGTH_UNIT`]): the dump's positions and velocities
+    /// are in it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_unit: Option<f64>,
 }
 
 /// A scene made into LAMMPS input.
@@ -323,47 +332,17 @@ struct Plan<'a> {
     mobile_materials: Vec<usize>,
 }
 
-/// The error for a scene with polygons, naming where they come from.
-fn refuse_polygons(scene: &Scene, world: &World) -> Result<(), SceneError> {
-    let n = world.polygons().len();
-    if n == 0 {
-        return Ok(());
-    }
-    let mut from = Vec::new();
-    for (what, count) in [
-        ("polygons", scene.polygons.len()),
-        ("polygon_generators", scene.polygon_generators.len()),
-        ("voronoi_fills", scene.voronoi_fills.len()),
-    ] {
-        if count > 0 {
-            from.push(format!("{what} ({count})"));
-        }
-    }
-    Err(SceneError::invalid(
-        if !scene.polygons.is_empty() || from.is_empty() {
-            "polygons"
-        } else if !scene.polygon_generators.is_empty() {
-            "polygon_generators"
-        } else {
-            "voronoi_fills"
-        },
-        format!(
-            "the scene has {n} polygons (from {}): `sand export lammps` writes discs only \
-             (LAMMPS's body rounded/polygon is not exported); remove the polygons to export",
-            from.join(", ")
-        ),
-    ))
-}
-
-/// Builds the export of `scene`; `world` is the scene built (`scene::build`). A scene with
-/// polygons is refused, naming them: the deck holds discs only (LAMMPS's `body
-/// rounded/polygon` is not written).
+/// Builds the export of `scene`; `world` is the scene built (`scene::build`). A world with
+/// polygons is written as LAMMPS bodies ([`super::lammps_body`]: `atom_style body
+/// rounded/polygon`, its discs one-vertex bodies).
 ///
 /// The deck is written top to bottom in LAMMPS's order, one step per section; the comments at
 /// its head (what is not exported, what differs) are inserted last, once every section has
 /// said its differences.
 pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Export, SceneError> {
-    refuse_polygons(scene, world)?;
+    if !world.polygons().is_empty() {
+        return super::lammps_body::export(scene, world, opts);
+    }
     let plan = Plan::new(scene, world, opts);
     let mut notes = Vec::new();
     let mut deck = String::new();
@@ -413,6 +392,8 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
             dump: DUMP_FILE.into(),
             not_exported,
             differences: notes,
+            polygons: 0,
+            length_unit: None,
         },
         scene: scene.to_json(),
     })
@@ -1029,6 +1010,25 @@ fn material_of(world: &World, t: &AtomType) -> usize {
 
 /// Appends the atoms of wall `w` (of type `ty`) to `atoms`: its primitives in their reference
 /// position sampled `spacing` apart, ids after the `n_discs` discs and the atoms before.
+/// The pieces of `shape` as points at most `spacing` apart along each piece (segments and
+/// arcs; a plane gives its point): what the body export lays its rods between.
+pub(super) fn wall_pieces(shape: &Shape, spacing: f64) -> Vec<Vec<DVec2>> {
+    reference_prims(shape)
+        .iter()
+        .map(|p| sample(p, spacing))
+        .collect()
+}
+
+/// What wall `w` of `scene` is, for the body export's comments: its kind, material and name.
+pub(super) fn describe_wall(scene: &Scene, w: usize) -> String {
+    let spec = &scene.walls[w];
+    let mut s = format!("{:?}, material {}", spec.kind(), spec.material).to_lowercase();
+    if let Some(n) = &spec.name {
+        let _ = write!(s, ", `{n}`");
+    }
+    s
+}
+
 fn atom_chain(
     atoms: &mut Vec<WallAtom>,
     shape: &Shape,

@@ -4,6 +4,7 @@
 
 pub mod csv;
 pub mod lammps;
+pub mod lammps_body;
 pub mod lammps_dump;
 pub mod lammps_export;
 pub mod series;
