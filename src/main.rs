@@ -234,7 +234,9 @@ fn bench(args: &BenchArgs) -> Result<(), Failure> {
     let start = std::time::Instant::now();
     let tables = if args.polygons {
         let max_n = args.max_n.unwrap_or(100_000);
-        sand::bench::polygon_tables(max_n, args.quick, |what| eprintln!("bench: {what}…"))
+        sand::bench::polygon_tables(max_n, args.quick, args.lammps, |what| {
+            eprintln!("bench: {what}…")
+        })
     } else if args.issue19 {
         let mut o = sand::bench::Issue19::default();
         if let Some(n) = args.flow_steps {

@@ -159,13 +159,21 @@ pub fn run(opts: Options, mut progress: impl FnMut(&str) + Send) -> Vec<Table> {
 
 /// What `sand bench --polygons` runs (issue 18's rows): the settled pile of polygons against
 /// discs of the same N (1e3 and 1e4), and the polygons' scaling from 1e3 to `max_n` (at most
-/// 1e5), all on one thread; `quick` takes a tenth of the steps.
-pub fn polygon_tables(max_n: usize, quick: bool, progress: impl FnMut(&str) + Send) -> Vec<Table> {
+/// 1e5), and the race with LAMMPS's rounded polygons (run when `lammps`), all on one thread;
+/// `quick` takes a tenth of the steps.
+pub fn polygon_tables(
+    max_n: usize,
+    quick: bool,
+    lammps: bool,
+    progress: impl FnMut(&str) + Send,
+) -> Vec<Table> {
     let sizes: Vec<usize> = [1_000, 10_000, 100_000]
         .into_iter()
         .filter(|&n| n <= max_n.max(1_000))
         .collect();
     let pairs: Vec<usize> = sizes.iter().copied().filter(|&n| n <= 10_000).collect();
     let budget = if quick { 1e6 } else { 1e7 };
-    race::with_threads(1, || polygons::tables(&pairs, &sizes, budget, progress))
+    race::with_threads(1, || {
+        polygons::tables(&pairs, &sizes, budget, lammps, progress)
+    })
 }

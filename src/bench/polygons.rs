@@ -192,14 +192,17 @@ fn steps_for(n: usize, budget: f64) -> u64 {
     ((budget / n as f64) as u64).max(30)
 }
 
-/// The two tables: polygons against discs at each N of `pair_sizes`, and the polygons'
-/// scaling over `sizes`; `budget` particle-steps per figure.
+/// The tables: polygons against discs at each N of `pair_sizes`, the polygons' scaling over
+/// `sizes`, and the race with LAMMPS's rounded polygons at [`RACE_N`] (LAMMPS run when
+/// `lammps`); `budget` particle-steps per figure.
 pub fn tables(
     pair_sizes: &[usize],
     sizes: &[usize],
     budget: f64,
+    lammps: bool,
     mut progress: impl FnMut(&str) + Send,
 ) -> Vec<Table> {
+    let mut race_slot = Vec::new();
     progress("polygons: settling the tiles");
     let tiles = [
         (Kind::Polygons, settled_tile(Kind::Polygons)),
@@ -247,6 +250,8 @@ pub fn tables(
             format!("{:.2}", contacts_per(&worlds[1])),
         ]);
     }
+    progress("polygons: the race with LAMMPS's body/rounded/polygon");
+    tables_out_race(&mut race_slot, &tiles[0].1, RACE_N, budget, lammps);
     progress("polygon scaling");
     let mut scaling = Table::new(
         "Polygon scaling: the settled pile of polygons at growing N (one thread)",
@@ -283,7 +288,117 @@ pub fn tables(
             list.builds().to_string(),
         ]);
     }
-    vec![against, scaling]
+    let mut out = vec![against, scaling];
+    out.extend(race_slot);
+    out
+}
+
+/// Polygons of the race with LAMMPS.
+pub const RACE_N: usize = 1_000;
+
+/// LAMMPS runs per figure (each a whole run; the median is reported with the spread).
+const LAMMPS_RUNS: usize = 3;
+
+/// The race's table into `slot`: the settled pile of `n` polygons run by sand (one thread,
+/// seven blocks) and by LAMMPS's `body/rounded/polygon` (the same pile exported by `sand
+/// export lammps`, one rank, [`LAMMPS_RUNS`] runs) for the same steps; LAMMPS runs only when
+/// `lammps` is set and `lmp` is found.
+fn tables_out_race(slot: &mut Vec<Table>, tile: &Scene, n: usize, budget: f64, lammps: bool) {
+    let scene = tiled(tile, n);
+    let mut w = world(&scene);
+    let steps = steps_for(n, budget);
+    let sand = interleaved(std::slice::from_mut(&mut w), steps)[0];
+    let lmp = if lammps {
+        lammps_rates(&scene, steps)
+    } else {
+        None
+    };
+    let mut t = Table::new(
+        "Side by side with LAMMPS: the settled pile of polygons (one core each)",
+        &format!(
+            "the pile of the tables above at N = {n} (random convex polygons of 4 to 8 sides), \
+             exported by `sand export lammps` as LAMMPS BODY particles (atom_style body \
+             rounded/polygon, pair_style body/rounded/polygon: the same cores, rounding, masses \
+             and inertias, kn per contact; the floor and side walls chains of frozen rods) and \
+             run for the same steps; sand's figure the median [min - max] of seven timed blocks \
+             after a warm-up, LAMMPS's of {LAMMPS_RUNS} runs (particle-steps/s from its loop \
+             time, the rods not counted). What differs: LAMMPS's contact has no tangential \
+             spring and no Coulomb limit (a tangential dashpot c_t), one dashpot c_n for every \
+             pair (set for the mean mass), its mu stiffens the normal by (1 + mu), and it keeps \
+             two contacts per pair of bodies; sand keeps every contact point with its \
+             tangential history (docs/polygons.md, LAMMPS)"
+        ),
+        &[
+            "code",
+            "N",
+            "steps",
+            "particle-steps/s median [min - max]",
+            "sand / LAMMPS",
+            "how",
+        ],
+    );
+    let ratio = lmp.map_or("-".into(), |l: Rate| {
+        format!("{:.2}", sand.median / l.median)
+    });
+    t.row(vec![
+        "sand".into(),
+        n.to_string(),
+        steps.to_string(),
+        sand.to_string(),
+        ratio,
+        "measured in this run, one thread".into(),
+    ]);
+    t.row(vec![
+        "LAMMPS body/rounded/polygon".into(),
+        n.to_string(),
+        steps.to_string(),
+        lmp.map_or("-".into(), |r| r.to_string()),
+        "1".into(),
+        match lmp {
+            Some(_) => "measured in this run, one rank".into(),
+            None if lammps => "lmp not found or failed".into(),
+            None => "not run (sand bench --polygons --lammps runs it)".into(),
+        },
+    ]);
+    slot.push(t);
+}
+
+/// LAMMPS's particle-steps/s on `scene` over `steps` steps, [`LAMMPS_RUNS`] runs of `lmp`
+/// on one rank in a scratch folder; `None` when `lmp` is absent or a run fails.
+fn lammps_rates(scene: &Scene, steps: u64) -> Option<Rate> {
+    let w = world(scene);
+    let dt = w.settings().dt;
+    let export = crate::io::lammps_export::export(
+        scene,
+        &w,
+        &crate::io::lammps_export::ExportOptions {
+            duration_s: steps as f64 * dt,
+            dump_every: steps.max(1),
+        },
+    )
+    .ok()?;
+    let dir = std::env::temp_dir().join(format!("sand-bench-polygons-{}", std::process::id()));
+    export.write(&dir).ok()?;
+    let particles = (w.polygons().len() + w.discs().len()) as f64;
+    let mut rates = Vec::new();
+    for _ in 0..LAMMPS_RUNS {
+        let out = std::process::Command::new("lmp")
+            .args(["-in", "in.sand", "-log", "none", "-nocite"])
+            .current_dir(&dir)
+            .output()
+            .ok()?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        let secs = loop_seconds(&text)?;
+        rates.push(particles * steps as f64 / secs);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Some(Rate::of(rates))
+}
+
+/// The seconds of LAMMPS's last "Loop time of T on P procs for S steps with A atoms".
+fn loop_seconds(text: &str) -> Option<f64> {
+    let line = text.lines().rev().find(|l| l.starts_with("Loop time of"))?;
+    line.split_whitespace().nth(3)?.parse().ok()
 }
 
 #[cfg(test)]

@@ -6,7 +6,8 @@
 //! million discs per frame is opened at the cost of reading it once and holds one frame in
 //! memory at a time ([`DumpIndex::frame`]). Columns are found by name: `id`, `x`, `y` are
 //! required (unscaled coordinates: `dump custom ... x y`), `type`, `vx`, `vy`, `radius`,
-//! `omegaz`, `mass` are read when present. Atoms are sorted by `id` in a frame, whatever order
+//! `omegaz`, `mass` are read when present, and for polygons `angle` (sand's dump), `angmomz`
+//! and the quaternion (`c_quat[1..4]` or `quatw quati quatj quatk`, LAMMPS's bodies). Atoms are sorted by `id` in a frame, whatever order
 //! the ranks of an MPI run wrote them in.
 
 use glam::DVec2;
@@ -81,6 +82,13 @@ pub struct Frame {
     pub radius: Option<Vec<f64>>,
     /// Masses (kg), when the dump has them.
     pub mass: Option<Vec<f64>>,
+    /// Angles about z (rad), when the dump has an `angle` column (sand's dump of polygons).
+    pub angle: Option<Vec<f64>>,
+    /// Angular momenta about z, when the dump has `angmomz` (LAMMPS's bodies).
+    pub angmom: Option<Vec<f64>>,
+    /// Orientation quaternions `w i j k`, when the dump has `c_quat[1]` to `c_quat[4]` (the
+    /// body export's `compute property/atom quatw quati quatj quatk`) or `quatw` to `quatk`.
+    pub quat: Option<Vec<[f64; 4]>>,
 }
 
 impl Frame {
@@ -322,8 +330,21 @@ fn read_frame(f: &FrameRef) -> Result<Frame, DumpError> {
         col("omegaz"),
         col("mass"),
     );
+    let (a_c, l_c) = (col("angle"), col("angmomz"));
+    let q_c: Option<[usize; 4]> = ["c_quat[1]", "c_quat[2]", "c_quat[3]", "c_quat[4]"]
+        .iter()
+        .map(|c| col(c))
+        .collect::<Option<Vec<_>>>()
+        .or_else(|| {
+            ["quatw", "quati", "quatj", "quatk"]
+                .iter()
+                .map(|c| col(c))
+                .collect::<Option<Vec<_>>>()
+        })
+        .map(|v| [v[0], v[1], v[2], v[3]]);
+    let qc = |k: usize| q_c.map(|q| q[k]);
     let n = f.atoms;
-    let mut rows: Vec<(u64, u32, [f64; 7])> = Vec::with_capacity(n);
+    let mut rows: Vec<(u64, u32, [f64; 13])> = Vec::with_capacity(n);
     let mut r = Lines {
         inner: BufReader::with_capacity(1 << 20, file.by_ref()),
         path: f.path.clone(),
@@ -352,7 +373,7 @@ fn read_frame(f: &FrameRef) -> Result<Frame, DumpError> {
                     .map_err(|_| format!("`{}` is not a number ({})", fields[c], f.columns[c])),
             }
         };
-        let parsed = (|| -> Result<(u64, u32, [f64; 7]), String> {
+        let parsed = (|| -> Result<(u64, u32, [f64; 13]), String> {
             let id = fields[id_c]
                 .parse::<u64>()
                 .map_err(|_| format!("`{}` is not an atom id", fields[id_c]))?;
@@ -373,6 +394,12 @@ fn read_frame(f: &FrameRef) -> Result<Frame, DumpError> {
                     num(w_c)?,
                     num(r_c)?,
                     num(m_c)?,
+                    num(a_c)?,
+                    num(l_c)?,
+                    num(qc(0))?,
+                    num(qc(1))?,
+                    num(qc(2))?,
+                    num(qc(3))?,
                 ],
             ))
         })();
@@ -399,6 +426,9 @@ fn read_frame(f: &FrameRef) -> Result<Frame, DumpError> {
         omega: Vec::with_capacity(n),
         radius: r_c.map(|_| Vec::with_capacity(n)),
         mass: m_c.map(|_| Vec::with_capacity(n)),
+        angle: a_c.map(|_| Vec::with_capacity(n)),
+        angmom: l_c.map(|_| Vec::with_capacity(n)),
+        quat: q_c.map(|_| Vec::with_capacity(n)),
     };
     for (id, kind, v) in rows {
         out.id.push(id);
@@ -411,6 +441,15 @@ fn read_frame(f: &FrameRef) -> Result<Frame, DumpError> {
         }
         if let Some(m) = &mut out.mass {
             m.push(v[6]);
+        }
+        if let Some(a) = &mut out.angle {
+            a.push(v[7]);
+        }
+        if let Some(l) = &mut out.angmom {
+            l.push(v[8]);
+        }
+        if let Some(q) = &mut out.quat {
+            q.push([v[9], v[10], v[11], v[12]]);
         }
     }
     Ok(out)

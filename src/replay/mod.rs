@@ -10,10 +10,20 @@
 //! export of `sand run` applies to it unchanged. What a frame cannot give back is the history
 //! of the contacts (the tangential springs): forces that depend on it (friction, the wall
 //! force's tangential part) are those of fresh contacts.
+//!
+//! Polygons come back too: from sand's own dump (each polygon an atom with its `angle`, the
+//! outlines in `polygons.csv` beside the dump) and from a LAMMPS run of `sand export lammps`
+//! of a scene with polygons (rounded/polygon bodies: positions in the export's micrometres,
+//! orientations as quaternions, the outlines those of the exported scene). A polygon's angle
+//! in a LAMMPS frame is its angle at the export plus its rotation since LAMMPS's first frame
+//! (`q q0^-1`, a rotation about z under `enforce2d`, whatever body frame LAMMPS chose), its
+//! spin the dumped angular momentum over sand's inertia.
 
+use crate::io::lammps::SHAPES_FILE;
 use crate::io::lammps_dump::{DumpError, DumpIndex, Frame};
 use crate::io::lammps_export::{MANIFEST_FILE, Manifest};
 use crate::io::{FrameFormat, Frames};
+use crate::scene::polygons::PolygonSpec;
 use crate::scene::{DiscSpec, Scene, SceneError, StateSpec, build};
 use crate::sim::World;
 use crate::sim::probes::Recorder;
@@ -68,6 +78,96 @@ pub struct Replay {
     pub scene: Option<Scene>,
     /// Density of each disc of the scene (kg/m^3), for frames without masses.
     densities: Vec<f64>,
+    /// The polygons' outlines, by polygon (the atoms after the discs).
+    pub outlines: Vec<Outline>,
+    /// The polygons' quaternions in the first frame (a LAMMPS body run).
+    q0: Vec<[f64; 4]>,
+}
+
+/// A polygon of the replay: its atom id and what the frames do not hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outline {
+    /// Atom id in the dumps.
+    pub id: u64,
+    /// Vertices in the body frame (about the centroid, at angle 0), counter-clockwise (m).
+    pub vertices: Vec<DVec2>,
+    /// Rounding radius (m).
+    pub rounding: f64,
+    /// Material index.
+    pub material: u16,
+    /// Angle at the export (rad): a LAMMPS frame's angles are counted from it.
+    pub angle0: f64,
+    /// Moment of inertia (kg m^2), for the spin from a LAMMPS angular momentum.
+    pub inertia: f64,
+    /// Density (kg/m^3).
+    pub density: f64,
+}
+
+/// Reads `polygons.csv` ([`crate::io::lammps::SHAPES_HEADER`]).
+fn read_shapes(path: &Path) -> Result<Vec<Outline>, ReplayError> {
+    let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate().skip(1) {
+        let bad = |what: &str| {
+            ReplayError::Mismatch(format!("{}: line {}: {what}", path.display(), n + 1))
+        };
+        let f: Vec<&str> = line.split(',').collect();
+        if f.len() != 6 {
+            return Err(bad(
+                "six fields expected (id,polygon,material,rounding,sides,vertices)",
+            ));
+        }
+        let id = f[0].parse().map_err(|_| bad("the id is not a number"))?;
+        let material = f[2]
+            .parse()
+            .map_err(|_| bad("the material is not a number"))?;
+        let rounding = f[3]
+            .parse()
+            .map_err(|_| bad("the rounding is not a number"))?;
+        let v: Vec<f64> = f[5]
+            .split_whitespace()
+            .map(str::parse)
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad("a vertex is not a number"))?;
+        if v.len() < 6 || v.len() % 2 != 0 {
+            return Err(bad("at least three vertices, x y each"));
+        }
+        out.push(Outline {
+            id,
+            vertices: v.chunks(2).map(|c| DVec2::new(c[0], c[1])).collect(),
+            rounding,
+            material,
+            angle0: 0.0,
+            inertia: 0.0,
+            density: 0.0,
+        });
+    }
+    Ok(out)
+}
+
+/// The polygons of `world` as outlines, atom ids after its discs.
+fn outlines_of(world: &World) -> Vec<Outline> {
+    let (d, p) = (world.discs(), world.polygons());
+    (0..p.len())
+        .map(|k| Outline {
+            id: (d.len() + k + 1) as u64,
+            vertices: p.shape[k].vertices().to_vec(),
+            rounding: p.rounding(k),
+            material: p.material[k],
+            angle0: p.angle[k],
+            inertia: p.inertia[k],
+            density: p.density[k],
+        })
+        .collect()
+}
+
+/// The rotation about z from `q0` to `q` (rad): the z part of `q q0^-1`.
+fn rotation_since(q: [f64; 4], q0: [f64; 4]) -> f64 {
+    let [w1, x1, y1, z1] = q;
+    let [w0, x0, y0, z0] = [q0[0], -q0[1], -q0[2], -q0[3]];
+    let w = w1 * w0 - x1 * x0 - y1 * y0 - z1 * z0;
+    let z = w1 * z0 + x1 * y0 - y1 * x0 + z1 * w0;
+    2.0 * z.atan2(w)
 }
 
 fn io_err(path: &Path, e: impl std::fmt::Display) -> ReplayError {
@@ -118,24 +218,33 @@ impl Replay {
             }
         }
         let index = DumpIndex::open(&files)?;
-        // sand's dump of a world with polygons names each atom's `sides` (0 for a disc).
+        // sand's dump of a world with polygons names each atom's `sides` (0 for a disc); the
+        // outlines are beside it.
+        let mut outlines = Vec::new();
         if let Some(f) = index
             .frames
             .iter()
             .find(|f| f.columns.iter().any(|c| c == "sides"))
         {
-            return Err(ReplayError::Mismatch(format!(
-                "{}: timestep {}: the dump holds polygons (a `sides` column: \
-                 `sand run --format lammps` of a scene with polygons); replay reads discs only",
-                f.path.display(),
-                f.step
-            )));
+            let shapes = f.path.with_file_name(SHAPES_FILE);
+            if !shapes.is_file() {
+                return Err(ReplayError::Mismatch(format!(
+                    "{}: timestep {}: the dump holds polygons (a `sides` column) but {} is \
+                     not beside it: the outlines `sand run --format lammps` writes",
+                    f.path.display(),
+                    f.step,
+                    shapes.display()
+                )));
+            }
+            outlines = read_shapes(&shapes)?;
         }
         let mut r = Self {
             index,
             manifest,
             scene: None,
             densities: Vec::new(),
+            outlines,
+            q0: Vec::new(),
         };
         if let Some(s) = scene {
             r.set_scene(s)?;
@@ -148,8 +257,50 @@ impl Replay {
         let index = crate::scene::build::material_indices(&scene);
         crate::scene::validate::validate(&scene)?;
         self.densities = crate::scene::build::discs(&scene, &index).density;
+        let has_polygons = !scene.polygons.is_empty()
+            || !scene.polygon_generators.is_empty()
+            || !scene.voronoi_fills.is_empty();
+        if has_polygons {
+            // The outlines, inertias and densities of the scene's polygons (the dump's
+            // `polygons.csv` has the outlines only).
+            let world = build(&scene)?;
+            let from_scene = outlines_of(&world);
+            if !self.outlines.is_empty() && self.outlines.len() != from_scene.len() {
+                return Err(ReplayError::Mismatch(format!(
+                    "the dumps hold {} polygons, the scene {}",
+                    self.outlines.len(),
+                    from_scene.len()
+                )));
+            }
+            self.outlines = from_scene;
+            if self.manifest.as_ref().is_some_and(|m| m.polygons > 0) {
+                let f0 = self.index.frame(0)?;
+                let q = f0.quat.as_ref().ok_or_else(|| {
+                    ReplayError::Mismatch(
+                        "a LAMMPS body dump without quaternions (c_quat[1..4]): the polygons' \
+                         angles cannot be read"
+                            .into(),
+                    )
+                })?;
+                self.q0 = self
+                    .outlines
+                    .iter()
+                    .map(|o| {
+                        f0.id
+                            .binary_search(&o.id)
+                            .map(|i| q[i])
+                            .unwrap_or([1.0, 0.0, 0.0, 0.0])
+                    })
+                    .collect();
+            }
+        }
         self.scene = Some(scene);
         Ok(())
+    }
+
+    /// The polygon index of atom `id`, if it is a polygon.
+    pub fn polygon_of(&self, id: u64) -> Option<usize> {
+        self.outlines.binary_search_by_key(&id, |o| o.id).ok()
     }
 
     /// Number of frames.
@@ -177,9 +328,36 @@ impl Replay {
         }
     }
 
-    /// Reads frame `k`.
+    /// Reads frame `k`, in SI units: a body export's micrometres made metres, its polygons'
+    /// angles from their quaternions and spins from their angular momenta.
     pub fn frame(&self, k: usize) -> Result<Frame, ReplayError> {
-        Ok(self.index.frame(k)?)
+        let mut f = self.index.frame(k)?;
+        if let Some(u) = self.manifest.as_ref().and_then(|m| m.length_unit) {
+            for p in &mut f.pos {
+                *p *= u;
+            }
+            for v in &mut f.vel {
+                *v *= u;
+            }
+            if let Some(r) = &mut f.radius {
+                for x in r {
+                    *x *= u;
+                }
+            }
+            if let (Some(q), Some(l)) = (&f.quat, &f.angmom) {
+                let mut angle = vec![0.0; f.len()];
+                for i in 0..f.len() {
+                    if let Some(p) = self.polygon_of(f.id[i]) {
+                        let o = &self.outlines[p];
+                        let q0 = self.q0.get(p).copied().unwrap_or([1.0, 0.0, 0.0, 0.0]);
+                        angle[i] = o.angle0 + rotation_since(q[i], q0);
+                        f.omega[i] = l[i] * u * u / o.inertia;
+                    }
+                }
+                f.angle = Some(angle);
+            }
+        }
+        Ok(f)
     }
 
     /// Disc index in the scene of atom `id`: atoms are numbered from 1 in the scene's order.
@@ -244,7 +422,15 @@ impl Replay {
         let originals = crate::scene::build::discs(scene, &index);
         let names: Vec<&String> = scene.materials.keys().collect();
         let mut discs = Vec::with_capacity(f.len());
+        let mut polygons = Vec::with_capacity(self.outlines.len());
+        let materials: Vec<&String> = scene.materials.keys().collect();
         for i in 0..f.len() {
+            if let Some(p) = self.polygon_of(f.id[i]) {
+                let o = &self.outlines[p];
+                let spec = self.polygon_spec(scene, f, i, o, &materials)?;
+                polygons.push(spec);
+                continue;
+            }
             let disc = Self::disc_of(f.id[i]);
             let (material, layer, fixed) = match &self.manifest {
                 Some(m) => {
@@ -292,6 +478,11 @@ impl Replay {
         let mut s = scene.clone();
         s.discs = discs;
         s.generators.clear();
+        if !self.outlines.is_empty() {
+            s.polygons = polygons;
+            s.polygon_generators.clear();
+            s.voronoi_fills.clear();
+        }
         // A state: no initial-overlap check (a flowing frame overlaps), walls at its time.
         s.state = Some(StateSpec {
             time: self.time(k),
@@ -301,6 +492,69 @@ impl Replay {
             ..StateSpec::default()
         });
         Ok(s)
+    }
+
+    /// Polygon atom `i` of frame `f` as a scene polygon of outline `o`: material, layer and
+    /// fixed flag from the atom type (an export) or the scene's polygon.
+    fn polygon_spec(
+        &self,
+        scene: &Scene,
+        f: &Frame,
+        i: usize,
+        o: &Outline,
+        materials: &[&String],
+    ) -> Result<PolygonSpec, ReplayError> {
+        let k = self.polygon_of(f.id[i]).unwrap_or(0);
+        let angle = f.angle.as_ref().map_or(0.0, |a| a[i]);
+        let (material, layer, fixed) = match &self.manifest {
+            Some(m) if m.polygons > 0 => {
+                let t = m.types.iter().find(|t| t.id == f.kind[i]).ok_or_else(|| {
+                    ReplayError::Mismatch(format!("atom type {} not in the manifest", f.kind[i]))
+                })?;
+                (t.material.clone(), t.layer, t.fixed)
+            }
+            _ => {
+                let spec = scene.polygons.get(k);
+                let name = materials
+                    .get(o.material as usize)
+                    .map(|s| (*s).clone())
+                    .ok_or_else(|| {
+                        ReplayError::Mismatch(format!(
+                            "polygon {k}: material {} not in the scene",
+                            o.material
+                        ))
+                    })?;
+                (
+                    name,
+                    spec.map_or(0, |s| s.layer),
+                    spec.is_some_and(|s| s.fixed),
+                )
+            }
+        };
+        let density = match (&f.mass, o.density > 0.0) {
+            (_, true) => o.density,
+            (Some(m), false) => m[i] / crate::sim::polygon::shape::properties(&o.vertices).0,
+            (None, false) => {
+                return Err(ReplayError::Mismatch(format!(
+                    "polygon atom {} has no mass and no scene polygon",
+                    f.id[i]
+                )));
+            }
+        };
+        Ok(PolygonSpec {
+            vertices: o.vertices.clone(),
+            material,
+            density: Some(density),
+            rounding: Some(o.rounding),
+            pos: Some(f.pos[i]),
+            angle,
+            vel: if fixed { DVec2::ZERO } else { f.vel[i] },
+            omega: if fixed { 0.0 } else { f.omega[i] },
+            fixed,
+            layer,
+            force: None,
+            torque: None,
+        })
     }
 
     /// Frame `k` as a world (see the module's documentation).
