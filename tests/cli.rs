@@ -680,13 +680,9 @@ fn polygon_frames_dump_and_refusals() {
             );
         }
     }
-    let refused = sand(&["import", dump_s]);
-    let err = text(&refused.stderr);
-    assert_ne!(refused.status.code(), Some(0));
-    assert!(
-        err.contains("the dump holds polygons") && err.contains("replay reads discs only"),
-        "{err}"
-    );
+    // The dump replays (its outlines from polygons.csv): a line per frame.
+    let import = sand(&["import", dump_s]);
+    assert_eq!(import.status.code(), Some(0), "{}", text(&import.stderr));
     let lmp_dir = scratch.path("lmp");
     let export = sand(&[
         "export",

@@ -720,6 +720,113 @@ fn polygons_export_as_lammps_bodies_and_settle_on_a_floor() {
         0.001 - square_y
     );
     // The masses are sand's.
-    assert!((rows[0][9] - m_disc).abs() < 1e-9 * m_disc);
-    assert!((rows[1][9] - m_square).abs() < 1e-9 * m_square);
+    assert!((rows[0][10] - m_disc).abs() < 1e-9 * m_disc);
+    assert!((rows[1][10] - m_square).abs() < 1e-9 * m_square);
+}
+
+/// A run LAMMPS did of an exported scene with polygons, replayed in sand: a square spinning
+/// and gliding in free flight (no gravity, nothing to touch) beside a disc at rest. The
+/// replay's world has the polygon where LAMMPS put it, in metres (the deck's micrometres
+/// converted), at the angle `angle0 + omega t` and with the spin `omega` read from the
+/// quaternions and angular momenta. Free rotation about a principal axis is integrated by
+/// LAMMPS's nve/body to the dump's 10 digits over these 10,000 steps (`omega dt` = 5e-5):
+/// the tolerances are those digits.
+#[test]
+fn lammps_body_dumps_replay_with_their_polygons() {
+    if !have_lmp("lammps_body_dumps_replay_with_their_polygons") {
+        return;
+    }
+    let s = scene(json!({
+        "version": 1, "gravity": [0, 0], "settings": {"dt": 1e-6},
+        "materials": {"grain": {"density": 2500, "kn": 1e6, "kt": 285714.0, "friction": 0.5,
+                                "restitution": 0.5}},
+        "discs": [{"pos": [-0.01, 0.0], "radius": 0.001, "material": "grain"}],
+        "polygons": [{"vertices": [[-0.001, -0.001], [0.001, -0.001], [0.001, 0.001],
+                                   [-0.001, 0.001]],
+                      "pos": [0.0, 0.0], "angle": 0.3, "vel": [0.1, 0.0], "omega": 50.0,
+                      "material": "grain", "rounding": 0.0002}]
+    }));
+    let w = build(&s).unwrap();
+    let e = export(
+        &s,
+        &w,
+        &ExportOptions {
+            duration_s: 0.01,
+            dump_every: 5_000,
+        },
+    )
+    .unwrap();
+    let dir = Scratch::new("body-replay");
+    e.write(&dir.0).unwrap();
+    lmp(&dir.0, "in.sand");
+    let r = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
+    assert_eq!(r.len(), 3, "frames at steps 0, 5000 and 10000");
+    assert_eq!(r.outlines.len(), 1);
+    for k in 0..3 {
+        let t = r.time(k);
+        let world = r.world(k).unwrap();
+        let p = world.polygons();
+        assert_eq!((p.len(), world.discs().len()), (1, 1), "frame {k}");
+        let (x, angle) = (0.1 * t, 0.3 + 50.0 * t);
+        assert!(
+            (p.pos[0].x - x).abs() < 1e-12,
+            "frame {k}: x {}",
+            p.pos[0].x
+        );
+        assert!(p.pos[0].y.abs() < 1e-12, "frame {k}: y {}", p.pos[0].y);
+        assert!(
+            (p.angle[0] - angle).abs() < 1e-8,
+            "frame {k}: angle {} against {angle}",
+            p.angle[0]
+        );
+        assert!(
+            (p.omega[0] - 50.0).abs() < 1e-6,
+            "frame {k}: {}",
+            p.omega[0]
+        );
+        assert!((world.discs().pos[0].x + 0.01).abs() < 1e-12);
+    }
+}
+
+/// sand's own LAMMPS dump of a world with polygons (an atom per polygon with `angle sides`,
+/// the outlines in polygons.csv) replays: every frame's world has the polygons where the run
+/// had them, to the dump's digits (Rust's shortest round-trip form: exact).
+#[test]
+fn sands_polygon_dump_replays() {
+    let s = scene(json!({
+        "version": 1, "gravity": [0, -9.81], "settings": {"dt": 1e-6},
+        "materials": {"grain": {"density": 2500, "kn": 1e6, "kt": 285714.0, "friction": 0.5,
+                                "restitution": 0.5}},
+        "walls": [{"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "grain"}],
+        "discs": [{"pos": [-0.004, 0.0015], "radius": 0.001, "material": "grain"}],
+        "polygons": [{"vertices": [[-0.001, -0.001], [0.001, -0.001], [0.0012, 0.001],
+                                   [-0.001, 0.0013]],
+                      "pos": [0.0, 0.0015], "omega": 20.0, "material": "grain",
+                      "rounding": 0.0002}]
+    }));
+    let dir = Scratch::new("sand-polygon-dump");
+    let mut w = build(&s).unwrap();
+    let mut frames = Frames::new(&dir.0, FrameFormat::Lammps, false).unwrap();
+    let mut truth = Vec::new();
+    for _ in 0..3 {
+        frames.write(&w).unwrap();
+        let p = w.polygons();
+        truth.push((p.pos[0], p.angle[0], p.omega[0]));
+        w.advance(2_000).unwrap();
+    }
+    drop(frames);
+    let mut r = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
+    assert_eq!(r.outlines.len(), 1, "the outline from polygons.csv");
+    r.set_scene(s).unwrap();
+    for (k, (pos, angle, omega)) in truth.into_iter().enumerate() {
+        let world = r.world(k).unwrap();
+        let p = world.polygons();
+        assert_eq!(p.len(), 1);
+        assert_eq!(
+            (p.pos[0], p.angle[0], p.omega[0]),
+            (pos, angle, omega),
+            "frame {k}"
+        );
+        assert_eq!(world.discs().len(), 1);
+    }
 }

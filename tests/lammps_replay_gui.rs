@@ -89,3 +89,52 @@ fn a_dump_series_opens_the_slider_moves_and_overlays_draw() {
     assert_eq!(h.state().track.len(), 3, "{:?}", h.state().track);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// sand's dump of a scene with polygons, replayed in the panel with its scene: the polygons
+/// are drawn (outlines from polygons.csv and the scene), frame after frame.
+#[test]
+fn a_polygon_dump_replays_with_its_polygons_drawn() {
+    let dir = std::env::temp_dir().join(format!("sand-replay-gui-poly-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let scene = Scene::from_json(
+        r#"{"version": 1,
+            "materials": {"sand": {"density": 2650, "kn": 100000.0, "kt": 50000.0,
+                                   "friction": 0.5, "restitution": 0.5}},
+            "walls": [{"type": "plane", "point": [0, 0], "normal": [0, 1], "material": "sand"}],
+            "discs": [{"pos": [-0.01, 0.002], "radius": 0.002, "material": "sand"}],
+            "polygons": [
+              {"vertices": [[0.0, 0.001], [0.004, 0.001], [0.004, 0.005], [0.0, 0.005]],
+               "material": "sand", "omega": 5.0},
+              {"vertices": [[0.006, 0.001], [0.010, 0.001], [0.008, 0.005]],
+               "material": "sand"}
+            ]}"#,
+    )
+    .unwrap();
+    let mut w = build(&scene).unwrap();
+    let mut frames = Frames::new(&dir, FrameFormat::Lammps, false).unwrap();
+    for _ in 0..3 {
+        frames.write(&w).unwrap();
+        w.advance(200).unwrap();
+    }
+    drop(frames);
+    let mut replay = Replay::open(std::slice::from_ref(&dir)).unwrap();
+    assert_eq!(replay.outlines.len(), 2);
+    replay.set_scene(scene).unwrap();
+    let mut h = Harness::builder()
+        .with_size(vec2(1000.0, 700.0))
+        .with_accessibility_check(false)
+        .build_ui_state(|ui, p: &mut ReplayPanel| p.ui(ui), ReplayPanel::new(replay));
+    h.run_steps(2);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert_eq!(h.state().drawn.polygons, 2, "{:?}", h.state().drawn);
+    assert_eq!(h.state().drawn.discs, 1, "{:?}", h.state().drawn);
+    let a0 = h.state_mut().snapshot().unwrap().polygons.vertices[0];
+    h.get_by_label("Next frame").click();
+    h.run_steps(2);
+    assert_eq!(h.state().frame, 1);
+    assert_eq!(h.state().drawn.polygons, 2);
+    // The spinning square's first vertex moved between the frames.
+    let a1 = h.state_mut().snapshot().unwrap().polygons.vertices[0];
+    assert!(a0 != a1, "{a0:?} then {a1:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -425,7 +425,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
     let _ = writeln!(
         deck,
         "compute quat particles property/atom quatw quati quatj quatk\n\
-         dump frames particles custom {every} {DUMP_FILE} id type x y z vx vy vz angmomz mass \
+         dump frames particles custom {every} {DUMP_FILE} id type x y z vx vy vz radius angmomz mass \
          c_quat[1] c_quat[2] c_quat[3] c_quat[4]\n\
          dump_modify frames time yes format float %.10g\n\
          thermo_style custom step time atoms ke cpu\nthermo_modify norm no\nthermo {}\nrun {steps}",
