@@ -233,7 +233,8 @@ impl ReplayPanel {
             return;
         };
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), egui::Sense::drag());
-        if !self.fitted && !(snap.pos.is_empty() && snap.polygons.is_empty()) {
+        let nothing = snap.pos.is_empty() && snap.polygons.is_empty();
+        if !self.fitted && !nothing {
             let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
             // The discs and the polygons (their bounding circles) are in view.
             let polygons = snap.polygons.pos.iter().zip(&snap.polygons.radius);

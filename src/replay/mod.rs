@@ -129,7 +129,7 @@ fn read_shapes(path: &Path) -> Result<Vec<Outline>, ReplayError> {
             .map(str::parse)
             .collect::<Result<_, _>>()
             .map_err(|_| bad("a vertex is not a number"))?;
-        if v.len() < 6 || v.len() % 2 != 0 {
+        if v.len() < 6 || !v.len().is_multiple_of(2) {
             return Err(bad("at least three vertices, x y each"));
         }
         out.push(Outline {
