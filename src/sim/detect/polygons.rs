@@ -10,9 +10,8 @@
 //! (`crate::sim::polygon::narrow`) then finds the contact points.
 
 use super::{Broad, Candidates, DetectInput, HGrid, Nbs};
-use crate::sim::polygon::{PointContact, PointFeature};
+use crate::sim::polygon::PointFeature;
 use crate::sim::walls::Primitive;
-use crate::sim::walls::polyline::WallHit;
 use glam::DVec2;
 
 /// The polygons' list and the buffers that build it.
@@ -214,16 +213,9 @@ pub struct PolygonState {
     /// The step's gap below which a polygon pair is checked (m): what the fastest points can
     /// close within half a step, as the discs' margin.
     pub(crate) margin: f64,
-    /// The contacts being made by the evaluation.
-    pub(crate) fresh: Vec<PolygonContact>,
-    /// One pair's contact points.
-    pub(crate) points: Vec<PointContact>,
-    /// One polygon's wall contact points, with their primitives.
-    pub(crate) wall_points: Vec<(u32, PointContact)>,
-    /// One polygon's primitives listed with it.
-    pub(crate) candidates: Vec<u32>,
-    /// Scratch of the polyline joint rule.
-    pub(crate) hits: Vec<WallHit>,
+    /// The parts of the contact pass (one per thread), with the contacts each is making and
+    /// its scratch.
+    pub(crate) parts: Vec<crate::sim::forces::PolygonPart>,
 }
 
 impl PolygonState {

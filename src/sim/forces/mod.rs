@@ -26,6 +26,7 @@ use glam::DVec2;
 use pairs::PairInput;
 
 pub(crate) use pairs::PairForce;
+pub(crate) use polygons::PolygonPart;
 
 /// Below this many pairs the loop stays on one thread.
 const PARALLEL_MIN: usize = 1024;
