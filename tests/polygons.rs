@@ -485,8 +485,10 @@ fn stack_of_squares_stands_still() {
     assert!(ke < 1e-9 * m * G * SIDE, "{ke}");
 }
 
-/// A mixed scene (discs and polygons falling into a box) gives the same bits on one thread
-/// and on two.
+/// A mixed scene (discs and polygons falling into a box) gives the same bits on one thread,
+/// on two and on three: the discs' pair loop is split, and so is the polygons' contact pass
+/// (its lists cut into one part per thread from 512 pairs listed), whose forces are added in
+/// the lists' order whatever the cut.
 #[test]
 fn mixed_scene_is_deterministic_across_threads() {
     let run = |threads: usize| {
@@ -500,7 +502,7 @@ fn mixed_scene_is_deterministic_across_threads() {
             for i in 0..50 {
                 for j in 0..50 {
                     let at = v(0.0053 * i as f64 + 0.003, 0.0053 * j as f64 + 0.003);
-                    if (i + j) % 7 == 0 {
+                    if (i + j) % 5 == 0 {
                         let shape = Polygon::regular(4 + (i % 3), 0.0026).unwrap();
                         let mut p = polygon(shape, at);
                         p.angle = 0.1 * j as f64;
@@ -548,22 +550,36 @@ fn mixed_scene_is_deterministic_across_threads() {
                     p.angle[i].to_bits(),
                 ]);
             }
+            for c in w.polygon_contacts() {
+                bits.extend([c.normal_force.to_bits(), c.ft.to_bits()]);
+            }
+            for f in &p.force {
+                bits.extend([f.x.to_bits(), f.y.to_bits()]);
+            }
+            let listed: usize = w.polygon_list().counts().iter().sum();
             (
                 bits,
                 w.polygon_contacts().len(),
                 w.neighbours().links().len(),
+                listed,
             )
         })
     };
-    let (one, contacts, links) = run(1);
-    let (two, _, _) = run(2);
-    eprintln!("mixed: {contacts} polygon contacts, {links} disc links");
+    let (one, contacts, links, listed) = run(1);
+    eprintln!("mixed: {contacts} polygon contacts, {links} disc links, {listed} polygon pairs");
     assert!(contacts > 50, "polygons in contact");
     assert!(
         links > 1024,
         "enough disc pairs for the pair loop to split on two threads"
     );
-    assert!(one == two, "same bits on one and two threads");
+    assert!(
+        listed >= 512,
+        "enough polygon pairs for the polygons' pass to split"
+    );
+    for threads in [2, 3] {
+        let (more, ..) = run(threads);
+        assert!(one == more, "same bits on one and {threads} threads");
+    }
 }
 
 mod scene_file {
