@@ -465,7 +465,12 @@ impl Pass<'_> {
         let params = w.pairs.get(w.polygons.material[a] as usize, mat_b as usize);
         let m_eff = 1.0 / pair.inv_mass;
         let damp = dashpot(params.zeta, params.kn, m_eff, n_points);
-        let r_eff = pair.r_eff(kind == PolygonPair::Wall);
+        // Read by the law only for rolling resistance: the division is saved without it.
+        let r_eff = if params.mu_roll > 0.0 {
+            pair.r_eff(kind == PolygonPair::Wall)
+        } else {
+            0.0
+        };
         let size = pair.radii.0.min(pair.radii.1);
         // The pair's history is one run of the last contacts: the cursor brought to it once,
         // then moved along it by feature.
