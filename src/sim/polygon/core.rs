@@ -114,63 +114,63 @@ impl Core {
 
     /// [`Core::foot`] when `p` may lie within `reach` of the core, `None` when it is surely
     /// farther: the signed distance to the line of any edge is a lower bound of the distance to
-    /// a convex core (the separating axis of that edge), so with the largest of them beyond
-    /// `reach` (by a slack above rounding) no edge's closest point is looked for. The
-    /// nearest edge is chosen on squared distances and only its distance is taken with a
-    /// square root: the same point, normal and distance as a segment's foot on every edge
-    /// facing `p`, to the bit (but for two edges' closest points at distances equal to
-    /// rounding, where the first would be kept).
+    /// a convex core (the separating axis of that edge), so as soon as one is beyond `reach`
+    /// (by a slack above rounding) the search stops.
+    ///
+    /// Outside the core the closest point is that of the edge `k` of largest signed distance
+    /// `s_k`, as a segment (its interior, or one of its two ends): if `p` lies in the strip of
+    /// an edge's interior (its Voronoi region) that edge's line is at the distance and every
+    /// other line is nearer, so it is `k`; if the closest point is a vertex, `p - v` lies in
+    /// the cone of its two edges' normals, and every other edge's normal is at a larger angle
+    /// to `p - v` than one of those two, so `k` is one of them. The segment's foot of edge `k`
+    /// is then the same point, normal and distance, to the bit, as the nearest of the foot
+    /// points of every edge facing `p` (as first written: `foot_is_the_segments_foot_to_the_bit`),
+    /// but where two edges' foot points are at distances equal to rounding.
     #[inline]
     pub fn foot_within(&self, p: DVec2, reach: f64) -> Option<(DVec2, DVec2, f64)> {
         let m = self.vertices.len();
         let (vertices, normals) = (&self.vertices[..m], &self.normals[..m]);
-        // The edge of largest signed distance, the first of equals (by its index: the normal
-        // is read once, after the loop).
-        let (mut best_s, mut best) = (f64::NEG_INFINITY, usize::MAX);
+        // An edge whose line is farther than `cut` (the reach with the slack, and not below
+        // zero, so that a point inside is never dropped) ends the search at once: the largest
+        // signed distance is then beyond it too.
+        let slack = 1e-9 * (reach + self.radius) + 1e-14 * (p.x.abs() + p.y.abs());
+        let cut = (reach + slack).max(0.0);
+        // The edge of largest signed distance, the first of equals.
+        let (mut best_s, mut best) = (f64::NEG_INFINITY, 0);
         for k in 0..m {
             let s = normals[k].dot(p - vertices[k]);
+            if s > cut {
+                return None;
+            }
             if s > best_s {
                 (best_s, best) = (s, k);
             }
         }
-        if best_s <= 0.0 {
-            let best_n = normals.get(best).copied().unwrap_or(DVec2::ZERO);
-            return Some((p - best_n * best_s, best_n, best_s));
-        }
-        let slack = 1e-9 * (reach + self.radius) + 1e-14 * (p.x.abs() + p.y.abs());
-        if best_s > reach + slack {
+        let Some(&n) = normals.get(best) else {
             return None;
+        };
+        if best_s <= 0.0 {
+            return Some((p - n * best_s, n, best_s));
         }
-        // Outside, the closest point lies on an edge that faces `p` (`s > 0`): each one's
-        // closest point, the nearest kept (the first of equals, as the distances compare).
         // The edges have length (a validated core), so the segment's foot needs no fallback.
-        let (mut point, mut dist2, mut normal) = (p, f64::INFINITY, DVec2::ZERO);
-        for k in 0..m {
-            let (a, n) = (vertices[k], normals[k]);
-            if n.dot(p - a) > 0.0 {
-                let b = vertices[if k + 1 == m { 0 } else { k + 1 }];
-                let ab = b - a;
-                let t = (p - a).dot(ab) / ab.length_squared();
-                let q = if t <= 0.0 {
-                    a
-                } else if t >= 1.0 {
-                    b
-                } else {
-                    a + ab * t
-                };
-                let d2 = (p - q).length_squared();
-                if d2 < dist2 {
-                    (point, dist2, normal) = (q, d2, n);
-                }
-            }
-        }
+        let a = vertices[best];
+        let b = vertices[if best + 1 == m { 0 } else { best + 1 }];
+        let ab = b - a;
+        let t = (p - a).dot(ab) / ab.length_squared();
+        let point = if t <= 0.0 {
+            a
+        } else if t >= 1.0 {
+            b
+        } else {
+            a + ab * t
+        };
         let d = p - point;
         let dist = d.length();
         // On the edge itself (by rounding) the outward normal of that edge.
         Some(if dist > 0.0 {
             (point, d / dist, dist)
         } else {
-            (point, normal, dist)
+            (point, n, dist)
         })
     }
 }
