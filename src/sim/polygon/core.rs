@@ -126,7 +126,9 @@ impl Core {
     /// is then the same point, normal and distance, to the bit, as the nearest of the foot
     /// points of every edge facing `p` (as first written: `foot_is_the_segments_foot_to_the_bit`),
     /// but where two edges' foot points are at distances equal to rounding.
-    #[inline]
+    // Always inlined: the narrow phase calls it for every vertex near the other core, and the
+    // call (its saved registers, the 40-byte answer through memory) was a tenth of its cost.
+    #[inline(always)]
     pub fn foot_within(&self, p: DVec2, reach: f64) -> Option<(DVec2, DVec2, f64)> {
         let m = self.vertices.len();
         let (vertices, normals) = (&self.vertices[..m], &self.normals[..m]);
