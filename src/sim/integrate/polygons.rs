@@ -89,7 +89,9 @@ pub(crate) fn drift(
     let n = p.len();
     p.pred_vel.resize(n, DVec2::ZERO);
     p.pred_omega.resize(n, 0.0);
-    p.cores.resize_with(n, Default::default);
+    if p.cores.len() != n {
+        p.place_cores(n);
+    }
     // The fields borrowed one by one, each cut to `n`, so that the loop reads them without a
     // bounds check; the arithmetic is that of `half_kick` and of the drift, in that order.
     let Polygons {
@@ -117,7 +119,7 @@ pub(crate) fn drift(
     );
     let (force, torque, mass) = (&mut force[..n], &mut torque[..n], &mass[..n]);
     let (inv_mass, inv_inertia) = (&inv_mass[..n], &inv_inertia[..n]);
-    let (shape, rounded, cores) = (&shape[..n], &rounded[..n], &mut cores[..n]);
+    let (shape, rounded) = (&shape[..n], &rounded[..n]);
     let (pred_vel, pred_omega) = (&mut pred_vel[..n], &mut pred_omega[..n]);
     for i in 0..n {
         let (im, ii) = (inv_mass[i], inv_inertia[i]);
@@ -162,7 +164,7 @@ pub(crate) fn drift(
             .travel
             .max((vel[i].length() + radius * omega[i].abs()) * dt);
         out.speed = out.speed.max(pv.length() + radius * pw.abs());
-        rounded[i].place(pos[i], angle[i], &mut cores[i]);
+        cores.place_at(i, pos[i], angle[i]);
     }
     out
 }

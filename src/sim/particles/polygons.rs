@@ -7,7 +7,8 @@
 //! per step, so rotation accumulates no distortion. A fixed polygon has zero inverse mass and
 //! inertia.
 
-use crate::sim::polygon::{Core, Polygon, PolygonError, Rounded};
+use crate::sim::polygon::core::{CoreView, Placed};
+use crate::sim::polygon::{Polygon, PolygonError, Rounded};
 use glam::DVec2;
 
 /// All polygons of a world, one entry per polygon in every vector.
@@ -43,9 +44,9 @@ pub struct Polygons {
     pub shape: Vec<Polygon>,
     /// Its rounded form (core and rounding radius), in the body frame.
     pub rounded: Vec<Rounded>,
-    /// The cores placed in the world at the current positions and angles (derived: rebuilt by
-    /// [`Polygons::place`] after every drift and edit).
-    pub(crate) cores: Vec<Core>,
+    /// The cores placed in the world at the current positions and angles, in one flat store
+    /// (derived: placed by the drift, rebuilt by [`Polygons::place`] after every edit).
+    pub(crate) cores: Placed,
     /// Velocities predicted to the instant of the evaluation (derived, as the discs' bodies).
     pub(crate) pred_vel: Vec<DVec2>,
     /// Angular velocities predicted likewise.
@@ -134,12 +135,12 @@ impl Polygons {
         self.shape.push(p.shape);
         // Only the new polygon's core and prediction: placing them all at each push made
         // building N polygons cost N^2 placements (minutes at 1e5). A world places them all
-        // again when it starts and after every edit.
-        let mut core = Core::default();
-        rounded.place(p.pos, p.angle, &mut core);
+        // again when it starts and after every edit (and here if an edit left them behind).
+        if self.cores.len() != self.len() - 1 {
+            self.place_cores(self.len() - 1);
+        }
+        self.cores.push(rounded.core(), p.pos, p.angle);
         self.rounded.push(rounded);
-        self.cores.resize_with(self.len() - 1, Core::default);
-        self.cores.push(core);
         self.pred_vel.resize(self.len() - 1, DVec2::ZERO);
         self.pred_vel.push(*self.vel.last().unwrap_or(&DVec2::ZERO));
         self.pred_omega.resize(self.len() - 1, 0.0);
@@ -150,18 +151,26 @@ impl Polygons {
     /// Rebuilds the placed cores from the positions and angles, and the predicted velocities
     /// from the velocities (at rest of any prediction).
     pub(crate) fn place(&mut self) {
-        let n = self.len();
-        self.cores.resize_with(n, Core::default);
-        for i in 0..n {
-            self.rounded[i].place(self.pos[i], self.angle[i], &mut self.cores[i]);
-        }
+        self.place_cores(self.len());
         self.pred_vel.clone_from(&self.vel);
         self.pred_omega.clone_from(&self.omega);
     }
 
+    /// The flat store of cores built anew for the first `n` polygons, at their positions and
+    /// angles.
+    pub(crate) fn place_cores(&mut self, n: usize) {
+        let n = n.min(self.rounded.len()).min(self.pos.len());
+        self.cores.clear();
+        for i in 0..n {
+            self.cores
+                .push(self.rounded[i].core(), self.pos[i], self.angle[i]);
+        }
+    }
+
     /// The placed core of polygon `i` (its world vertices, shrunk by the rounding radius).
-    pub fn core(&self, i: usize) -> &Core {
-        &self.cores[i]
+    #[inline]
+    pub fn core(&self, i: usize) -> CoreView<'_> {
+        self.cores.get(i)
     }
 
     /// Rounding radius of polygon `i` (m).

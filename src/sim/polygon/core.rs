@@ -1,18 +1,43 @@
-//! A convex core placed in the world: its vertices, the outward normals of its edges and its
-//! bounding circle, rebuilt once per step so that the narrow phase reads them without
+//! Convex cores placed in the world: their vertices, the outward normals of their edges and
+//! their bounding circles, rebuilt once per step so that the narrow phase reads them without
 //! trigonometry or square roots.
+//!
+//! A world's placed cores live in one flat store ([`Placed`]): every polygon's vertices in one
+//! array, their normals in another, in the polygons' order, with the body-frame cores they are
+//! placed from beside them. The drift writes them in one sweep and the narrow phase reads a
+//! core as two short runs of contiguous memory ([`CoreView`]), not two heap vectors per polygon
+//! scattered among the other allocations of the scene (at 1e5 polygons those left the cache).
 
 use glam::DVec2;
 
 /// A convex counter-clockwise polygon with its edges' outward unit normals (normal `k` is that
 /// of the edge from vertex `k` to vertex `k + 1`) and its bounding circle about the vertex
-/// mean.
+/// mean: a polygon's core in its body frame, or one placed on its own (tests, checks).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Core {
     vertices: Vec<DVec2>,
     normals: Vec<DVec2>,
     centre: DVec2,
     radius: f64,
+}
+
+/// A core as the narrow phase reads it: borrowed vertices and normals, with the bounding
+/// circle. [`Core::view`] gives one of an owned core, [`Placed::get`] one of the flat store.
+#[derive(Clone, Copy, Debug)]
+pub struct CoreView<'a> {
+    vertices: &'a [DVec2],
+    normals: &'a [DVec2],
+    centre: DVec2,
+    radius: f64,
+}
+
+/// The rotation `(cos, sin)` of `angle`: the `libm` crate's sine and cosine (fdlibm's: within
+/// 1 ulp in plain f64 arithmetic, so the same bits on every machine; glibc's `sincos` cost a
+/// fifth of a settled polygon's step).
+#[inline]
+fn rotation(angle: f64) -> DVec2 {
+    let (sin, cos) = libm::sincos(angle);
+    DVec2::new(cos, sin)
 }
 
 impl Core {
@@ -45,28 +70,33 @@ impl Core {
     }
 
     /// `body` (a core in its body frame) placed with its origin at `position` and turned by
-    /// `angle`, into `self` (its buffers reused): the normals are turned, not recomputed. One
-    /// sine and cosine per polygon per step (the `libm` crate's, fdlibm's: glibc's `sincos` cost
-    /// a fifth of a settled polygon's step); the vertices are written in place when the buffers
-    /// already have the body's length (every step after the first), without the capacity
-    /// checks of a clear and extend.
-    #[inline]
+    /// `angle`, into `self` (its buffers reused): the normals are turned, not recomputed, with
+    /// the arithmetic of [`Placed::place`] (the same bits).
     pub fn place_from(&mut self, body: &Core, position: DVec2, angle: f64) {
-        let (sin, cos) = libm::sincos(angle);
-        let rot = DVec2::new(cos, sin);
-        let m = body.vertices.len();
-        if self.vertices.len() != m || self.normals.len() != m {
-            self.vertices.clone_from(&body.vertices);
-            self.normals.clone_from(&body.normals);
-        }
-        for (out, &v) in self.vertices.iter_mut().zip(&body.vertices) {
-            *out = position + rot.rotate(v);
-        }
-        for (out, &n) in self.normals.iter_mut().zip(&body.normals) {
-            *out = rot.rotate(n);
-        }
+        let rot = rotation(angle);
+        self.vertices.clone_from(&body.vertices);
+        self.normals.clone_from(&body.normals);
+        turn(
+            &body.vertices,
+            &body.normals,
+            &mut self.vertices,
+            &mut self.normals,
+            position,
+            rot,
+        );
         self.centre = position + rot.rotate(body.centre);
         self.radius = body.radius;
+    }
+
+    /// The core as the narrow phase reads it.
+    #[inline]
+    pub fn view(&self) -> CoreView<'_> {
+        CoreView {
+            vertices: &self.vertices,
+            normals: &self.normals,
+            centre: self.centre,
+            radius: self.radius,
+        }
     }
 
     /// The vertices.
@@ -84,6 +114,60 @@ impl Core {
         self.radius
     }
 
+    /// [`CoreView::beyond`] of this core.
+    pub fn beyond(&self, p: DVec2, reach: f64) -> bool {
+        self.view().beyond(p, reach)
+    }
+
+    /// [`CoreView::foot`] of this core.
+    pub fn foot(&self, p: DVec2) -> (DVec2, DVec2, f64) {
+        self.view().foot(p)
+    }
+
+    /// [`CoreView::foot_within`] of this core.
+    pub fn foot_within(&self, p: DVec2, reach: f64) -> Option<(DVec2, DVec2, f64)> {
+        self.view().foot_within(p, reach)
+    }
+}
+
+/// The body vertices `bv` and normals `bn` turned by `rot` (`(cos, sin)`), the vertices moved
+/// by `position`, into `ov` and `on` (all of one length).
+#[inline(always)]
+fn turn(
+    bv: &[DVec2],
+    bn: &[DVec2],
+    ov: &mut [DVec2],
+    on: &mut [DVec2],
+    position: DVec2,
+    rot: DVec2,
+) {
+    let m = bv.len();
+    let (bn, ov, on) = (&bn[..m], &mut ov[..m], &mut on[..m]);
+    for k in 0..m {
+        ov[k] = position + rot.rotate(bv[k]);
+        on[k] = rot.rotate(bn[k]);
+    }
+}
+
+impl<'a> CoreView<'a> {
+    /// The vertices.
+    #[inline]
+    pub fn vertices(&self) -> &'a [DVec2] {
+        self.vertices
+    }
+
+    /// Centre of the bounding circle (the vertex mean).
+    #[inline]
+    pub fn centre(&self) -> DVec2 {
+        self.centre
+    }
+
+    /// Radius of the bounding circle about [`CoreView::centre`].
+    #[inline]
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
     /// Whether `p` is farther than `reach` from every point of the core, by the bounding
     /// circle alone (false means: look closer).
     #[inline]
@@ -94,9 +178,9 @@ impl Core {
 
     /// Whether the whole core is farther than `reach` from every point of `other`, by the two
     /// bounding circles alone, with a relative slack of 1e-9 so that rounding never drops a
-    /// pair that [`Core::beyond`] vertex by vertex would keep (false means: look closer).
+    /// pair that [`CoreView::beyond`] vertex by vertex would keep (false means: look closer).
     #[inline]
-    pub fn clear_of(&self, other: &Core, reach: f64) -> bool {
+    pub fn clear_of(&self, other: &CoreView, reach: f64) -> bool {
         let r = (self.radius + other.radius + reach) * (1.0 + 1e-9);
         self.centre.distance_squared(other.centre) > r * r
     }
@@ -112,7 +196,7 @@ impl Core {
         }
     }
 
-    /// [`Core::foot`] when `p` may lie within `reach` of the core, `None` when it is surely
+    /// [`CoreView::foot`] when `p` may lie within `reach` of the core, `None` when it is surely
     /// farther: the signed distance to the line of any edge is a lower bound of the distance to
     /// a convex core (the separating axis of that edge), so as soon as one is beyond `reach`
     /// (by a slack above rounding) the search stops.
@@ -174,6 +258,94 @@ impl Core {
         } else {
             (point, n, dist)
         })
+    }
+}
+
+/// Every polygon's core in the world, flat: polygon `i`'s vertices then its normals are one
+/// run of `placed` (`2 m` values for `m` vertices, so a core is one block of memory), its
+/// body-frame core's the same run of `body` (copied from the rounded form when the store is
+/// built, so that the drift reads nothing else).
+#[derive(Clone, Debug, Default)]
+pub struct Placed {
+    spans: Vec<Span>,
+    placed: Vec<DVec2>,
+    body: Vec<DVec2>,
+    body_centre: Vec<DVec2>,
+}
+
+/// Where one core lies in [`Placed`], and its bounding circle.
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    /// First of its `2 m` values.
+    start: u32,
+    /// Vertices `m`.
+    m: u32,
+    centre: DVec2,
+    radius: f64,
+}
+
+impl Placed {
+    /// Number of cores.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.spans.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.spans.is_empty()
+    }
+
+    /// Core `i` as the narrow phase reads it.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> CoreView<'_> {
+        let sp = self.spans[i];
+        let (s, m) = (sp.start as usize, sp.m as usize);
+        let (vertices, normals) = self.placed[s..s + 2 * m].split_at(m);
+        CoreView {
+            vertices,
+            normals,
+            centre: sp.centre,
+            radius: sp.radius,
+        }
+    }
+
+    /// Empties the store.
+    pub fn clear(&mut self) {
+        self.spans.clear();
+        self.placed.clear();
+        self.body.clear();
+        self.body_centre.clear();
+    }
+
+    /// Appends the core `body` (body frame) placed at `position`, turned by `angle`.
+    pub fn push(&mut self, body: &Core, position: DVec2, angle: f64) {
+        let start = self.placed.len();
+        for data in [&mut self.placed, &mut self.body] {
+            data.extend_from_slice(&body.vertices);
+            data.extend_from_slice(&body.normals);
+        }
+        self.spans.push(Span {
+            start: start as u32,
+            m: body.vertices.len() as u32,
+            centre: DVec2::ZERO,
+            radius: body.radius,
+        });
+        self.body_centre.push(body.centre);
+        self.place_at(self.len() - 1, position, angle);
+    }
+
+    /// Core `i` placed anew for its body's origin at `position` and its angle `angle`: the
+    /// body's vertices turned and moved, its normals turned, in place.
+    #[inline]
+    pub fn place_at(&mut self, i: usize, position: DVec2, angle: f64) {
+        let sp = &mut self.spans[i];
+        let (s, m) = (sp.start as usize, sp.m as usize);
+        let rot = rotation(angle);
+        let (bv, bn) = self.body[s..s + 2 * m].split_at(m);
+        let (ov, on) = self.placed[s..s + 2 * m].split_at_mut(m);
+        turn(bv, bn, ov, on, position, rot);
+        sp.centre = position + rot.rotate(self.body_centre[i]);
     }
 }
 

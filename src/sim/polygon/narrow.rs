@@ -49,7 +49,7 @@
 //! an end both sides give the same contact of that end against the core; they differ (the
 //! force jumps) only if a core vertex is then within `r_s` of the end.
 
-use super::core::Core;
+use super::core::CoreView;
 use super::uses::{Feature, Foot, arc_foot, plane_foot, segment_foot};
 use glam::DVec2;
 use std::f64::consts::TAU;
@@ -86,9 +86,15 @@ pub struct PointContact {
 /// Contacts of the rounded polygon `a` (its core in the world, rounding `ra`) with the
 /// rounded polygon `b`, appended to `out`. The normal points from `b` to `a`. A vertex beyond
 /// the other core's bounding circle plus the reach is skipped before its closest point.
-pub fn polygon_polygon(a: &Core, ra: f64, b: &Core, rb: f64, out: &mut Vec<PointContact>) {
+pub fn polygon_polygon(
+    a: CoreView<'_>,
+    ra: f64,
+    b: CoreView<'_>,
+    rb: f64,
+    out: &mut Vec<PointContact>,
+) {
     let reach = ra + rb;
-    if a.clear_of(b, reach) {
+    if a.clear_of(&b, reach) {
         return;
     }
     for (i, &v) in a.vertices().iter().enumerate() {
@@ -131,7 +137,7 @@ pub fn polygon_polygon(a: &Core, ra: f64, b: &Core, rb: f64, out: &mut Vec<Point
 /// The contact of the rounded polygon (core `core` in the world, rounding `ra`) with the disc
 /// of centre `c` and radius `r`, if they overlap. The normal points from the disc to the
 /// polygon.
-pub fn polygon_disc(core: &Core, ra: f64, c: DVec2, r: f64) -> Option<PointContact> {
+pub fn polygon_disc(core: CoreView<'_>, ra: f64, c: DVec2, r: f64) -> Option<PointContact> {
     let (q, n, d) = core.foot_within(c, ra + r)?;
     let overlap = ra + r - d;
     (overlap > 0.0).then(|| PointContact {
@@ -146,7 +152,7 @@ pub fn polygon_disc(core: &Core, ra: f64, c: DVec2, r: f64) -> Option<PointConta
 /// A wall's point feature `e` (an end of a segment or arc, a joint of a polyline) against the
 /// core: the contact on the wall, normal from the wall to the polygon.
 pub(crate) fn end_contact(
-    core: &Core,
+    core: CoreView<'_>,
     ra: f64,
     e: DVec2,
     index: u16,
@@ -165,7 +171,7 @@ pub(crate) fn end_contact(
 /// Each rounded core vertex as a disc of radius `ra` against a wall primitive whose closest
 /// point to a point is `foot`: the disc's own wall contact, on the wall.
 fn vertices_as_discs(
-    core: &Core,
+    core: CoreView<'_>,
     ra: f64,
     foot: impl Fn(DVec2) -> Foot,
     out: &mut Vec<PointContact>,
@@ -185,7 +191,13 @@ fn vertices_as_discs(
 }
 
 /// The wall's two ends `e`, those that `ends` keeps, as point features against the core.
-fn wall_ends(core: &Core, ra: f64, e: [DVec2; 2], ends: [bool; 2], out: &mut Vec<PointContact>) {
+fn wall_ends(
+    core: CoreView<'_>,
+    ra: f64,
+    e: [DVec2; 2],
+    ends: [bool; 2],
+    out: &mut Vec<PointContact>,
+) {
     for (k, on) in [Feature::EndA, Feature::EndB].into_iter().enumerate() {
         if ends[k] {
             out.extend(end_contact(core, ra, e[k], k as u16, on));
@@ -199,7 +211,7 @@ fn wall_ends(core: &Core, ra: f64, e: [DVec2; 2], ends: [bool; 2], out: &mut Vec
 /// not seen twice. The polygon's rounded vertices are discs of radius `ra` against the segment,
 /// which is what lets the disc's polyline joint rule apply to them unchanged (the `on` field).
 pub fn polygon_segment(
-    core: &Core,
+    core: CoreView<'_>,
     ra: f64,
     a: DVec2,
     b: DVec2,
@@ -213,7 +225,7 @@ pub fn polygon_segment(
 /// Contacts of the rounded polygon with the plane (half-space) through `point` with unit
 /// outward `normal`, appended to `out`: each rounded core vertex as a disc against it.
 pub fn polygon_plane(
-    core: &Core,
+    core: CoreView<'_>,
     ra: f64,
     point: DVec2,
     normal: DVec2,
@@ -227,7 +239,7 @@ pub fn polygon_plane(
 /// [`polygon_segment`].
 #[allow(clippy::too_many_arguments)]
 pub fn polygon_arc(
-    core: &Core,
+    core: CoreView<'_>,
     ra: f64,
     center: DVec2,
     radius: f64,
@@ -280,6 +292,7 @@ pub fn polygon_arc(
 
 #[cfg(test)]
 mod tests {
+    use super::super::core::Core;
     use super::*;
 
     fn v(x: f64, y: f64) -> DVec2 {
@@ -294,17 +307,31 @@ mod tests {
     fn plane_and_segment_see_both_bottom_corners() {
         let k = square(v(0.0, 0.95), 0.9); // rounding 0.1: bottom face at y = -0.05 + 0.1...
         let mut out = Vec::new();
-        polygon_plane(&k, 0.1, DVec2::ZERO, DVec2::Y, &mut out);
+        polygon_plane(k.view(), 0.1, DVec2::ZERO, DVec2::Y, &mut out);
         assert_eq!(out.len(), 2);
         for c in &out {
             assert!((c.overlap - 0.05).abs() < 1e-15 && c.normal == DVec2::Y);
         }
         out.clear();
-        polygon_segment(&k, 0.1, v(-5.0, 0.0), v(5.0, 0.0), [true, true], &mut out);
+        polygon_segment(
+            k.view(),
+            0.1,
+            v(-5.0, 0.0),
+            v(5.0, 0.0),
+            [true, true],
+            &mut out,
+        );
         assert_eq!(out.len(), 2, "the far ends are out of reach");
         out.clear();
         // A short segment under the face: its two ends press the face.
-        polygon_segment(&k, 0.1, v(-0.2, 0.0), v(0.3, 0.0), [true, true], &mut out);
+        polygon_segment(
+            k.view(),
+            0.1,
+            v(-0.2, 0.0),
+            v(0.3, 0.0),
+            [true, true],
+            &mut out,
+        );
         assert_eq!(out.len(), 2);
         assert!(out.iter().all(|c| (c.overlap - 0.05).abs() < 1e-15));
         assert!(out.iter().all(|c| (c.normal - DVec2::Y).length() < 1e-14));
@@ -316,7 +343,7 @@ mod tests {
         let mut out = Vec::new();
         // A unit circle's upper half under the square: one contact at the top of the arc.
         polygon_arc(
-            &k,
+            k.view(),
             0.1,
             v(0.0, 0.5),
             0.95,
@@ -332,7 +359,16 @@ mod tests {
         // A drum of radius 2 about the square's centre's left: the corners touch.
         let k = square(v(1.0, 0.0), 0.5);
         let r = (1.5f64).hypot(0.5) + 0.1 - 0.01;
-        polygon_arc(&k, 0.1, DVec2::ZERO, r, -1.0, 2.0, [true, true], &mut out);
+        polygon_arc(
+            k.view(),
+            0.1,
+            DVec2::ZERO,
+            r,
+            -1.0,
+            2.0,
+            [true, true],
+            &mut out,
+        );
         assert_eq!(out.len(), 2);
         assert!(out.iter().all(|c| (c.overlap - 0.01).abs() < 1e-14));
     }

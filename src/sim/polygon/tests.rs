@@ -90,7 +90,7 @@ fn parallel_faces_carry_no_spurious_torque() {
     for &shift in &[0.0, 0.0031, -0.0047] {
         let a = Body::new(&sq, rs, 2500.0, v(shift, side - 1e-4), 0.0);
         let mut cs = Vec::new();
-        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        polygon_polygon(a.core().view(), rs, b.core().view(), rs, &mut cs);
         let (f, ta) = resultant(&cs, kn, a.x);
         let (_, tb) = resultant(&cs, kn, b.x);
         assert!(f.x.abs() < 1e-12 * f.y, "no sideways force: {f}");
@@ -119,7 +119,7 @@ fn tilted_face_on_a_floor_is_turned_back() {
     for &tilt in &[1e-3, -2e-3] {
         let body = Body::new(&sq, rs, 2500.0, v(0.0, side / 2.0 - 2e-5), tilt);
         let mut cs = Vec::new();
-        polygon_plane(&body.core(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
+        polygon_plane(body.core().view(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
         assert_eq!(cs.len(), 2);
         let (_, t) = resultant(&cs, kn, body.x);
         // Rocking stiffness of two springs at +-l from the middle: 2 kn l^2 (small angles).
@@ -142,7 +142,7 @@ fn symmetric_pairs() {
     let b = Body::new(&hex, rs, 1.0, v(0.0, 0.0), 0.0);
     let a = Body::new(&hex, rs, 1.0, v(0.0, 3f64.sqrt() - 0.01), 0.0);
     let mut cs = Vec::new();
-    polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+    polygon_polygon(a.core().view(), rs, b.core().view(), rs, &mut cs);
     let (f, t) = resultant(&cs, kn, a.x);
     assert!(f.y > 0.0 && f.x.abs() < 1e-14 && t.abs() < 1e-14, "{f} {t}");
     // Swapping the roles reverses every normal: equal and opposite resultants, and the same
@@ -150,8 +150,8 @@ fn symmetric_pairs() {
     let b2 = Body::new(&hex, rs, 1.0, a.x + DVec2::from_angle(0.9) * 1.8, 0.4);
     let mut ab = Vec::new();
     let mut ba = Vec::new();
-    polygon_polygon(&a.core(), rs, &b2.core(), rs, &mut ab);
-    polygon_polygon(&b2.core(), rs, &a.core(), rs, &mut ba);
+    polygon_polygon(a.core().view(), rs, b2.core().view(), rs, &mut ab);
+    polygon_polygon(b2.core().view(), rs, a.core().view(), rs, &mut ba);
     assert!(!ab.is_empty() && ab.len() == ba.len());
     let (fab, _) = resultant(&ab, kn, a.x);
     let (fba, _) = resultant(&ba, kn, a.x);
@@ -181,7 +181,7 @@ fn vertex_vertex_normal_is_continuous() {
         let diamond = Polygon::regular(4, h + rs * 2f64.sqrt()).unwrap();
         let a = Body::new(&diamond, rs, 1.0, v(x, h + gap + h), PI / 2.0);
         let mut cs = Vec::new();
-        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        polygon_polygon(a.core().view(), rs, b.core().view(), rs, &mut cs);
         most = most.max(cs.len());
         let (f, _) = resultant(&cs, kn, a.x);
         if f.length() > 0.0 {
@@ -224,7 +224,7 @@ fn rotation_and_translation_invariance() {
         pa.place(shift + rot.rotate(xa), aa + turn, &mut ca);
         pb.place(shift + rot.rotate(xb), ab + turn, &mut cb);
         let mut cs = Vec::new();
-        polygon_polygon(&ca, ra, &cb, rb, &mut cs);
+        polygon_polygon(ca.view(), ra, cb.view(), rb, &mut cs);
         cs
     };
     let base = place(DVec2::ZERO, 0.0);
@@ -276,7 +276,7 @@ fn disc_on_a_face_is_a_disc_on_a_segment() {
         for s in 1..20 {
             let t = s as f64 / 20.0;
             let c = fa + (fb - fa) * t + n * (r - 0.013);
-            let pc = polygon_disc(&core, rs, c, r).unwrap();
+            let pc = polygon_disc(core.view(), rs, c, r).unwrap();
             let wall = segment_foot(fa, fb, c);
             // The wall's normal points to the disc, the polygon contact's to the polygon.
             assert!(
@@ -290,7 +290,7 @@ fn disc_on_a_face_is_a_disc_on_a_segment() {
     }
     assert_eq!(checked, 5 * 19);
     // Inside the core (a deep overlap) the overlap keeps growing past r + rs.
-    let deep = polygon_disc(&core, rs, x, r).unwrap();
+    let deep = polygon_disc(core.view(), rs, x, r).unwrap();
     assert!(deep.overlap > r + rs);
     assert_eq!(deep.feature, PointFeature::Single);
     let (_, _, d) = core.foot(x);
@@ -316,7 +316,7 @@ fn vertex_against_vertex_normal_is_along_the_vertices() {
         0.3 + PI / 4.0 + PI,
     );
     let mut cs = Vec::new();
-    polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+    polygon_polygon(a.core().view(), rs, b.core().view(), rs, &mut cs);
     assert_eq!(
         cs.len(),
         2,
@@ -346,7 +346,7 @@ fn convex_arc_end_is_continuous() {
         let body = Body::new(&sq, rs, 1.0, v(x, 1.0 + 0.25 - 0.02), 0.0);
         let mut cs = Vec::new();
         polygon_arc(
-            &body.core(),
+            body.core().view(),
             rs,
             center,
             radius,
@@ -386,7 +386,7 @@ fn sliding_faces_stiffness_between_two_and_four_springs() {
         let shift = -0.004 + 2e-5 * k as f64;
         let a = Body::new(&sq, rs, 2500.0, v(shift, side - delta), 0.0);
         let mut cs = Vec::new();
-        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        polygon_polygon(a.core().view(), rs, b.core().view(), rs, &mut cs);
         let (f, _) = resultant(&cs, kn, a.x);
         let springs = f.y / (kn * delta);
         (lo, hi) = (lo.min(springs), hi.max(springs));
@@ -405,7 +405,7 @@ fn sliding_faces_stiffness_between_two_and_four_springs() {
     for k in -2000..=2000 {
         let a = Body::new(&sq, rs, 2500.0, v(onset + k as f64 * dx, side - delta), 0.0);
         let mut cs = Vec::new();
-        polygon_polygon(&a.core(), rs, &b.core(), rs, &mut cs);
+        polygon_polygon(a.core().view(), rs, b.core().view(), rs, &mut cs);
         let springs = resultant(&cs, kn, a.x).0.length() / (kn * delta);
         if let Some(p) = prev {
             assert!((springs - p).abs() <= 4.0 * (1.0 + delta / d) * dx / delta * 1.001);

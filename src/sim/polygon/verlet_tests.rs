@@ -21,9 +21,9 @@ struct Law {
 fn pair_forces(a: &Body, b: &Body, law: Law) -> (DVec2, f64, f64, f64, usize) {
     let mut cs = Vec::new();
     polygon_polygon(
-        &a.core(),
+        a.core().view(),
         a.shape.rounding(),
-        &b.core(),
+        b.core().view(),
         b.shape.rounding(),
         &mut cs,
     );
@@ -173,7 +173,7 @@ fn critical_step_of_a_square_on_a_floor() {
         body.x = v(0.0, side / 2.0 - sag);
         let law_e = |b: &Body| {
             let mut cs = Vec::new();
-            polygon_plane(&b.core(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
+            polygon_plane(b.core().view(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
             let (f, t) = resultant(&cs, kn, b.x);
             let pe: f64 = cs.iter().map(|c| 0.5 * kn * c.overlap * c.overlap).sum();
             (f - v(0.0, b.mass * g), t, pe + b.mass * g * b.x.y)
@@ -296,7 +296,7 @@ fn tilted_square_dropped_on_a_floor_settles_flat() {
     let dt = 0.1 * critical_step(kn, zeta, inv, 2);
     let forces = |b: &Body| {
         let mut cs = Vec::new();
-        polygon_plane(&b.core(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
+        polygon_plane(b.core().view(), rs, DVec2::ZERO, DVec2::Y, &mut cs);
         let damp = dashpot(zeta, kn, b.mass, cs.len());
         let (mut f, mut t) = (v(0.0, -b.mass * g), 0.0);
         for c in &cs {

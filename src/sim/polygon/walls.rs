@@ -15,7 +15,7 @@
 //!   1 cm face on a 1-degree bend). A concave joint is never a point feature (the polygon can
 //!   only reach it through the segments' interiors).
 
-use super::core::Core;
+use super::core::CoreView;
 use super::narrow::{PointContact, PointFeature, end_contact, polygon_arc, polygon_plane};
 use super::shape::cross;
 use super::uses::{Feature, GENTLE_BEND, PrimShape, Primitive, WallHit, polyline};
@@ -24,7 +24,7 @@ use super::uses::{Feature, GENTLE_BEND, PrimShape, Primitive, WallHit, polyline}
 /// primitives `candidates` (indices into `prims`, the polygon's wall candidates from the broad
 /// phase), appended to `out` with the primitive of each. `hits` is scratch.
 pub fn polygon_walls(
-    core: &Core,
+    core: CoreView<'_>,
     ra: f64,
     prims: &[Primitive],
     candidates: &[u32],
@@ -116,6 +116,7 @@ pub fn polygon_walls(
 
 #[cfg(test)]
 mod tests {
+    use super::super::core::Core;
     use super::super::uses::{Shape, Wall, compile};
     use super::*;
     use glam::DVec2;
@@ -134,7 +135,7 @@ mod tests {
         )]);
         let all: Vec<u32> = (0..prims.len() as u32).collect();
         let mut out = Vec::new();
-        polygon_walls(core, ra, &prims, &all, &mut Vec::new(), &mut out);
+        polygon_walls(core.view(), ra, &prims, &all, &mut Vec::new(), &mut out);
         out
     }
 
