@@ -1,18 +1,43 @@
-//! A convex core placed in the world: its vertices, the outward normals of its edges and its
-//! bounding circle, rebuilt once per step so that the narrow phase reads them without
+//! Convex cores placed in the world: their vertices, the outward normals of their edges and
+//! their bounding circles, rebuilt once per step so that the narrow phase reads them without
 //! trigonometry or square roots.
+//!
+//! A world's placed cores live in one flat store ([`Placed`]): every polygon's vertices in one
+//! array, their normals in another, in the polygons' order, with the body-frame cores they are
+//! placed from beside them. The drift writes them in one sweep and the narrow phase reads a
+//! core as two short runs of contiguous memory ([`CoreView`]), not two heap vectors per polygon
+//! scattered among the other allocations of the scene (at 1e5 polygons those left the cache).
 
 use glam::DVec2;
 
 /// A convex counter-clockwise polygon with its edges' outward unit normals (normal `k` is that
 /// of the edge from vertex `k` to vertex `k + 1`) and its bounding circle about the vertex
-/// mean.
+/// mean: a polygon's core in its body frame, or one placed on its own (tests, checks).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Core {
     vertices: Vec<DVec2>,
     normals: Vec<DVec2>,
     centre: DVec2,
     radius: f64,
+}
+
+/// A core as the narrow phase reads it: borrowed vertices and normals, with the bounding
+/// circle. [`Core::view`] gives one of an owned core, [`Placed::get`] one of the flat store.
+#[derive(Clone, Copy, Debug)]
+pub struct CoreView<'a> {
+    vertices: &'a [DVec2],
+    normals: &'a [DVec2],
+    centre: DVec2,
+    radius: f64,
+}
+
+/// The rotation `(cos, sin)` of `angle`: the `libm` crate's sine and cosine (fdlibm's: within
+/// 1 ulp in plain f64 arithmetic, so the same bits on every machine; glibc's `sincos` cost a
+/// fifth of a settled polygon's step).
+#[inline]
+fn rotation(angle: f64) -> DVec2 {
+    let (sin, cos) = libm::sincos(angle);
+    DVec2::new(cos, sin)
 }
 
 impl Core {
@@ -45,28 +70,33 @@ impl Core {
     }
 
     /// `body` (a core in its body frame) placed with its origin at `position` and turned by
-    /// `angle`, into `self` (its buffers reused): the normals are turned, not recomputed. One
-    /// sine and cosine per polygon per step (the `libm` crate's, fdlibm's: glibc's `sincos` cost
-    /// a fifth of a settled polygon's step); the vertices are written in place when the buffers
-    /// already have the body's length (every step after the first), without the capacity
-    /// checks of a clear and extend.
-    #[inline]
+    /// `angle`, into `self` (its buffers reused): the normals are turned, not recomputed, with
+    /// the arithmetic of [`Placed::place`] (the same bits).
     pub fn place_from(&mut self, body: &Core, position: DVec2, angle: f64) {
-        let (sin, cos) = libm::sincos(angle);
-        let rot = DVec2::new(cos, sin);
-        let m = body.vertices.len();
-        if self.vertices.len() != m || self.normals.len() != m {
-            self.vertices.clone_from(&body.vertices);
-            self.normals.clone_from(&body.normals);
-        }
-        for (out, &v) in self.vertices.iter_mut().zip(&body.vertices) {
-            *out = position + rot.rotate(v);
-        }
-        for (out, &n) in self.normals.iter_mut().zip(&body.normals) {
-            *out = rot.rotate(n);
-        }
+        let rot = rotation(angle);
+        self.vertices.clone_from(&body.vertices);
+        self.normals.clone_from(&body.normals);
+        turn(
+            &body.vertices,
+            &body.normals,
+            &mut self.vertices,
+            &mut self.normals,
+            position,
+            rot,
+        );
         self.centre = position + rot.rotate(body.centre);
         self.radius = body.radius;
+    }
+
+    /// The core as the narrow phase reads it.
+    #[inline]
+    pub fn view(&self) -> CoreView<'_> {
+        CoreView {
+            vertices: &self.vertices,
+            normals: &self.normals,
+            centre: self.centre,
+            radius: self.radius,
+        }
     }
 
     /// The vertices.
@@ -84,6 +114,60 @@ impl Core {
         self.radius
     }
 
+    /// [`CoreView::beyond`] of this core.
+    pub fn beyond(&self, p: DVec2, reach: f64) -> bool {
+        self.view().beyond(p, reach)
+    }
+
+    /// [`CoreView::foot`] of this core.
+    pub fn foot(&self, p: DVec2) -> (DVec2, DVec2, f64) {
+        self.view().foot(p)
+    }
+
+    /// [`CoreView::foot_within`] of this core.
+    pub fn foot_within(&self, p: DVec2, reach: f64) -> Option<(DVec2, DVec2, f64)> {
+        self.view().foot_within(p, reach)
+    }
+}
+
+/// The body vertices `bv` and normals `bn` turned by `rot` (`(cos, sin)`), the vertices moved
+/// by `position`, into `ov` and `on` (all of one length).
+#[inline(always)]
+fn turn(
+    bv: &[DVec2],
+    bn: &[DVec2],
+    ov: &mut [DVec2],
+    on: &mut [DVec2],
+    position: DVec2,
+    rot: DVec2,
+) {
+    let m = bv.len();
+    let (bn, ov, on) = (&bn[..m], &mut ov[..m], &mut on[..m]);
+    for k in 0..m {
+        ov[k] = position + rot.rotate(bv[k]);
+        on[k] = rot.rotate(bn[k]);
+    }
+}
+
+impl<'a> CoreView<'a> {
+    /// The vertices.
+    #[inline]
+    pub fn vertices(&self) -> &'a [DVec2] {
+        self.vertices
+    }
+
+    /// Centre of the bounding circle (the vertex mean).
+    #[inline]
+    pub fn centre(&self) -> DVec2 {
+        self.centre
+    }
+
+    /// Radius of the bounding circle about [`CoreView::centre`].
+    #[inline]
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
     /// Whether `p` is farther than `reach` from every point of the core, by the bounding
     /// circle alone (false means: look closer).
     #[inline]
@@ -94,9 +178,9 @@ impl Core {
 
     /// Whether the whole core is farther than `reach` from every point of `other`, by the two
     /// bounding circles alone, with a relative slack of 1e-9 so that rounding never drops a
-    /// pair that [`Core::beyond`] vertex by vertex would keep (false means: look closer).
+    /// pair that [`CoreView::beyond`] vertex by vertex would keep (false means: look closer).
     #[inline]
-    pub fn clear_of(&self, other: &Core, reach: f64) -> bool {
+    pub fn clear_of(&self, other: &CoreView, reach: f64) -> bool {
         let r = (self.radius + other.radius + reach) * (1.0 + 1e-9);
         self.centre.distance_squared(other.centre) > r * r
     }
@@ -112,66 +196,156 @@ impl Core {
         }
     }
 
-    /// [`Core::foot`] when `p` may lie within `reach` of the core, `None` when it is surely
+    /// [`CoreView::foot`] when `p` may lie within `reach` of the core, `None` when it is surely
     /// farther: the signed distance to the line of any edge is a lower bound of the distance to
-    /// a convex core (the separating axis of that edge), so with the largest of them beyond
-    /// `reach` (by a slack above rounding) no edge's closest point is looked for. The
-    /// nearest edge is chosen on squared distances and only its distance is taken with a
-    /// square root: the same point, normal and distance as a segment's foot on every edge
-    /// facing `p`, to the bit (but for two edges' closest points at distances equal to
-    /// rounding, where the first would be kept).
-    #[inline]
+    /// a convex core (the separating axis of that edge), so as soon as one is beyond `reach`
+    /// (by a slack above rounding) the search stops.
+    ///
+    /// Outside the core the closest point is that of the edge `k` of largest signed distance
+    /// `s_k`, as a segment (its interior, or one of its two ends): if `p` lies in the strip of
+    /// an edge's interior (its Voronoi region) that edge's line is at the distance and every
+    /// other line is nearer, so it is `k`; if the closest point is a vertex, `p - v` lies in
+    /// the cone of its two edges' normals, and every other edge's normal is at a larger angle
+    /// to `p - v` than one of those two, so `k` is one of them. The segment's foot of edge `k`
+    /// is then the same point, normal and distance, to the bit, as the nearest of the foot
+    /// points of every edge facing `p` (as first written: `foot_is_the_segments_foot_to_the_bit`),
+    /// but where two edges' foot points are at distances equal to rounding.
+    // Always inlined: the narrow phase calls it for every vertex near the other core, and the
+    // call (its saved registers, the 40-byte answer through memory) was a tenth of its cost.
+    #[inline(always)]
     pub fn foot_within(&self, p: DVec2, reach: f64) -> Option<(DVec2, DVec2, f64)> {
         let m = self.vertices.len();
         let (vertices, normals) = (&self.vertices[..m], &self.normals[..m]);
-        // The edge of largest signed distance, the first of equals (by its index: the normal
-        // is read once, after the loop).
-        let (mut best_s, mut best) = (f64::NEG_INFINITY, usize::MAX);
+        // An edge whose line is farther than `cut` (the reach with the slack, and not below
+        // zero, so that a point inside is never dropped) ends the search at once: the largest
+        // signed distance is then beyond it too.
+        let slack = 1e-9 * (reach + self.radius) + 1e-14 * (p.x.abs() + p.y.abs());
+        let cut = (reach + slack).max(0.0);
+        // The edge of largest signed distance, the first of equals.
+        let (mut best_s, mut best) = (f64::NEG_INFINITY, 0);
         for k in 0..m {
             let s = normals[k].dot(p - vertices[k]);
+            if s > cut {
+                return None;
+            }
             if s > best_s {
                 (best_s, best) = (s, k);
             }
         }
-        if best_s <= 0.0 {
-            let best_n = normals.get(best).copied().unwrap_or(DVec2::ZERO);
-            return Some((p - best_n * best_s, best_n, best_s));
-        }
-        let slack = 1e-9 * (reach + self.radius) + 1e-14 * (p.x.abs() + p.y.abs());
-        if best_s > reach + slack {
+        let Some(&n) = normals.get(best) else {
             return None;
+        };
+        if best_s <= 0.0 {
+            return Some((p - n * best_s, n, best_s));
         }
-        // Outside, the closest point lies on an edge that faces `p` (`s > 0`): each one's
-        // closest point, the nearest kept (the first of equals, as the distances compare).
         // The edges have length (a validated core), so the segment's foot needs no fallback.
-        let (mut point, mut dist2, mut normal) = (p, f64::INFINITY, DVec2::ZERO);
-        for k in 0..m {
-            let (a, n) = (vertices[k], normals[k]);
-            if n.dot(p - a) > 0.0 {
-                let b = vertices[if k + 1 == m { 0 } else { k + 1 }];
-                let ab = b - a;
-                let t = (p - a).dot(ab) / ab.length_squared();
-                let q = if t <= 0.0 {
-                    a
-                } else if t >= 1.0 {
-                    b
-                } else {
-                    a + ab * t
-                };
-                let d2 = (p - q).length_squared();
-                if d2 < dist2 {
-                    (point, dist2, normal) = (q, d2, n);
-                }
-            }
-        }
+        let a = vertices[best];
+        let b = vertices[if best + 1 == m { 0 } else { best + 1 }];
+        let ab = b - a;
+        let t = (p - a).dot(ab) / ab.length_squared();
+        let point = if t <= 0.0 {
+            a
+        } else if t >= 1.0 {
+            b
+        } else {
+            a + ab * t
+        };
         let d = p - point;
         let dist = d.length();
         // On the edge itself (by rounding) the outward normal of that edge.
         Some(if dist > 0.0 {
             (point, d / dist, dist)
         } else {
-            (point, normal, dist)
+            (point, n, dist)
         })
+    }
+}
+
+/// Every polygon's core in the world, flat: polygon `i`'s vertices then its normals are one
+/// run of `placed` (`2 m` values for `m` vertices, so a core is one block of memory), its
+/// body-frame core's the same run of `body` (copied from the rounded form when the store is
+/// built, so that the drift reads nothing else).
+#[derive(Clone, Debug, Default)]
+pub struct Placed {
+    spans: Vec<Span>,
+    placed: Vec<DVec2>,
+    body: Vec<DVec2>,
+    body_centre: Vec<DVec2>,
+}
+
+/// Where one core lies in [`Placed`], and its bounding circle.
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    /// First of its `2 m` values.
+    start: u32,
+    /// Vertices `m`.
+    m: u32,
+    centre: DVec2,
+    radius: f64,
+}
+
+impl Placed {
+    /// Number of cores.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.spans.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.spans.is_empty()
+    }
+
+    /// Core `i` as the narrow phase reads it.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> CoreView<'_> {
+        let sp = self.spans[i];
+        let (s, m) = (sp.start as usize, sp.m as usize);
+        let (vertices, normals) = self.placed[s..s + 2 * m].split_at(m);
+        CoreView {
+            vertices,
+            normals,
+            centre: sp.centre,
+            radius: sp.radius,
+        }
+    }
+
+    /// Empties the store.
+    pub fn clear(&mut self) {
+        self.spans.clear();
+        self.placed.clear();
+        self.body.clear();
+        self.body_centre.clear();
+    }
+
+    /// Appends the core `body` (body frame) placed at `position`, turned by `angle`.
+    pub fn push(&mut self, body: &Core, position: DVec2, angle: f64) {
+        let start = self.placed.len();
+        for data in [&mut self.placed, &mut self.body] {
+            data.extend_from_slice(&body.vertices);
+            data.extend_from_slice(&body.normals);
+        }
+        self.spans.push(Span {
+            start: start as u32,
+            m: body.vertices.len() as u32,
+            centre: DVec2::ZERO,
+            radius: body.radius,
+        });
+        self.body_centre.push(body.centre);
+        self.place_at(self.len() - 1, position, angle);
+    }
+
+    /// Core `i` placed anew for its body's origin at `position` and its angle `angle`: the
+    /// body's vertices turned and moved, its normals turned, in place.
+    #[inline]
+    pub fn place_at(&mut self, i: usize, position: DVec2, angle: f64) {
+        let sp = &mut self.spans[i];
+        let (s, m) = (sp.start as usize, sp.m as usize);
+        let rot = rotation(angle);
+        let (bv, bn) = self.body[s..s + 2 * m].split_at(m);
+        let (ov, on) = self.placed[s..s + 2 * m].split_at_mut(m);
+        turn(bv, bn, ov, on, position, rot);
+        sp.centre = position + rot.rotate(self.body_centre[i]);
     }
 }
 
