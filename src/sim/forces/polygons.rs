@@ -25,7 +25,7 @@ use crate::sim::detect::polygons::{PolygonContact, PolygonList, PolygonPair};
 use crate::sim::error::{Divergence, SimError};
 use crate::sim::laws::{LawInput, law};
 use crate::sim::particles::Body;
-use crate::sim::particles::material::NormalModel;
+use crate::sim::particles::material::{ContactParams, NormalModel};
 use crate::sim::polygon::narrow::{polygon_disc, polygon_polygon};
 use crate::sim::polygon::walls::polygon_walls;
 use crate::sim::polygon::{PointContact, PointFeature, dashpot, shape::cross};
@@ -54,7 +54,7 @@ struct Pair {
     partner: Partner,
     /// `1 / m*` of the pair (1/kg).
     inv_mass: f64,
-    /// Contacts in overlap (at least 1).
+    /// Contacts in overlap (the dashpot's count; 0 is taken as 1).
     points: usize,
     /// The two rounding (or disc) radii; a wall: the polygon's rounding twice.
     radii: (f64, f64),
@@ -119,16 +119,17 @@ fn order_of(c: &PolygonContact) -> u128 {
     pair_order(c.pair, c.a, c.b)
 }
 
-/// The points `out` found with the rounding grown by `slack` brought back to the true
-/// rounding: the overlaps less `slack`, the points between bodies moved back by half of it
-/// (on a wall the point is on the wall and stays).
-fn unslack(out: &mut [PointContact], slack: f64, between: bool) {
+/// The points `out` between two bodies found with the rounding grown by `slack` brought back
+/// to the true rounding: the overlaps less `slack`, the points moved back by half of it.
+/// Returns how many are in overlap (the dashpot's count).
+fn unslack(out: &mut [PointContact], slack: f64) -> usize {
+    let mut overlapping = 0;
     for c in out {
         c.overlap -= slack;
-        if between {
-            c.point += c.normal * (0.5 * slack);
-        }
+        c.point += c.normal * (0.5 * slack);
+        overlapping += usize::from(c.overlap > 0.0);
     }
+    overlapping
 }
 
 /// The list cut into at most `parts` runs of each of its three lists, in the lists' order
@@ -173,6 +174,8 @@ struct Pass<'a> {
     /// Rayleigh's stiffness-proportional coefficient (s).
     beta: f64,
     max_overlap: f64,
+    /// The parameters of every pair when the scene has one material.
+    one_material: Option<&'a ContactParams>,
 }
 
 impl World {
@@ -203,6 +206,7 @@ impl World {
                 onset: s.onset,
                 beta: s.damping.contact_stiffness(),
                 max_overlap: s.max_overlap,
+                one_material: (self.pairs.len() == 1).then(|| self.pairs.get(0, 0)),
             };
             if parts > 1 {
                 // The first part's error, in the lists' order, as on one thread.
@@ -314,12 +318,12 @@ impl Pass<'_> {
             if points.is_empty() {
                 continue;
             }
-            unslack(&mut points, self.slack, true);
+            let overlapping = unslack(&mut points, self.slack);
             let pair = Pair {
                 a,
                 partner: Partner::Polygon(b),
                 inv_mass: p.inv_mass[a] + p.inv_mass[b],
-                points: 0,
+                points: overlapping,
                 radii: (ra, rb),
             };
             result = self.pair_points(pair, &points, &[], &mut cursor, &mut part.contacts);
@@ -348,12 +352,12 @@ impl Pass<'_> {
             else {
                 continue;
             };
-            unslack(std::slice::from_mut(&mut c), self.slack, true);
+            let overlapping = unslack(std::slice::from_mut(&mut c), self.slack);
             let pair = Pair {
                 a,
                 partner: Partner::Disc(d),
                 inv_mass: p.inv_mass[a] + discs.inv_mass[d],
-                points: 0,
+                points: overlapping,
                 radii: (ra, r),
             };
             self.pair_points(pair, &[c], &[], &mut cursor, &mut part.contacts)?;
@@ -442,7 +446,7 @@ impl Pass<'_> {
     /// last evaluation (`cursor` into it), the contacts appended to `out`.
     fn pair_points(
         &self,
-        mut pair: Pair,
+        pair: Pair,
         points: &[PointContact],
         wall_points: &[(u32, PointContact)],
         cursor: &mut usize,
@@ -452,17 +456,24 @@ impl Pass<'_> {
             return Ok(());
         }
         let w = self.world;
-        if pair.points == 0 {
-            pair.points = points.iter().filter(|c| c.overlap > 0.0).count();
-        }
         let n_points = pair.points.max(1);
         let a = pair.a;
-        let (kind, b, mat_b) = match pair.partner {
-            Partner::Polygon(q) => (PolygonPair::Polygon, q, w.polygons.material[q]),
-            Partner::Disc(d) => (PolygonPair::Disc, d, w.discs.material[d]),
-            Partner::Wall(k) => (PolygonPair::Wall, k, w.walls.wall_of(k).material),
+        let (kind, b) = match pair.partner {
+            Partner::Polygon(q) => (PolygonPair::Polygon, q),
+            Partner::Disc(d) => (PolygonPair::Disc, d),
+            Partner::Wall(k) => (PolygonPair::Wall, k),
         };
-        let params = w.pairs.get(w.polygons.material[a] as usize, mat_b as usize);
+        let params = match self.one_material {
+            Some(p) => p,
+            None => {
+                let mat_b = match pair.partner {
+                    Partner::Polygon(q) => w.polygons.material[q],
+                    Partner::Disc(d) => w.discs.material[d],
+                    Partner::Wall(k) => w.walls.wall_of(k).material,
+                };
+                w.pairs.get(w.polygons.material[a] as usize, mat_b as usize)
+            }
+        };
         let m_eff = 1.0 / pair.inv_mass;
         let damp = dashpot(params.zeta, params.kn, m_eff, n_points);
         // Read by the law only for rolling resistance: the division is saved without it.
