@@ -445,6 +445,49 @@ mod tests {
         assert!(kept > 1000 && dropped > 1000, "{kept} {dropped}");
     }
 
+    /// The one-edge search (the foot of the edge of largest signed distance) against the
+    /// search over every facing edge, to the bit, on cores the random pentagon above does not
+    /// reach: thin ellipses (corners of a few degrees, where a far point's nearest feature is
+    /// many edges from the edge facing it most), acute triangles, many-sided cores, points near
+    /// and far.
+    #[test]
+    fn one_edge_search_on_thin_and_many_sided_cores() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut outside = 0;
+        for shape in 0..400 {
+            // Vertices on an ellipse of axis ratio up to 200 at sorted random angles: convex
+            // and counter-clockwise, 3 to 24 of them.
+            let m = 3 + shape % 22;
+            let (a, b) = (1.0, 10f64.powf(-2.3 * next()));
+            let mut t: Vec<f64> = (0..m).map(|_| std::f64::consts::TAU * next()).collect();
+            t.sort_by(f64::total_cmp);
+            t.dedup_by(|x, y| (*x - *y).abs() < 1e-3);
+            if t.len() < 3 {
+                continue;
+            }
+            let turn = DVec2::from_angle(7.0 * next());
+            let body = Core::new(
+                t.iter()
+                    .map(|&t| turn.rotate(v(a * t.cos(), b * t.sin())))
+                    .collect(),
+            );
+            for _ in 0..200 {
+                let r = 3.0 * next().powi(3);
+                let p = DVec2::from_angle(7.0 * next()) * r;
+                let reference = foot_by_segments(&body, p);
+                assert_eq!(body.foot(p), reference, "{:?} at {p}", body.vertices());
+                outside += usize::from(reference.2 > 0.0);
+            }
+        }
+        assert!(outside > 40_000, "{outside}");
+    }
+
     #[test]
     fn placed_core_is_the_core_of_the_placed_vertices() {
         let body = Core::new(vec![v(0.0, -0.5), v(1.0, 0.2), v(0.1, 0.9), v(-0.6, 0.1)]);
