@@ -86,6 +86,9 @@ pub struct PointContact {
 /// Contacts of the rounded polygon `a` (its core in the world, rounding `ra`) with the
 /// rounded polygon `b`, appended to `out`. The normal points from `b` to `a`. A vertex beyond
 /// the other core's bounding circle plus the reach is skipped before its closest point.
+// Always inlined into the contact pass: the two views then stay in registers, not copied
+// through memory for a call.
+#[inline(always)]
 pub fn polygon_polygon(
     a: CoreView<'_>,
     ra: f64,
