@@ -232,9 +232,7 @@ impl<'a> CoreView<'a> {
                 (best_s, best) = (s, k);
             }
         }
-        let Some(&n) = normals.get(best) else {
-            return None;
-        };
+        let &n = normals.get(best)?;
         if best_s <= 0.0 {
             return Some((p - n * best_s, n, best_s));
         }
