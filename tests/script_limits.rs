@@ -118,9 +118,14 @@ fn optional_items_count_in_the_pattern_bound() {
 /// its own, which has its own deadline, so that a loaded machine cannot move the stop.
 #[test]
 fn a_large_table_sort_is_stopped_inside_the_sort() {
+    // Stopped by a count of Lua instructions, not by 2 s of wall clock: the sort of 3.6e6
+    // values through the sandbox's Lua comparator takes some 7.6e7 comparisons, each several
+    // VM instructions, far past 5e7 on any machine, where a fast one could finish it in 2 s
+    // and stop on line 2 instead.
     let mut h = host_with(Limits {
         memory_bytes: 1 << 30,
-        time: Some(Duration::from_secs(2)),
+        time: None,
+        instructions: Some(50_000_000),
         ..Limits::default()
     });
     h.run_chunk(
@@ -130,7 +135,7 @@ fn a_large_table_sort_is_stopped_inside_the_sort() {
     )
     .expect("the table");
     let e = fails(&mut h, "table.sort(T)\nwhile true do end");
-    assert_eq!(e.kind, ErrorKind::Stopped(StopReason::Time), "{e}");
+    assert_eq!(e.kind, ErrorKind::Stopped(StopReason::Instructions), "{e}");
     assert_eq!(e.line, Some(1), "{e}");
     // Sorting still sorts, with and without a comparator.
     let out = h
