@@ -1439,23 +1439,8 @@ fn dragging_an_inspector_value_is_one_undo_step() {
     h.step();
     let x0 = h.state().scene().discs[i].pos.x;
     let field = h.get_by(|n| n.numeric_value() == Some(x0)).rect().center();
-    let undo_before = h
-        .state()
-        .document()
-        .history()
-        .next_undo()
-        .map(str::to_string);
-    h.hover_at(field);
-    button(&mut h, field, true);
-    let mut seen = Vec::new();
-    for k in 1..=6 {
-        h.hover_at(field + vec2(12.0 * k as f32, 0.0));
-        h.step();
-        seen.push(h.state().scene().discs[i].pos.x);
-    }
-    button(&mut h, field + vec2(72.0, 0.0), false);
-    h.step();
-    seen.dedup();
+    let undo_before = next_undo(&h);
+    let seen = drag_field(&mut h, field, 12.0, |app| app.scene().discs[i].pos.x);
     assert!(
         seen.len() >= 3 && seen.iter().all(|&x| x > x0),
         "the drag moved the disc on several frames: {x0} then {seen:?}"
@@ -1471,15 +1456,7 @@ fn dragging_an_inspector_value_is_one_undo_step() {
         x0,
         "one undo undoes the drag"
     );
-    assert_eq!(
-        h.state()
-            .document()
-            .history()
-            .next_undo()
-            .map(str::to_string),
-        undo_before,
-        "and only the drag"
-    );
+    assert_eq!(next_undo(&h), undo_before, "and only the drag");
     // A second drag is a step of its own (undo dropped the selection: select again).
     click_at(&mut h, p);
     h.step();

@@ -423,23 +423,8 @@ fn the_inspector_edits_a_polygons_angle_in_one_undo_step() {
         .get_by(|n| n.numeric_value() == Some(0.2345))
         .rect()
         .center();
-    let undo_before = h
-        .state()
-        .document()
-        .history()
-        .next_undo()
-        .map(str::to_string);
-    h.hover_at(field);
-    button(&mut h, field, true);
-    let mut seen = Vec::new();
-    for k in 1..=6 {
-        h.hover_at(field + vec2(10.0 * k as f32, 0.0));
-        h.step();
-        seen.push(h.state().scene().polygons[0].angle);
-    }
-    button(&mut h, field + vec2(60.0, 0.0), false);
-    h.step();
-    seen.dedup();
+    let undo_before = next_undo(&h);
+    let seen = drag_field(&mut h, field, 10.0, |app| app.scene().polygons[0].angle);
     assert!(
         seen.len() >= 3 && seen.iter().all(|&a| a > 0.2345),
         "the drag turned the polygon on several frames: {seen:?}"
@@ -451,15 +436,7 @@ fn the_inspector_edits_a_polygons_angle_in_one_undo_step() {
     assert_eq!(h.state().scene().polygons[0].layer, 3, "the rest kept");
     undo_key(&mut h);
     assert_eq!(h.state().scene().polygons[0].angle, 0.2345, "one undo");
-    assert_eq!(
-        h.state()
-            .document()
-            .history()
-            .next_undo()
-            .map(str::to_string),
-        undo_before,
-        "and only the drag"
-    );
+    assert_eq!(next_undo(&h), undo_before, "and only the drag");
     // Typed centroid: exact.
     click_at(&mut h, at);
     h.step();

@@ -137,3 +137,35 @@ pub fn screen(h: &Harness<'_, SandApp>, p: DVec2) -> Pos2 {
         .camera
         .to_screen(h.state().view.canvas_rect, p)
 }
+
+/// The label of the step that Undo would take back, if any.
+pub fn next_undo(h: &Harness<'_, SandApp>) -> Option<String> {
+    h.state()
+        .document()
+        .history()
+        .next_undo()
+        .map(str::to_string)
+}
+
+/// Drags the numeric field at `field` to the right by `dx` points a frame for six frames, then
+/// lets go; returns what `read` saw after each frame, repeats dropped (a drag-value field
+/// changes the document while it is dragged, not only on release).
+pub fn drag_field(
+    h: &mut Harness<'_, SandApp>,
+    field: Pos2,
+    dx: f32,
+    read: impl Fn(&SandApp) -> f64,
+) -> Vec<f64> {
+    h.hover_at(field);
+    button(h, field, true);
+    let mut seen = Vec::new();
+    for k in 1..=6 {
+        h.hover_at(field + vec2(dx * k as f32, 0.0));
+        h.step();
+        seen.push(read(h.state()));
+    }
+    button(h, field + vec2(6.0 * dx, 0.0), false);
+    h.step();
+    seen.dedup();
+    seen
+}
