@@ -24,25 +24,36 @@ const SCENE: &str = r#"{
   ]
 }"#;
 
+/// `frames` frames of `scene`'s run, 200 steps apart, dumped by sand (`--format lammps`) into
+/// `dir`, opened as a replay.
+fn dumped(scene: &Scene, dir: &std::path::Path, frames: usize) -> Replay {
+    let mut w = build(scene).unwrap();
+    let mut dump = Frames::new(dir, FrameFormat::Lammps, false).unwrap();
+    for _ in 0..frames {
+        dump.write(&w).unwrap();
+        w.advance(200).unwrap();
+    }
+    drop(dump);
+    Replay::open(std::slice::from_ref(&dir.to_path_buf())).unwrap()
+}
+
+/// The replay panel on `replay`, in a harness.
+fn panel(replay: Replay) -> Harness<'static, ReplayPanel> {
+    Harness::builder()
+        .with_size(vec2(1000.0, 700.0))
+        .with_accessibility_check(false)
+        .build_ui_state(|ui, p: &mut ReplayPanel| p.ui(ui), ReplayPanel::new(replay))
+}
+
 #[test]
 fn a_dump_series_opens_the_slider_moves_and_overlays_draw() {
     let dir = std::env::temp_dir().join(format!("sand-replay-gui-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let scene = Scene::from_json(SCENE).unwrap();
-    let mut w = build(&scene).unwrap();
-    let mut frames = Frames::new(&dir, FrameFormat::Lammps, false).unwrap();
-    for _ in 0..4 {
-        frames.write(&w).unwrap();
-        w.advance(200).unwrap();
-    }
-    drop(frames);
-    let mut replay = Replay::open(std::slice::from_ref(&dir)).unwrap();
+    let mut replay = dumped(&scene, &dir, 4);
     assert_eq!(replay.len(), 4);
     replay.set_scene(scene).unwrap();
-    let mut h = Harness::builder()
-        .with_size(vec2(1000.0, 700.0))
-        .with_accessibility_check(false)
-        .build_ui_state(|ui, p: &mut ReplayPanel| p.ui(ui), ReplayPanel::new(replay));
+    let mut h = panel(replay);
     h.run_steps(2);
     assert_eq!(h.state().frame, 0);
     assert_eq!(h.state().drawn.discs, 30, "the first frame's discs drawn");
@@ -110,20 +121,10 @@ fn a_polygon_dump_replays_with_its_polygons_drawn() {
             ]}"#,
     )
     .unwrap();
-    let mut w = build(&scene).unwrap();
-    let mut frames = Frames::new(&dir, FrameFormat::Lammps, false).unwrap();
-    for _ in 0..3 {
-        frames.write(&w).unwrap();
-        w.advance(200).unwrap();
-    }
-    drop(frames);
-    let mut replay = Replay::open(std::slice::from_ref(&dir)).unwrap();
+    let mut replay = dumped(&scene, &dir, 3);
     assert_eq!(replay.outlines.len(), 2);
     replay.set_scene(scene).unwrap();
-    let mut h = Harness::builder()
-        .with_size(vec2(1000.0, 700.0))
-        .with_accessibility_check(false)
-        .build_ui_state(|ui, p: &mut ReplayPanel| p.ui(ui), ReplayPanel::new(replay));
+    let mut h = panel(replay);
     h.run_steps(2);
     assert!(h.state().error.is_none(), "{:?}", h.state().error);
     assert_eq!(h.state().drawn.polygons, 2, "{:?}", h.state().drawn);
