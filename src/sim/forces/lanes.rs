@@ -51,6 +51,90 @@ pub(super) struct Lanes {
     apart: u32,
 }
 
+/// A block's results: lane `k` for the block's link `k` (its group `k / 4`, lane `k % 4`),
+/// the classes of a group's lanes as bits.
+pub(super) struct Block {
+    fx: [f64; BLOCK],
+    fy: [f64; BLOCK],
+    ti: [f64; BLOCK],
+    tj: [f64; BLOCK],
+    ft: [f64; BLOCK],
+    normal_force: [f64; BLOCK],
+    /// Per group, bit `s`: lane `s` is a lasting contact.
+    lasting: [u8; BLOCK / 4],
+    /// Per group, bit `s`: lane `s` overlaps more than the run allows.
+    deep: [u8; BLOCK / 4],
+    /// Per group, bit `s`: lane `s` is apart (see [`Lanes::apart`]).
+    apart: [u8; BLOCK / 4],
+}
+
+impl Block {
+    fn new() -> Self {
+        Self {
+            fx: [0.0; BLOCK],
+            fy: [0.0; BLOCK],
+            ti: [0.0; BLOCK],
+            tj: [0.0; BLOCK],
+            ft: [0.0; BLOCK],
+            normal_force: [0.0; BLOCK],
+            lasting: [0; BLOCK / 4],
+            deep: [0; BLOCK / 4],
+            apart: [0; BLOCK / 4],
+        }
+    }
+
+    /// Stores group `g`'s results.
+    #[inline(always)]
+    pub(super) fn put(&mut self, g: usize, r: Lanes) {
+        self.fx.as_chunks_mut::<4>().0[g] = r.fx;
+        self.fy.as_chunks_mut::<4>().0[g] = r.fy;
+        self.ti.as_chunks_mut::<4>().0[g] = r.ti;
+        self.tj.as_chunks_mut::<4>().0[g] = r.tj;
+        self.ft.as_chunks_mut::<4>().0[g] = r.ft;
+        self.normal_force.as_chunks_mut::<4>().0[g] = r.normal_force;
+        // Four lanes: the bits fit a byte.
+        self.lasting[g] = r.lasting as u8;
+        self.deep[g] = r.deep as u8;
+        self.apart[g] = r.apart as u8;
+    }
+}
+
+/// An entry of a block's order with this bit is not a lasting contact: the lanes' result
+/// does not hold for it.
+const NOT_LASTING: u16 = 1 << 8;
+
+/// The order entries of one group, indexed by `keep | lasting << 4` (bits by lane): the lanes
+/// kept, lowest first, each `s` (its lane) with [`NOT_LASTING`] where its `lasting` bit is
+/// clear, packed four `u16` in a `u64` (lane 0 in the low bits); the entries past the kept
+/// lanes are zero, and overwritten by the next group's.
+const ENTRIES: [u64; 256] = {
+    let mut t = [0u64; 256];
+    let mut m = 0;
+    while m < 256 {
+        let (keep, lasting) = (m & 15, m >> 4);
+        let (mut word, mut n, mut s) = (0u64, 0, 0);
+        while s < 4 {
+            if keep >> s & 1 != 0 {
+                let flag = if lasting >> s & 1 != 0 {
+                    0
+                } else {
+                    NOT_LASTING
+                };
+                word |= ((s as u64) | flag as u64) << (16 * n);
+                n += 1;
+            }
+            s += 1;
+        }
+        t[m] = word;
+        m += 1;
+    }
+    t
+};
+
+/// How many lanes of the 4-bit mask `m` are set (a table: the portable build has no
+/// `popcnt`).
+const KEPT: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
+
 impl PairInput<'_> {
     /// Evaluates the links of `links` listed in `near`, calling `emit(k, link, force)` for
     /// each pair `k` in contact, in the order of the links; returns whether some pair overlaps
@@ -90,7 +174,7 @@ impl PairInput<'_> {
             self.sift(&v, links, near, cutoff);
         }
         let mut deep = false;
-        let mut results = [Lanes::default(); BLOCK / 4];
+        let mut results = Block::new();
         let NearPart {
             links: near, from, ..
         } = near;
@@ -108,56 +192,84 @@ impl PairInput<'_> {
                 let _ = avx2;
                 self.groups(&v, block, &mut results);
             }
-            // Whole groups lane by lane with the lane a constant (the loop unrolled, each
-            // lane's tests on constant bits); then the last, short group.
-            let (whole, rest) = block.as_chunks_mut::<4>();
-            let (whole_from, rest_from) = from.as_chunks::<4>();
-            for ((group, from), r) in whole.iter_mut().zip(whole_from).zip(&results) {
-                deep |= r.deep & r.lasting != 0;
-                for s in 0..4 {
-                    deep |= self.lane(&v, r, s, &mut group[s], from[s], &mut emit);
-                }
-            }
-            if let Some(r) = results.get(whole.len()).filter(|_| !rest.is_empty()) {
-                deep |= r.deep & r.lasting != 0;
-                for (s, (l, &k)) in rest.iter_mut().zip(rest_from).enumerate() {
-                    deep |= self.lane(&v, r, s, l, k, &mut emit);
-                }
-            }
+            deep |= self.apply(&v, &results, block, from, &mut emit);
         }
         deep
     }
 
-    /// The result of lane `s` of `r` for its link `l` (`k` in the part's share of the list):
-    /// its state kept and its force emitted for a lasting contact, released if apart, else the
-    /// scalar law's; returns whether the scalar law found it too deep.
+    /// The results `r` of a block of links, applied in the links' order: a lasting contact's
+    /// state kept and its force emitted, a pair apart released, any other the scalar law's;
+    /// returns whether some pair is too deep.
+    ///
+    /// In two passes, so that no branch depends on the class of a lane (a lasting contact and
+    /// a pair apart alternate at random in a flow, and a branch between them was mispredicted
+    /// once in every two or three lanes): first the lanes that do something (not apart, or
+    /// apart but touching at the last step) are written, in order, into a list of entries with
+    /// their class (a table lookup and a count per group, no branch on the bits), then the
+    /// list is walked, where the classes are mostly one (lasting) and the branch is foreseen.
+    /// A pair apart and not touching emits nothing and changes nothing: leaving it out keeps
+    /// the order of every addition, and so the bits.
     #[inline(always)]
-    fn lane(
+    fn apply(
         &self,
         v: &View,
-        r: &Lanes,
-        s: usize,
-        l: &mut Link,
-        k: u32,
+        r: &Block,
+        block: &mut [Link],
+        from: &[u32],
         emit: &mut impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
-        if r.lasting & (1 << s) != 0 {
-            l.touching = true;
-            l.ft = r.ft[s];
-            l.normal_force = r.normal_force[s];
-            let f = PairForce {
-                f: DVec2::new(r.fx[s], r.fy[s]),
-                ti: r.ti[s],
-                tj: r.tj[s],
-            };
-            emit(k as usize, l, &f);
-        } else if r.apart & (1 << s) != 0 {
-            l.release();
-        } else if let Some((f, too_deep)) = self.neither(v, l) {
-            emit(k as usize, l, &f);
-            return too_deep;
+        let mut deep = 0;
+        let mut order = [0u16; BLOCK + 4];
+        let mut n = 0;
+        let mut put = |g: usize, touching: u8, valid: u8| {
+            let (lasting, apart) = (r.lasting[g], r.apart[g]);
+            deep |= r.deep[g] & lasting;
+            let keep = (!apart | touching) & valid;
+            let entries =
+                ENTRIES[usize::from(keep | lasting << 4)] + 0x0004_0004_0004_0004 * g as u64;
+            let at = &mut order[n..n + 4];
+            for (s, e) in at.iter_mut().enumerate() {
+                *e = (entries >> (16 * s)) as u16;
+            }
+            n += usize::from(KEPT[usize::from(keep)]);
+        };
+        let (whole, rest) = block.as_chunks::<4>();
+        for (g, l) in whole.iter().enumerate() {
+            let touching = l
+                .iter()
+                .enumerate()
+                .fold(0, |t, (s, l)| t | u8::from(l.touching) << s);
+            put(g, touching, 15);
         }
-        false
+        if !rest.is_empty() {
+            let touching = rest
+                .iter()
+                .enumerate()
+                .fold(0, |t, (s, l)| t | u8::from(l.touching) << s);
+            put(whole.len(), touching, (1 << rest.len()) - 1);
+        }
+        let mut too_deep = deep != 0;
+        for &e in &order[..n] {
+            let k = usize::from(e & 0xFF);
+            let (l, at) = (&mut block[k], from[k] as usize);
+            if e & NOT_LASTING == 0 {
+                l.touching = true;
+                l.ft = r.ft[k];
+                l.normal_force = r.normal_force[k];
+                let f = PairForce {
+                    f: DVec2::new(r.fx[k], r.fy[k]),
+                    ti: r.ti[k],
+                    tj: r.tj[k],
+                };
+                emit(at, l, &f);
+            } else if r.apart[k / 4] & (1 << (k % 4)) != 0 {
+                l.release();
+            } else if let Some((f, deeper)) = self.neither(v, l) {
+                emit(at, l, &f);
+                too_deep |= deeper;
+            }
+        }
+        too_deep
     }
 
     /// A near link that is neither a lasting contact nor apart: the scalar law, out of the
@@ -212,13 +324,13 @@ impl PairInput<'_> {
     /// The groups of four of `links` (a last group of fewer repeats its last link) evaluated
     /// into `out`.
     #[inline(always)]
-    fn groups(&self, v: &View, links: &[Link], out: &mut [Lanes]) {
+    fn groups(&self, v: &View, links: &[Link], out: &mut Block) {
         let (whole, rest) = links.as_chunks::<4>();
-        for (l, out) in whole.iter().zip(&mut *out) {
-            *out = self.lanes(v, l.each_ref());
+        for (g, l) in whole.iter().enumerate() {
+            out.put(g, self.lanes(v, l.each_ref()));
         }
         if let Some(l) = padded(rest) {
-            out[whole.len()] = self.lanes(v, l);
+            out.put(whole.len(), self.lanes(v, l));
         }
     }
 

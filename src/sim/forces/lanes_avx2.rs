@@ -6,7 +6,7 @@
 //! compiled for it (`#[target_feature(enable = "avx2")]`) are called in an `unsafe` block that
 //! names the token.
 
-use super::lanes::{Inputs, Lanes, padded};
+use super::lanes::{Block, Inputs, Lanes, padded};
 use super::pairs::{PairForce, PairInput, View};
 use crate::sim::detect::neighbours::{Link, NearPart};
 use crate::sim::simd::avx2::{Avx2, transpose};
@@ -38,7 +38,7 @@ impl PairInput<'_> {
     /// come in order, which the hardware prefetcher foresees; the second discs' are spread over
     /// two rows).
     #[target_feature(enable = "avx2")]
-    pub(super) fn groups_avx2(&self, avx2: Avx2, v: &View, links: &[Link], out: &mut [Lanes]) {
+    pub(super) fn groups_avx2(&self, avx2: Avx2, v: &View, links: &[Link], out: &mut Block) {
         if v.bodies.len() >= PREFETCH_FROM {
             self.groups_avx2_with::<true>(avx2, v, links, out);
         } else {
@@ -54,11 +54,11 @@ impl PairInput<'_> {
         avx2: Avx2,
         v: &View,
         links: &[Link],
-        out: &mut [Lanes],
+        out: &mut Block,
     ) {
         use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
         let (whole, rest) = links.as_chunks::<4>();
-        for (g, (l, out)) in whole.iter().zip(&mut *out).enumerate() {
+        for (g, l) in whole.iter().enumerate() {
             if PREFETCH {
                 let ahead = 4 * g + PREFETCH_AHEAD;
                 for l in links.get(ahead..ahead + 4).unwrap_or(&[]) {
@@ -68,10 +68,10 @@ impl PairInput<'_> {
                     }
                 }
             }
-            *out = self.lanes_avx2(avx2, v, l.each_ref());
+            out.put(g, self.lanes_avx2(avx2, v, l.each_ref()));
         }
         if let Some(l) = padded(rest) {
-            out[whole.len()] = self.lanes_avx2(avx2, v, l);
+            out.put(whole.len(), self.lanes_avx2(avx2, v, l));
         }
     }
 
