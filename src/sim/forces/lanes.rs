@@ -175,6 +175,9 @@ impl PairInput<'_> {
         }
         let mut deep = false;
         let mut results = Block::new();
+        // The entries of `apply`, made once for all the blocks (room for a group's four past
+        // the last).
+        let mut order = [0u16; BLOCK + 4];
         let NearPart {
             links: near, from, ..
         } = near;
@@ -192,7 +195,7 @@ impl PairInput<'_> {
                 let _ = avx2;
                 self.groups(&v, block, &mut results);
             }
-            deep |= self.apply(&v, &results, block, from, &mut emit);
+            deep |= self.apply(&v, &results, &mut order, block, from, &mut emit);
         }
         deep
     }
@@ -214,12 +217,12 @@ impl PairInput<'_> {
         &self,
         v: &View,
         r: &Block,
+        order: &mut [u16; BLOCK + 4],
         block: &mut [Link],
         from: &[u32],
         emit: &mut impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
         let mut deep = 0;
-        let mut order = [0u16; BLOCK + 4];
         let mut n = 0;
         let mut put = |g: usize, touching: u8, valid: u8| {
             let (lasting, apart) = (r.lasting[g], r.apart[g]);
@@ -249,6 +252,8 @@ impl PairInput<'_> {
             put(whole.len(), touching, (1 << rest.len()) - 1);
         }
         let mut too_deep = deep != 0;
+        // The near links and their indices are chunked alike: one length, one bounds check.
+        let from = &from[..block.len()];
         for &e in &order[..n] {
             let k = usize::from(e & 0xFF);
             let (l, at) = (&mut block[k], from[k] as usize);
