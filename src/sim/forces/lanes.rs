@@ -52,7 +52,7 @@ pub(super) struct Lanes {
 }
 
 /// A block's results: lane `k` for the block's link `k` (its group `k / 4`, lane `k % 4`),
-/// the classes of a group's lanes as bits.
+/// and the entries of the lanes to apply, in order (see [`PairInput::apply`]).
 pub(super) struct Block {
     fx: [f64; BLOCK],
     fy: [f64; BLOCK],
@@ -60,12 +60,16 @@ pub(super) struct Block {
     tj: [f64; BLOCK],
     ft: [f64; BLOCK],
     normal_force: [f64; BLOCK],
-    /// Per group, bit `s`: lane `s` is a lasting contact.
-    lasting: [u8; BLOCK / 4],
-    /// Per group, bit `s`: lane `s` overlaps more than the run allows.
-    deep: [u8; BLOCK / 4],
     /// Per group, bit `s`: lane `s` is apart (see [`Lanes::apart`]).
     apart: [u8; BLOCK / 4],
+    /// The entries of the lanes that do something, in the links' order: a lane's index in
+    /// the block, with [`NOT_LASTING`] where it is not a lasting contact. Room for a group's
+    /// four past the last: each group writes four and keeps those of its lanes kept.
+    order: [u16; BLOCK + 4],
+    /// The entries so far.
+    n: usize,
+    /// Some lasting contact of the block overlaps more than the run allows.
+    deep: u8,
 }
 
 impl Block {
@@ -77,15 +81,27 @@ impl Block {
             tj: [0.0; BLOCK],
             ft: [0.0; BLOCK],
             normal_force: [0.0; BLOCK],
-            lasting: [0; BLOCK / 4],
-            deep: [0; BLOCK / 4],
             apart: [0; BLOCK / 4],
+            order: [0; BLOCK + 4],
+            n: 0,
+            deep: 0,
         }
     }
 
-    /// Stores group `g`'s results.
+    /// Makes ready for a new block.
     #[inline(always)]
-    pub(super) fn put(&mut self, g: usize, r: Lanes) {
+    pub(super) fn start(&mut self) {
+        self.n = 0;
+        self.deep = 0;
+    }
+
+    /// Stores group `g`'s results `r` for its links `l`, of which the lanes of `valid` exist
+    /// (the last group of a block may be short: its padding repeats the last link), and
+    /// lists the lanes that do something: not apart, or apart but touching at the last step
+    /// (to be released). By a table and a count, with no branch on the bits (a lasting
+    /// contact and a pair apart alternate at random in a flow).
+    #[inline(always)]
+    pub(super) fn put(&mut self, g: usize, r: Lanes, l: [&Link; 4], valid: u8) {
         self.fx.as_chunks_mut::<4>().0[g] = r.fx;
         self.fy.as_chunks_mut::<4>().0[g] = r.fy;
         self.ti.as_chunks_mut::<4>().0[g] = r.ti;
@@ -93,9 +109,17 @@ impl Block {
         self.ft.as_chunks_mut::<4>().0[g] = r.ft;
         self.normal_force.as_chunks_mut::<4>().0[g] = r.normal_force;
         // Four lanes: the bits fit a byte.
-        self.lasting[g] = r.lasting as u8;
-        self.deep[g] = r.deep as u8;
-        self.apart[g] = r.apart as u8;
+        let (lasting, apart) = (r.lasting as u8, r.apart as u8);
+        self.apart[g] = apart;
+        self.deep |= r.deep as u8 & lasting;
+        let touching = (0..4).fold(0, |t, s| t | u8::from(l[s].touching) << s);
+        let keep = (!apart | touching) & valid;
+        let entries = ENTRIES[usize::from(keep | lasting << 4)] + 0x0004_0004_0004_0004 * g as u64;
+        let n = self.n;
+        for (s, e) in self.order[n..n + 4].iter_mut().enumerate() {
+            *e = (entries >> (16 * s)) as u16;
+        }
+        self.n = n + usize::from(KEPT[usize::from(keep)]);
     }
 }
 
@@ -175,14 +199,12 @@ impl PairInput<'_> {
         }
         let mut deep = false;
         let mut results = Block::new();
-        // The entries of `apply`, made once for all the blocks (room for a group's four past
-        // the last).
-        let mut order = [0u16; BLOCK + 4];
         let NearPart {
             links: near, from, ..
         } = near;
         // The law of every group of four of a block, then the results in the links' order.
         for (block, from) in near.chunks_mut(BLOCK).zip(from.chunks(BLOCK)) {
+            results.start();
             #[cfg(target_arch = "x86_64")]
             if let Some(t) = avx2 {
                 // SAFETY: the token proves the processor has AVX2.
@@ -195,7 +217,7 @@ impl PairInput<'_> {
                 let _ = avx2;
                 self.groups(&v, block, &mut results);
             }
-            deep |= self.apply(&v, &results, &mut order, block, from, &mut emit);
+            deep |= self.apply(&v, &results, block, from, &mut emit);
         }
         deep
     }
@@ -204,57 +226,25 @@ impl PairInput<'_> {
     /// state kept and its force emitted, a pair apart released, any other the scalar law's;
     /// returns whether some pair is too deep.
     ///
-    /// In two passes, so that no branch depends on the class of a lane (a lasting contact and
-    /// a pair apart alternate at random in a flow, and a branch between them was mispredicted
-    /// once in every two or three lanes): first the lanes that do something (not apart, or
-    /// apart but touching at the last step) are written, in order, into a list of entries with
-    /// their class (a table lookup and a count per group, no branch on the bits), then the
-    /// list is walked, where the classes are mostly one (lasting) and the branch is foreseen.
-    /// A pair apart and not touching emits nothing and changes nothing: leaving it out keeps
-    /// the order of every addition, and so the bits.
+    /// It walks the entries that [`Block::put`] listed, so that no branch depends on the class
+    /// of a lane (a lasting contact and a pair apart alternate at random in a flow, and a
+    /// branch between them was mispredicted once in every two or three lanes): nearly every
+    /// entry is a lasting contact, and the branch is foreseen. A pair apart and not touching
+    /// emits nothing and changes nothing: leaving it out keeps the order of every addition,
+    /// and so the bits.
     #[inline(always)]
     fn apply(
         &self,
         v: &View,
         r: &Block,
-        order: &mut [u16; BLOCK + 4],
         block: &mut [Link],
         from: &[u32],
         emit: &mut impl FnMut(usize, &Link, &PairForce),
     ) -> bool {
-        let mut deep = 0;
-        let mut n = 0;
-        let mut put = |g: usize, touching: u8, valid: u8| {
-            let (lasting, apart) = (r.lasting[g], r.apart[g]);
-            deep |= r.deep[g] & lasting;
-            let keep = (!apart | touching) & valid;
-            let entries =
-                ENTRIES[usize::from(keep | lasting << 4)] + 0x0004_0004_0004_0004 * g as u64;
-            let at = &mut order[n..n + 4];
-            for (s, e) in at.iter_mut().enumerate() {
-                *e = (entries >> (16 * s)) as u16;
-            }
-            n += usize::from(KEPT[usize::from(keep)]);
-        };
-        let (whole, rest) = block.as_chunks::<4>();
-        for (g, l) in whole.iter().enumerate() {
-            let touching = l
-                .iter()
-                .enumerate()
-                .fold(0, |t, (s, l)| t | u8::from(l.touching) << s);
-            put(g, touching, 15);
-        }
-        if !rest.is_empty() {
-            let touching = rest
-                .iter()
-                .enumerate()
-                .fold(0, |t, (s, l)| t | u8::from(l.touching) << s);
-            put(whole.len(), touching, (1 << rest.len()) - 1);
-        }
-        let mut too_deep = deep != 0;
+        let mut too_deep = r.deep != 0;
         // The near links and their indices are chunked alike: one length, one bounds check.
         let from = &from[..block.len()];
-        for &e in &order[..n] {
+        for &e in &r.order[..r.n] {
             let k = usize::from(e & 0xFF);
             let (l, at) = (&mut block[k], from[k] as usize);
             if e & NOT_LASTING == 0 {
@@ -332,10 +322,11 @@ impl PairInput<'_> {
     fn groups(&self, v: &View, links: &[Link], out: &mut Block) {
         let (whole, rest) = links.as_chunks::<4>();
         for (g, l) in whole.iter().enumerate() {
-            out.put(g, self.lanes(v, l.each_ref()));
+            let l = l.each_ref();
+            out.put(g, self.lanes(v, l), l, 15);
         }
         if let Some(l) = padded(rest) {
-            out.put(whole.len(), self.lanes(v, l));
+            out.put(whole.len(), self.lanes(v, l), l, (1 << rest.len()) - 1);
         }
     }
 

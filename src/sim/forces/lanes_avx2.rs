@@ -68,10 +68,16 @@ impl PairInput<'_> {
                     }
                 }
             }
-            out.put(g, self.lanes_avx2(avx2, v, l.each_ref()));
+            let l = l.each_ref();
+            out.put(g, self.lanes_avx2(avx2, v, l), l, 15);
         }
         if let Some(l) = padded(rest) {
-            out.put(whole.len(), self.lanes_avx2(avx2, v, l));
+            out.put(
+                whole.len(),
+                self.lanes_avx2(avx2, v, l),
+                l,
+                (1 << rest.len()) - 1,
+            );
         }
     }
 
