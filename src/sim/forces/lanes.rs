@@ -13,7 +13,9 @@
 //! step, is released in the lanes too; any other that is not a lasting contact (onset,
 //! separation, coincident centres) takes the scalar law, in its place in the order of the
 //! links: the results, and the order in which they are added to the discs, are those of the
-//! scalar loop over the whole list.
+//! scalar loop over the whole list. A block's results are applied by walking a list of the
+//! lanes that do something, made as the groups are stored ([`Block::put`]), so that no branch
+//! depends on a lane's class (lasting and apart alternate at random in a flow).
 //!
 //! The lanes are plain per-lane arithmetic ([`F4`]) that the compiler vectorises for any x86-64
 //! (SSE2), or AVX registers where the run holds an AVX2 token: their loads and the prefetch of
@@ -503,4 +505,37 @@ pub(super) struct Inputs<W> {
     pub(super) damp: W,
     pub(super) ft_old: W,
     pub(super) normal_force_old: W,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every group's entries, read as `Block::put` writes them: the kept lanes, lowest first,
+    /// each flagged where it is not lasting, and as many as the count says.
+    #[test]
+    fn the_entries_list_the_kept_lanes_in_order_with_their_class() {
+        for keep in 0..16u8 {
+            for lasting in 0..16u8 {
+                let word = ENTRIES[usize::from(keep | lasting << 4)];
+                let entries: Vec<u16> = (0..4).map(|s| (word >> (16 * s)) as u16).collect();
+                let kept: Vec<u16> = (0..4u16)
+                    .filter(|s| keep >> s & 1 != 0)
+                    .map(|s| {
+                        s | if lasting >> s & 1 != 0 {
+                            0
+                        } else {
+                            NOT_LASTING
+                        }
+                    })
+                    .collect();
+                assert_eq!(usize::from(KEPT[usize::from(keep)]), kept.len());
+                assert_eq!(
+                    &entries[..kept.len()],
+                    &kept[..],
+                    "keep {keep:04b} lasting {lasting:04b}"
+                );
+            }
+        }
+    }
 }
