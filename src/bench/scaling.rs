@@ -71,17 +71,21 @@ impl std::fmt::Display for Rate {
 /// 2 steps: caches, the thread pool, the first list sift), and returns the blocks' median and
 /// spread of particle-steps per second.
 pub(super) fn rate(w: &mut World, steps: u64) -> Rate {
+    let per_block = warm_up(w, steps);
+    Rate::of((0..BLOCKS).map(|_| block(w, per_block)).collect())
+}
+
+/// The warm-up of [`rate`] for a run of `steps` steps; returns the steps of each timed block.
+fn warm_up(w: &mut World, steps: u64) -> u64 {
     w.advance((steps / 10).max(2)).expect("the pile runs");
-    let per_block = steps.div_ceil(BLOCKS).max(1);
-    Rate::of(
-        (0..BLOCKS)
-            .map(|_| {
-                let start = Instant::now();
-                w.advance(per_block).expect("the pile runs");
-                w.discs().len() as f64 * per_block as f64 / start.elapsed().as_secs_f64()
-            })
-            .collect(),
-    )
+    steps.div_ceil(BLOCKS).max(1)
+}
+
+/// One timed block of `steps` steps: particle-steps per second.
+fn block(w: &mut World, steps: u64) -> f64 {
+    let start = Instant::now();
+    w.advance(steps).expect("the pile runs");
+    w.discs().len() as f64 * steps as f64 / start.elapsed().as_secs_f64()
 }
 
 /// [`rate`]'s median.
@@ -94,14 +98,20 @@ pub(super) fn steps_for(n: usize, budget: f64) -> u64 {
     ((budget / n as f64) as u64).max(10)
 }
 
-/// Scaling with N, split by phase.
+/// Scaling with N, split by phase. The sizes' timed blocks are interleaved (block 1 of every
+/// N, then block 2...), so that a change of the machine's load in the course of the table
+/// falls on every row alike, and each row's cost relative to the smallest N is the median
+/// [min - max] of the ratios of blocks timed side by side.
 pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut t = Table::new(
         "Scaling: the settled pile at growing N (one thread)",
         &format!(
-            "pile from {}; LAMMPS's law, dt = 1e-6 s; a warm-up of a tenth of the steps, then the median [min - max] of seven timed blocks; ns per \
+            "pile from {}; LAMMPS's law, dt = 1e-6 s; a warm-up of a tenth of the steps, then seven timed blocks, \
+             the sizes' blocks interleaved; particle-steps/s is the median [min - max] of the blocks, the cost relative \
+             to the smallest N the median [min - max] of the ratios of blocks timed side by side; ns per \
              particle-step split by phase (detection is the neighbour list's rebuilds); \
-             pairs/disc is the length of the neighbour list (skin 0.1 of the mean diameter)",
+             pairs/disc is the length of the neighbour list (skin 0.1 of the mean diameter), near/disc that of the \
+             near lists the kernel evaluates at the last sift",
             pile.source
         ),
         &[
@@ -115,33 +125,51 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
             "integration ns",
             "contacts/disc",
             "pairs/disc",
+            "near/disc",
             "list builds",
         ],
     );
-    let mut base = None;
-    for &n in sizes {
-        let (atoms, width) = pile.sized(n);
-        let mut w = pile::world_direct(&atoms, width, Broad::Nbs);
-        // At least 100 steps: the 1e6 row timed over 30 was not a figure that repeats.
-        let steps = steps_for(n, budget).max(100);
-        w.timing = Some(PhaseTimes::default());
-        let spread = rate(&mut w, steps);
-        let rate = spread.median;
+    // Every world is built and warmed up first: the 1e6 world beside the others adds a tenth
+    // to the memory, and the blocks can then alternate.
+    let mut runs: Vec<(usize, u64, u64, World)> = sizes
+        .iter()
+        .map(|&n| {
+            let (atoms, width) = pile.sized(n);
+            let mut w = pile::world_direct(&atoms, width, Broad::Nbs);
+            // At least 100 steps: the 1e6 row timed over 30 was not a figure that repeats.
+            let steps = steps_for(n, budget).max(100);
+            w.timing = Some(PhaseTimes::default());
+            let per_block = warm_up(&mut w, steps);
+            (n, steps, per_block, w)
+        })
+        .collect();
+    let mut rates = vec![Vec::new(); runs.len()];
+    for _ in 0..BLOCKS {
+        for ((_, _, per_block, w), rates) in runs.iter_mut().zip(&mut rates) {
+            rates.push(block(w, *per_block));
+        }
+    }
+    for ((n, steps, _, w), rates) in runs.iter().zip(&rates) {
+        let n = *n;
+        let spread = Rate::of(rates.clone());
+        let relative = Rate::of(rates.iter().zip(&rates[0]).map(|(r, b)| b / r).collect());
         let p = w.timing.unwrap_or_default();
         let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * w.steps() as f64);
-        let ns = 1e9 / rate;
-        let b = *base.get_or_insert(ns);
         t.row(vec![
             n.to_string(),
             steps.to_string(),
             spread.to_string(),
-            num(ns),
-            format!("{:.2}", ns / b),
+            num(1e9 / spread.median),
+            format!(
+                "{:.2} [{:.2} - {:.2}]",
+                relative.median, relative.min, relative.max
+            ),
             num(per(p.detection)),
             num(per(p.forces)),
             num(per(p.integration)),
             format!("{:.2}", w.contact_count() as f64 / n as f64),
             format!("{:.2}", w.neighbours().links().len() as f64 / n as f64),
+            format!("{:.2}", w.neighbours().near_links() as f64 / n as f64),
             w.neighbours().builds().to_string(),
         ]);
     }

@@ -145,6 +145,25 @@ pub struct NearPart {
     pub(crate) base: usize,
 }
 
+impl NearPart {
+    /// After a sift that took room for `room` links (the part's share of the list, written
+    /// without a branch on which are near): the room is kept for the next sift. Giving it back
+    /// at every sift (`shrink_to_fit`) cost two reallocations and a copy of the near links per
+    /// sift, every few steps in a flow. What it holds is bounded: the list is rebuilt with the
+    /// near lists dropped ([`Neighbours::rebuild`]), so the room is at most the largest share
+    /// of one list, some 50 bytes a link beside the list's own 48; and where it is more than
+    /// twice this sift's share (the list cut into more parts, or shorter than it was) it goes
+    /// back to the share.
+    pub(crate) fn keep_room(&mut self, room: usize) {
+        if self.links.capacity() > 2 * room {
+            self.links.shrink_to(room);
+        }
+        if self.from.capacity() > 2 * room {
+            self.from.shrink_to(room);
+        }
+    }
+}
+
 /// The near cutoff's width beyond the step's margin: what the discs would travel in
 /// `NEAR_STEPS` steps at the speed of the last, so that a sift serves that many steps, between
 /// `NEAR_SKIN_MIN` and `NEAR_SKIN_MAX` of the list's skin (a pile starting from rest would

@@ -204,9 +204,7 @@ impl PairInput<'_> {
             near.links.set_len(count);
             near.from.set_len(count);
         }
-        // The room for every link was for the sift only.
-        near.links.shrink_to_fit();
-        near.from.shrink_to_fit();
+        near.keep_room(n);
     }
 
     /// The groups of four of `links` (a last group of fewer repeats its last link) evaluated

@@ -3,6 +3,7 @@
 
 pub mod discs;
 pub mod material;
+pub mod order;
 pub mod polygons;
 
 use glam::DVec2;
