@@ -149,10 +149,11 @@ pub fn scaling(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
             rates.push(block(w, *per_block));
         }
     }
-    for ((n, steps, _, w), rates) in runs.iter().zip(&rates) {
+    let base = rates.first().cloned().unwrap_or_default();
+    for ((n, steps, _, w), row) in runs.iter().zip(&rates) {
         let n = *n;
-        let spread = Rate::of(rates.clone());
-        let relative = Rate::of(rates.iter().zip(&rates[0]).map(|(r, b)| b / r).collect());
+        let spread = Rate::of(row.clone());
+        let relative = Rate::of(row.iter().zip(&base).map(|(r, b)| b / r).collect());
         let p = w.timing.unwrap_or_default();
         let per = |d: std::time::Duration| d.as_secs_f64() * 1e9 / (n as f64 * w.steps() as f64);
         t.row(vec![

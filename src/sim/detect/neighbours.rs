@@ -410,3 +410,30 @@ impl Neighbours {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The room of a sift stays for the next one of the same share, and goes back to the
+    /// share once it is more than twice that.
+    #[test]
+    fn near_lists_keep_their_room_within_twice_the_share() {
+        let mut part = NearPart::default();
+        part.links.reserve_exact(1000);
+        part.from.reserve_exact(1000);
+        part.links.push(Link::default());
+        part.from.push(0);
+        part.keep_room(1000);
+        assert!(part.links.capacity() >= 1000 && part.from.capacity() >= 1000);
+        part.keep_room(600);
+        assert!(
+            part.links.capacity() >= 1000,
+            "within twice the share: kept"
+        );
+        part.keep_room(100);
+        assert!(part.links.capacity() < 1000 && part.links.capacity() >= 100);
+        assert!(part.from.capacity() < 1000 && part.from.capacity() >= 100);
+        assert_eq!(part.links.len(), 1, "the near links stay");
+    }
+}
