@@ -47,8 +47,11 @@ fn write(dir: &str) {
     ] {
         let tile = settled_tile(kind);
         let path = std::path::Path::new(dir).join(name);
-        std::fs::write(&path, serde_json::to_string(&tile).expect("a scene serialises"))
-            .expect("the tile is written");
+        std::fs::write(
+            &path,
+            serde_json::to_string(&tile).expect("a scene serialises"),
+        )
+        .expect("the tile is written");
         println!("{}", path.display());
     }
 }
@@ -76,8 +79,14 @@ fn run(file: &str, n: usize, warm: u64, steps: u64) {
 fn state_hash(w: &sand::sim::World) -> u64 {
     let (p, d) = (w.polygons(), w.discs());
     let values = (0..p.len())
-        .flat_map(|i| [p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.angle[i], p.omega[i]])
-        .chain((0..d.len()).flat_map(|i| [d.pos[i].x, d.pos[i].y, d.vel[i].x, d.vel[i].y, d.omega[i]]));
+        .flat_map(|i| {
+            [
+                p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.angle[i], p.omega[i],
+            ]
+        })
+        .chain(
+            (0..d.len()).flat_map(|i| [d.pos[i].x, d.pos[i].y, d.vel[i].x, d.vel[i].y, d.omega[i]]),
+        );
     values.fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
         v.to_bits()
             .to_le_bytes()

@@ -312,7 +312,7 @@ impl Pass<'_> {
             if p.is_fixed(a) && p.is_fixed(b) {
                 continue;
             }
-            let (ra, rb) = (p.rounding(a), p.rounding(b));
+            let (ra, rb) = (p.cores.rounding(a), p.cores.rounding(b));
             points.clear();
             polygon_polygon(p.core(a), ra + self.slack, p.core(b), rb, &mut points);
             if points.is_empty() {
@@ -347,7 +347,7 @@ impl Pass<'_> {
             if p.is_fixed(a) && discs.is_fixed(d) {
                 continue;
             }
-            let (ra, r) = (p.rounding(a), discs.radius[d]);
+            let (ra, r) = (p.cores.rounding(a), discs.radius[d]);
             let Some(mut c) = polygon_disc(p.core(a), ra + self.slack, self.bodies[d].pos, r)
             else {
                 continue;
@@ -398,7 +398,7 @@ impl Pass<'_> {
         cursor: &mut usize,
     ) -> Result<(), SimError> {
         let w = self.world;
-        let ra = w.polygons.rounding(a);
+        let ra = w.polygons.cores.rounding(a);
         part.wall_points.clear();
         let prims = w.walls.prims();
         part.candidates.retain(|&k| w.walls.active()[k as usize]);

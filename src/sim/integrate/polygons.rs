@@ -104,8 +104,6 @@ pub(crate) fn drift(
         mass,
         inv_mass,
         inv_inertia,
-        shape,
-        rounded,
         cores,
         pred_vel,
         pred_omega,
@@ -119,26 +117,18 @@ pub(crate) fn drift(
     );
     let (force, torque, mass) = (&mut force[..n], &mut torque[..n], &mass[..n]);
     let (inv_mass, inv_inertia) = (&inv_mass[..n], &inv_inertia[..n]);
-    let (shape, rounded) = (&shape[..n], &rounded[..n]);
     let (pred_vel, pred_omega) = (&mut pred_vel[..n], &mut pred_omega[..n]);
     for i in 0..n {
         let (im, ii) = (inv_mass[i], inv_inertia[i]);
-        let radius = shape[i].radius();
+        // The radii from the cores' store (one line beside the core it places next).
+        let (radius, rounding) = (cores.outer_radius(i), cores.rounding(i));
         if let Some(bounds) = kick {
             if im > 0.0 {
                 vel[i] += force[i] * (im * h);
                 omega[i] += torque[i] * (ii * h);
             }
             if out.fault.is_none()
-                && !is_sound(
-                    bounds,
-                    pos[i],
-                    angle[i],
-                    vel[i],
-                    omega[i],
-                    radius,
-                    rounded[i].rounding(),
-                )
+                && !is_sound(bounds, pos[i], angle[i], vel[i], omega[i], radius, rounding)
             {
                 out.fault = Some(i);
             }

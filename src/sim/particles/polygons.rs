@@ -139,7 +139,9 @@ impl Polygons {
         if self.cores.len() != self.len() - 1 {
             self.place_cores(self.len() - 1);
         }
-        self.cores.push(rounded.core(), p.pos, p.angle);
+        let (rounding, outer) = (rounded.rounding(), self.shape[self.len() - 1].radius());
+        self.cores
+            .push(rounded.core(), rounding, outer, p.pos, p.angle);
         self.rounded.push(rounded);
         self.pred_vel.resize(self.len() - 1, DVec2::ZERO);
         self.pred_vel.push(*self.vel.last().unwrap_or(&DVec2::ZERO));
@@ -162,8 +164,10 @@ impl Polygons {
         let n = n.min(self.rounded.len()).min(self.pos.len());
         self.cores.clear();
         for i in 0..n {
+            let r = &self.rounded[i];
+            let outer = self.shape[i].radius();
             self.cores
-                .push(self.rounded[i].core(), self.pos[i], self.angle[i]);
+                .push(r.core(), r.rounding(), outer, self.pos[i], self.angle[i]);
         }
     }
 

@@ -271,7 +271,9 @@ pub struct Placed {
     body_centre: Vec<DVec2>,
 }
 
-/// Where one core lies in [`Placed`], and its bounding circle.
+/// Where one core lies in [`Placed`], its bounding circle, and the two radii of its polygon
+/// that the drift and the contact pass read at every step (kept here, beside the core, so
+/// that they do not read a line of the polygon's shape and one of its rounded form for them).
 #[derive(Clone, Copy, Debug)]
 struct Span {
     /// First of its `2 m` values.
@@ -280,6 +282,10 @@ struct Span {
     m: u32,
     centre: DVec2,
     radius: f64,
+    /// The polygon's rounding radius (m).
+    rounding: f64,
+    /// The polygon's bounding radius about its centroid (m).
+    outer: f64,
 }
 
 impl Placed {
@@ -308,6 +314,19 @@ impl Placed {
         }
     }
 
+    /// Rounding radius of polygon `i` (m), as [`crate::sim::Polygons::rounding`].
+    #[inline(always)]
+    pub fn rounding(&self, i: usize) -> f64 {
+        self.spans[i].rounding
+    }
+
+    /// Bounding radius of polygon `i` about its centroid (m), as
+    /// [`crate::sim::Polygons::radius`].
+    #[inline(always)]
+    pub fn outer_radius(&self, i: usize) -> f64 {
+        self.spans[i].outer
+    }
+
     /// Empties the store.
     pub fn clear(&mut self) {
         self.spans.clear();
@@ -316,8 +335,9 @@ impl Placed {
         self.body_centre.clear();
     }
 
-    /// Appends the core `body` (body frame) placed at `position`, turned by `angle`.
-    pub fn push(&mut self, body: &Core, position: DVec2, angle: f64) {
+    /// Appends the core `body` (body frame) of a polygon of rounding radius `rounding` and
+    /// bounding radius `outer` about its centroid, placed at `position`, turned by `angle`.
+    pub fn push(&mut self, body: &Core, rounding: f64, outer: f64, position: DVec2, angle: f64) {
         let start = self.placed.len();
         for data in [&mut self.placed, &mut self.body] {
             data.extend_from_slice(&body.vertices);
@@ -328,6 +348,8 @@ impl Placed {
             m: body.vertices.len() as u32,
             centre: DVec2::ZERO,
             radius: body.radius,
+            rounding,
+            outer,
         });
         self.body_centre.push(body.centre);
         self.place_at(self.len() - 1, position, angle);
