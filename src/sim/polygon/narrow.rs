@@ -100,12 +100,11 @@ pub fn polygon_polygon(
     if a.clear_of(&b, reach) {
         return;
     }
-    for (i, &v) in a.vertices().iter().enumerate() {
-        if b.beyond(v, reach) {
-            continue;
-        }
+    let va = a.vertices();
+    for_each_near(va, &b, reach, |i| {
+        let v = va[i];
         let Some((q, n, d)) = b.foot_within(v, reach) else {
-            continue;
+            return;
         };
         if reach - d > 0.0 {
             out.push(PointContact {
@@ -116,13 +115,12 @@ pub fn polygon_polygon(
                 on: Feature::Interior,
             });
         }
-    }
-    for (j, &w) in b.vertices().iter().enumerate() {
-        if a.beyond(w, reach) {
-            continue;
-        }
+    });
+    let vb = b.vertices();
+    for_each_near(vb, &a, reach, |j| {
+        let w = vb[j];
         let Some((q, n, d)) = a.foot_within(w, reach) else {
-            continue;
+            return;
         };
         if reach - d > 0.0 {
             // `n` points from a's core towards w, i.e. from a to b.
@@ -134,6 +132,30 @@ pub fn polygon_polygon(
                 on: Feature::Interior,
             });
         }
+    });
+}
+
+/// `f(i)` for each vertex `i` of `vertices` (in order) within `reach` of `core`'s bounding
+/// circle. The test of each vertex is taken first, without a branch, into a bit mask (by 64
+/// vertices): a branch per vertex on it was taken or not at random (a quarter of them
+/// mispredicted on the settled pile), where a walk of the mask's bits ends once.
+#[inline(always)]
+fn for_each_near(vertices: &[DVec2], core: &CoreView<'_>, reach: f64, mut f: impl FnMut(usize)) {
+    let mut start = 0;
+    while start < vertices.len() {
+        let chunk = &vertices[start..vertices.len().min(start + 64)];
+        // From the last vertex down, each bit shifted in below the others: vertex `i` at bit
+        // `i`, in a chain of scalar operations (a variable shift per lane is no SSE2 lane).
+        let mut near = 0u64;
+        for &v in chunk.iter().rev() {
+            near = (near << 1) | u64::from(!core.beyond(v, reach));
+        }
+        while near != 0 {
+            let i = near.trailing_zeros() as usize;
+            near &= near - 1;
+            f(start + i);
+        }
+        start += 64;
     }
 }
 
