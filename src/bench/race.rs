@@ -35,27 +35,38 @@ fn pile_run(pile: &Pile, n: usize, steps: u64, threads: usize) -> (f64, Vec<u64>
     })
 }
 
-/// One thread against two, with the states compared to the bit: a world on a pool of one
-/// thread and one on a pool of two, their timed blocks interleaved (so that a change of the
-/// machine's load hits both alike), after a warm-up of a tenth of the steps.
+/// One thread against two, with the states compared to the bit, and against what the machine
+/// gives two independent one-thread runs at once: a world on a pool of one thread, one on a
+/// pool of two, and a pair of one-thread worlds run side by side on two OS threads (its figure
+/// is the two worlds' particle-steps/s summed), their timed blocks interleaved (so that a
+/// change of the machine's load hits all alike), after a warm-up of a tenth of the steps.
+///
+/// The pair is the ceiling of two threads on this machine: it shares nothing but the memory
+/// system and the cores, so where it falls short of twice one thread, the cores are not two
+/// independent ones (two hyperthreads of one core, or a host that runs other work on them).
+/// Measured here (two vCPUs of a KVM guest): the pair gave 1.3x to 1.8x one run, from one
+/// hour to the next, with the same binary.
 pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut t = Table::new(
-        "Threads: one against two",
-        "the settled pile; the same steps on a pool of one thread and of two, in seven \
-         interleaved blocks (median [min - max]); each thread adds the pair forces of its part \
-         of the list to its own discs, and the discs at the cut get theirs afterwards, each in \
-         the list's order, so the final positions, velocities and spins must be identical to \
-         the bit",
+        "Threads: one against two, and the machine's ceiling",
+        "the settled pile; the same steps on a pool of one thread, a pool of two, and two \
+         one-thread runs at once (the ceiling: their rates summed), in seven interleaved blocks \
+         (median [min - max]); each thread adds the pair forces of its part of the list to its \
+         own discs, and the discs at the cut get theirs afterwards, each in the list's order, \
+         so the final positions, velocities and spins must be identical to the bit",
         &[
             "N",
             "steps",
             "1 thread particle-steps/s",
             "2 threads particle-steps/s",
             "speed-up (medians)",
+            "two 1-thread runs at once, summed",
+            "ceiling (medians)",
+            "speed-up / ceiling",
             "identical to the bit",
         ],
     );
-    let pools = [1, 2].map(|k| {
+    let pools = [1, 2, 1, 1].map(|k| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(k)
             .build()
@@ -73,21 +84,36 @@ pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
             p.install(|| w.advance(warm)).expect("the pile runs");
         }
         let per_block = (steps as usize).div_ceil(BLOCKS).max(1) as u64;
-        let mut rates: [Vec<f64>; 2] = Default::default();
+        let rate = |secs: f64| n as f64 * per_block as f64 / secs;
+        let timed = |w: &mut World, p: &rayon::ThreadPool| {
+            let start = std::time::Instant::now();
+            p.install(|| w.advance(per_block)).expect("the pile runs");
+            rate(start.elapsed().as_secs_f64())
+        };
+        let mut rates: [Vec<f64>; 3] = Default::default();
         for _ in 0..BLOCKS {
-            for (k, (w, p)) in worlds.iter_mut().zip(&pools).enumerate() {
-                let start = std::time::Instant::now();
-                p.install(|| w.advance(per_block)).expect("the pile runs");
-                rates[k].push(n as f64 * per_block as f64 / start.elapsed().as_secs_f64());
-            }
+            let [one, two, a, b] = &mut worlds;
+            rates[0].push(timed(one, &pools[0]));
+            rates[1].push(timed(two, &pools[1]));
+            // The pair: both started together, each timed on its own.
+            let (ra, rb) = std::thread::scope(|s| {
+                let other = s.spawn(|| timed(b, &pools[3]));
+                let ra = timed(a, &pools[2]);
+                (ra, other.join().expect("the second run"))
+            });
+            rates[2].push(ra + rb);
         }
-        let [one, two] = rates.map(Rate::of);
+        let [one, two, pair] = rates.map(Rate::of);
+        let (speed_up, ceiling) = (two.median / one.median, pair.median / one.median);
         t.row(vec![
             n.to_string(),
             (warm + per_block * BLOCKS as u64).to_string(),
             one.to_string(),
             two.to_string(),
-            format!("{:.2}", two.median / one.median),
+            format!("{speed_up:.2}"),
+            pair.to_string(),
+            format!("{ceiling:.2}"),
+            format!("{:.2}", speed_up / ceiling),
             (bits(&worlds[0]) == bits(&worlds[1])).to_string(),
         ]);
     }
