@@ -17,7 +17,7 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T 
 }
 
 /// Every position, velocity and spin of a world, as bits.
-pub(super) fn bits(w: &World) -> Vec<u64> {
+pub(crate) fn bits(w: &World) -> Vec<u64> {
     let d = w.discs();
     (0..d.len())
         .flat_map(|i| [d.pos[i].x, d.pos[i].y, d.vel[i].x, d.vel[i].y, d.omega[i]])
@@ -35,28 +35,33 @@ fn pile_run(pile: &Pile, n: usize, steps: u64, threads: usize) -> (f64, Vec<u64>
     })
 }
 
-/// One thread against two, with the states compared to the bit, and against what the machine
-/// gives two independent one-thread runs at once: a world on a pool of one thread, one on a
-/// pool of two, and a pair of one-thread worlds run side by side on two OS threads (its figure
-/// is the two worlds' particle-steps/s summed), their timed blocks interleaved (so that a
-/// change of the machine's load hits all alike), after a warm-up of a tenth of the steps.
+/// One thread against two through the users' path, with the states compared to the bit, and
+/// against what the machine gives two independent one-thread runs at once: the pile of `n`
+/// discs written as a scene file and run by `sand --threads 1 run`, by `sand --threads 2 run`,
+/// and by two `sand --threads 1 run` started together (the ceiling: their rates summed), each
+/// a fresh process timed by its own summary, the three interleaved `REPEATS` times (so that a
+/// change of the machine's load hits all alike).
 ///
 /// The pair is the ceiling of two threads on this machine: it shares nothing but the memory
 /// system and the cores, so where it falls short of twice one thread, the cores are not two
 /// independent ones (two hyperthreads of one core, or a host that runs other work on them).
 /// Measured here (two vCPUs of a KVM guest): the pair gave 1.3x to 1.8x one run, from one
-/// hour to the next, with the same binary.
+/// hour to the next, with the same binary. Through the users' path, not an in-process pool:
+/// in one process with four pools (one, two, and the pair's two), the pool of two gave 0.98x
+/// to 1.03x one thread where `sand run` gave 1.2x to 1.4x, in the same hour.
 pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
     let mut t = Table::new(
         "Threads: one against two, and the machine's ceiling",
-        "the settled pile; the same steps on a pool of one thread, a pool of two, and two \
-         one-thread runs at once (the ceiling: their rates summed), in seven interleaved blocks \
-         (median [min - max]); each thread adds the pair forces of its part of the list to its \
-         own discs, and the discs at the cut get theirs afterwards, each in the list's order, \
-         so the final positions, velocities and spins must be identical to the bit",
+        "the settled pile of N discs as a scene file; `sand --threads 1 run`, `sand --threads 2 \
+         run`, and two `sand --threads 1 run` at once (the ceiling: their rates summed), fresh \
+         processes timed by their summaries, interleaved (median [min - max]); each thread adds \
+         the pair forces of its part of the list to its own discs, and the discs at the cut get \
+         theirs afterwards, each in the list's order, so the end states' positions, velocities \
+         and spins must be identical to the bit",
         &[
             "N",
             "steps",
+            "runs",
             "1 thread particle-steps/s",
             "2 threads particle-steps/s",
             "speed-up (medians)",
@@ -66,55 +71,65 @@ pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
             "identical to the bit",
         ],
     );
-    let pools = [1, 2, 1, 1].map(|k| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(k)
-            .build()
-            .expect("a thread pool")
-    });
-    const BLOCKS: usize = 7;
+    const REPEATS: usize = 5;
+    let dir = super::users::scratch_dir();
     for &n in sizes {
-        let steps = steps_for(n, budget);
+        let steps = steps_for(n, budget / REPEATS as f64).max(100);
         let (atoms, width) = pile.sized(n);
-        let mut worlds = pools
-            .each_ref()
-            .map(|p| p.install(|| pile::world_direct(&atoms, width, Broad::Nbs)));
-        let warm = (steps / 10).max(2);
-        for (w, p) in worlds.iter_mut().zip(&pools) {
-            p.install(|| w.advance(warm)).expect("the pile runs");
-        }
-        let per_block = (steps as usize).div_ceil(BLOCKS).max(1) as u64;
-        let rate = |secs: f64| n as f64 * per_block as f64 / secs;
-        let timed = |w: &mut World, p: &rayon::ThreadPool| {
-            let start = std::time::Instant::now();
-            p.install(|| w.advance(per_block)).expect("the pile runs");
-            rate(start.elapsed().as_secs_f64())
+        let path = dir.as_ref().map(|d| d.join(format!("threads_{n}.json")));
+        let written = path
+            .as_ref()
+            .is_some_and(|p| pile::scene(&atoms, width, |_| {}).save(p).is_ok());
+        let end = |k: &str| {
+            path.as_ref()
+                .map(|p| p.with_extension(format!("end_{k}.json")))
+        };
+        let run = |threads: usize, k: &str| {
+            let (p, e) = (path.as_ref().filter(|_| written)?, end(k)?);
+            super::users::sand_run_to(p, steps, threads, &e)
         };
         let mut rates: [Vec<f64>; 3] = Default::default();
-        for _ in 0..BLOCKS {
-            let [one, two, a, b] = &mut worlds;
-            rates[0].push(timed(one, &pools[0]));
-            rates[1].push(timed(two, &pools[1]));
-            // The pair: both started together, each timed on its own.
-            let (ra, rb) = std::thread::scope(|s| {
-                let other = s.spawn(|| timed(b, &pools[3]));
-                let ra = timed(a, &pools[2]);
-                (ra, other.join().expect("the second run"))
+        let mut same = true;
+        for _ in 0..REPEATS {
+            let one = run(1, "one");
+            let two = run(2, "two");
+            // The pair: both started together, each timed by its own summary.
+            let (a, b) = std::thread::scope(|s| {
+                let other = s.spawn(|| run(1, "b"));
+                (run(1, "a"), other.join().ok().flatten())
             });
-            rates[2].push(ra + rb);
+            if let (Some((one, bits1)), Some((two, bits2))) = (&one, &two) {
+                rates[0].push(one.rate);
+                rates[1].push(two.rate);
+                same &= bits1 == bits2;
+            }
+            if let (Some((a, _)), Some((b, _))) = (a, b) {
+                rates[2].push(a.rate + b.rate);
+            }
         }
+        if rates.iter().any(Vec::is_empty) {
+            t.row(
+                vec![n.to_string(), steps.to_string(), "0".into()]
+                    .into_iter()
+                    .chain(std::iter::repeat_n("not run".to_string(), 7))
+                    .collect(),
+            );
+            continue;
+        }
+        let runs = rates[0].len();
         let [one, two, pair] = rates.map(Rate::of);
         let (speed_up, ceiling) = (two.median / one.median, pair.median / one.median);
         t.row(vec![
             n.to_string(),
-            (warm + per_block * BLOCKS as u64).to_string(),
+            steps.to_string(),
+            runs.to_string(),
             one.to_string(),
             two.to_string(),
             format!("{speed_up:.2}"),
             pair.to_string(),
             format!("{ceiling:.2}"),
             format!("{:.2}", speed_up / ceiling),
-            (bits(&worlds[0]) == bits(&worlds[1])).to_string(),
+            same.to_string(),
         ]);
     }
     t

@@ -67,13 +67,24 @@ fn sand_exe() -> Option<PathBuf> {
 /// Runs `sand --threads T run SCENE --steps N --quiet --final END` in a fresh process and
 /// reads its summary's particle-steps/s, and the front and kinetic energy of its end state.
 pub fn sand_run(scene: &Path, steps: u64, threads: usize) -> Option<Outcome> {
-    let exe = sand_exe()?;
     let end = scene.with_extension(format!("end{threads}.json"));
+    sand_run_to(scene, steps, threads, &end).map(|(o, _)| o)
+}
+
+/// [`sand_run`] with the end state written to `end` (removed after), also giving the end
+/// state's positions, velocities and spins as bits.
+pub fn sand_run_to(
+    scene: &Path,
+    steps: u64,
+    threads: usize,
+    end: &Path,
+) -> Option<(Outcome, Vec<u64>)> {
+    let exe = sand_exe()?;
     let out = Command::new(exe)
         .args(["--threads", &threads.to_string(), "run"])
         .arg(scene)
         .args(["--steps", &steps.to_string(), "--quiet", "--final"])
-        .arg(&end)
+        .arg(end)
         .output()
         .ok()?;
     if !out.status.success() {
@@ -88,14 +99,20 @@ pub fn sand_run(scene: &Path, steps: u64, threads: usize) -> Option<Outcome> {
     let cpu_rate = field("cpu time")
         .zip(field("discs").zip(field("steps")))
         .map(|(cpu, (discs, done))| discs * done / cpu);
-    let w = build(&Scene::load(&end).ok()?).ok()?;
-    let _ = std::fs::remove_file(&end);
-    Some(Outcome {
+    let w = build(&Scene::load(end).ok()?).ok()?;
+    let _ = std::fs::remove_file(end);
+    let outcome = Outcome {
         rate,
         front: pile::front(&w),
         kinetic: pile::translational_energy(&w),
         cpu_rate,
-    })
+    };
+    Some((outcome, super::race::bits(&w)))
+}
+
+/// A scratch folder of this bench run (its process's), for scene files.
+pub(super) fn scratch_dir() -> Option<PathBuf> {
+    scratch()
 }
 
 /// LAMMPS's input for a case: `in.bench_10k` reading the data file in place of the restart,
