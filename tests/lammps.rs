@@ -11,6 +11,10 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "common/lammps.rs"]
+mod lammps_common;
+use lammps_common::{have_lmp, lmp};
+
 /// A scratch folder removed at the end.
 struct Scratch(PathBuf);
 
@@ -27,43 +31,6 @@ impl Drop for Scratch {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
-}
-
-/// True when `lmp` runs here; prints that the test skipped otherwise.
-fn have_lmp(test: &str) -> bool {
-    let ok = Command::new("lmp")
-        .arg("-h")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("{test}: skipped, `lmp` is not installed (apt-get install -y lammps)");
-    }
-    ok
-}
-
-/// Runs `lmp -in deck` in `dir`; returns the screen output, or panics with it.
-fn lmp(dir: &Path, deck: &str) -> String {
-    let out = Command::new("lmp")
-        .args(["-in", deck, "-log", "log.lammps", "-nocite"])
-        .current_dir(dir)
-        .output()
-        .expect("lmp runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success() && !text.contains("ERROR"),
-        "lmp -in {deck} in {} failed:\n{}",
-        dir.display(),
-        text.lines()
-            .rev()
-            .take(30)
-            .collect::<Vec<_>>()
-            .into_iter()
-            .rev()
-            .collect::<Vec<_>>()
-            .join("\n")
-    );
-    text
 }
 
 fn scene(v: serde_json::Value) -> Scene {
@@ -829,4 +796,96 @@ fn sands_polygon_dump_replays() {
         );
         assert_eq!(world.discs().len(), 1);
     }
+}
+
+/// A LAMMPS run of an exported scene with polygons, replayed from the export folder without
+/// the scene (scene.json removed: the data file, deck, dump and manifest only). The outlines
+/// come from the data file's bodies: in the first frame each is the scene's polygon where the
+/// scene put it; in every frame each outline moved in by its rounding is the core LAMMPS
+/// itself placed (`compute body/local`), vertex for vertex. Tolerance: the dumps print 10
+/// significant digits (`%.10g`), so each printed number is within 5e-10 of itself relative;
+/// LAMMPS's vertex and the replay's centroid each carry that (`5e-10 (|x_L| + |x|)`), and the
+/// replay's angle comes from two quaternions whose components (at most 1) are each within
+/// 5e-10: the angle `2 atan2(z, w)` of `q q0^-1` within 8e-9 rad, times the vertex's distance
+/// `R` from the centroid. The data file's shortest round-trip decimals add nothing.
+#[test]
+fn lammps_body_dumps_replay_their_polygons_without_the_scene() {
+    if !have_lmp("lammps_body_dumps_replay_their_polygons_without_the_scene") {
+        return;
+    }
+    let dir = Scratch::new("body-no-scene");
+    let s = lammps_common::polygon_run(&dir.0);
+    let r = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
+    assert!(r.scene.is_none(), "the scene file was removed");
+    let w = build(&s).unwrap();
+    let p = w.polygons();
+    assert_eq!(r.outlines.len(), p.len(), "the outlines from data.sand");
+    assert_eq!(r.len(), 4, "frames at steps 0, 2000, 4000 and 6000");
+    let unit = r.manifest.as_ref().unwrap().length_unit.unwrap();
+    let theirs = lammps_common::lammps_vertices(&dir.0.join(lammps_common::VERTS_FILE), unit);
+    assert_eq!(theirs.len(), r.len());
+
+    // The first frame: the scene's polygons, with the vertices the user gave.
+    let f0 = r.frame(0).unwrap();
+    let mut polygons = 0;
+    for i in 0..f0.len() {
+        let Some(outline) = r.outline_at(&f0, i) else {
+            continue;
+        };
+        let k = f0.id[i] as usize - w.discs().len() - 1;
+        let rot = sand::sim::DVec2::from_angle(p.angle[k]);
+        let want: Vec<_> = p.shape[k]
+            .vertices()
+            .iter()
+            .map(|v| p.pos[k] + rot.rotate(*v))
+            .collect();
+        assert_eq!(outline.len(), want.len(), "polygon {k}");
+        for (a, b) in outline.iter().zip(&want) {
+            // The dump's centroid, 10 digits; the angle is the export's exactly at frame 0.
+            assert!(
+                a.distance(*b) <= 5e-10 * p.pos[k].length() + 1e-15,
+                "polygon {k}: {a} against {b}"
+            );
+        }
+        polygons += 1;
+    }
+    assert_eq!(polygons, 5);
+
+    let mut turned = 0.0f64;
+    for k in 0..r.len() {
+        let f = r.frame(k).unwrap();
+        let (step, lammps) = &theirs[k];
+        assert_eq!(*step, f.step, "frame {k}");
+        let mut seen = 0;
+        for i in 0..f.len() {
+            let Some(outline) = r.outline_at(&f, i) else {
+                continue;
+            };
+            let o = &r.outlines[r.polygon_of(f.id[i]).unwrap()];
+            let size = o.vertices.iter().map(|v| v.length()).fold(0.0, f64::max);
+            let core = sand::sim::polygon::clip::offset_inward(&outline, o.rounding, 1e-12 * size);
+            let want = &lammps[&f.id[i]];
+            assert_eq!(core.len(), want.len(), "frame {k}, atom {}", f.id[i]);
+            for v in want {
+                // offset_inward may start the cycle at another vertex: the nearest one.
+                let near = core
+                    .iter()
+                    .map(|c| c.distance(*v))
+                    .fold(f64::INFINITY, f64::min);
+                let tol = 5e-10 * (v.length() + f.pos[i].length()) + 8e-9 * size;
+                assert!(
+                    near <= tol,
+                    "frame {k}, atom {}: LAMMPS's vertex {v} is {near} m from the replay's \
+                     (tolerance {tol})",
+                    f.id[i]
+                );
+            }
+            turned =
+                turned.max((f.angle.as_ref().unwrap()[i] - f0.angle.as_ref().unwrap()[i]).abs());
+            seen += 1;
+        }
+        assert_eq!(seen, 5, "frame {k}: every polygon");
+    }
+    // The check covers the rotations: the polygons turned by far more than the tolerance.
+    assert!(turned > 0.1, "the largest turn {turned} rad");
 }

@@ -1,8 +1,12 @@
 //! The replay panel (src/app/replay.rs) driven headless by egui_kittest: a dump series opens,
 //! the slider and the step button move through its frames, and the overlays draw.
 //!
-//! The series is sand's own LAMMPS dump (`--format lammps`), so that the test needs no `lmp`;
-//! tests/lammps.rs replays dumps LAMMPS wrote.
+//! The series is sand's own LAMMPS dump (`--format lammps`), so that the tests need no `lmp`,
+//! but for the last one, which replays a LAMMPS body run (where `lmp` is installed); the
+//! other dumps LAMMPS wrote are replayed in tests/lammps.rs.
+
+#[path = "common/lammps.rs"]
+mod lammps_common;
 
 use egui::vec2;
 use egui_kittest::Harness;
@@ -137,5 +141,62 @@ fn a_polygon_dump_replays_with_its_polygons_drawn() {
     // The spinning square's first vertex moved between the frames.
     let a1 = h.state_mut().snapshot().unwrap().polygons.vertices[0];
     assert!(a0 != a1, "{a0:?} then {a1:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A LAMMPS body run of an exported scene with polygons, opened in the panel from its export
+/// folder without the scene (tests/common/lammps.rs): the five polygons are drawn as polygons
+/// (outlines from the data file, placed from the frame's quaternions), the disc as a disc,
+/// and the outlines drawn are the replay's, frame after frame (tests/lammps.rs checks those
+/// against LAMMPS's own vertices).
+#[test]
+fn a_lammps_body_run_replays_with_its_polygons_drawn_without_the_scene() {
+    if !lammps_common::have_lmp(
+        "a_lammps_body_run_replays_with_its_polygons_drawn_without_the_scene",
+    ) {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("sand-replay-gui-body-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    lammps_common::polygon_run(&dir);
+    let replay = Replay::open(std::slice::from_ref(&dir)).unwrap();
+    assert!(replay.scene.is_none());
+    let mut h = panel(replay);
+    h.run_steps(2);
+    let mut first = Vec::new();
+    for k in 0..h.state().replay.len() {
+        assert_eq!(h.state().frame, k);
+        assert!(h.state().error.is_none(), "{:?}", h.state().error);
+        assert_eq!(
+            h.state().drawn.polygons,
+            5,
+            "frame {k}: {:?}",
+            h.state().drawn
+        );
+        assert_eq!(h.state().drawn.discs, 1, "frame {k}: {:?}", h.state().drawn);
+        let snap = h.state_mut().snapshot().unwrap();
+        let r = &h.state().replay;
+        let f = r.frame(k).unwrap();
+        let placed: Vec<Vec<_>> = (0..f.len()).filter_map(|i| r.outline_at(&f, i)).collect();
+        assert_eq!(placed.len(), snap.polygons.len());
+        for (j, want) in placed.iter().enumerate() {
+            assert_eq!(
+                snap.polygons.outline(j),
+                &want[..],
+                "frame {k}, polygon {j}"
+            );
+        }
+        if k == 0 {
+            first = snap.polygons.vertices.clone();
+        } else {
+            assert!(
+                snap.polygons.vertices != first,
+                "frame {k}: the polygons moved"
+            );
+        }
+        h.get_by_label("Next frame").click();
+        h.run_steps(2);
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -10,6 +10,7 @@
 use super::canvas::{self, ColourMode, Drawn, Overlays, PaintInput};
 use super::runner::Snapshot;
 use super::view::View;
+use crate::io::lammps_dump::Frame;
 use crate::replay::Replay;
 use crate::sim::DVec2;
 use std::path::PathBuf;
@@ -111,34 +112,18 @@ impl ReplayPanel {
                 }
             }
         } else {
-            let layer_of = |kind: u32| {
-                self.replay
-                    .manifest
-                    .as_ref()
-                    .and_then(|m| m.types.iter().find(|t| t.id == kind))
-                    .map_or(0, |t| t.layer)
-            };
-            let snap = Snapshot {
-                time: self.replay.time(k),
-                steps: frame.step,
-                pos: frame.pos.clone(),
-                vel: frame.vel.clone(),
-                radius: frame
-                    .radius
-                    .clone()
-                    .unwrap_or_else(|| vec![1e-3; frame.len()]),
-                material: frame
-                    .kind
-                    .iter()
-                    .map(|&t| t.saturating_sub(1) as u16)
-                    .collect(),
-                ..Snapshot::default()
-            };
-            (snap, frame.kind.iter().map(|&t| layer_of(t)).collect())
+            frame_snapshot(&self.replay, k, &frame)
         };
         if self.reference.is_empty() || self.reference.len() != snap.pos.len() {
-            self.reference = match self.replay.frame(0) {
-                Ok(f0) if f0.len() == snap.pos.len() => f0.pos,
+            // The discs of the first frame (its polygons are not discs of the snapshot).
+            let discs = |f0: Frame| -> Vec<DVec2> {
+                (0..f0.len())
+                    .filter(|&i| self.replay.polygon_of(f0.id[i]).is_none())
+                    .map(|i| f0.pos[i])
+                    .collect()
+            };
+            self.reference = match self.replay.frame(0).map(discs) {
+                Ok(p0) if p0.len() == snap.pos.len() => p0,
                 _ => snap.pos.clone(),
             };
         }
@@ -293,4 +278,52 @@ impl ReplayPanel {
             );
         }
     }
+}
+
+/// Frame `k` (`frame`) of `replay` drawn from the frame alone (no scene: no walls, no
+/// contacts): its polygons placed from their outlines (sand's polygons.csv, or a body
+/// export's data file), its other atoms as discs of their dumped radius; with the discs'
+/// layers from the export's atom types.
+fn frame_snapshot(replay: &Replay, k: usize, frame: &Frame) -> (Snapshot, Vec<u32>) {
+    let layer_of = |kind: u32| {
+        replay
+            .manifest
+            .as_ref()
+            .and_then(|m| m.types.iter().find(|t| t.id == kind))
+            .map_or(0, |t| t.layer)
+    };
+    let mut snap = Snapshot {
+        time: replay.time(k),
+        steps: frame.step,
+        ..Snapshot::default()
+    };
+    let mut layers = Vec::with_capacity(frame.len());
+    let shown = &mut snap.polygons;
+    for i in 0..frame.len() {
+        let material = frame.kind[i].saturating_sub(1) as u16;
+        if let Some(outline) = replay.outline_at(frame, i) {
+            let c = frame.pos[i];
+            shown.pos.push(c);
+            shown.vel.push(frame.vel[i]);
+            shown.spin.push(frame.omega[i]);
+            shown
+                .radius
+                .push(outline.iter().map(|v| v.distance(c)).fold(0.0, f64::max));
+            shown.material.push(material);
+            shown.layer.push(layer_of(frame.kind[i]));
+            shown.start.push(shown.vertices.len() as u32);
+            shown.vertices.extend(outline);
+            continue;
+        }
+        snap.pos.push(frame.pos[i]);
+        snap.vel.push(frame.vel[i]);
+        snap.radius
+            .push(frame.radius.as_ref().map_or(1e-3, |r| r[i]));
+        snap.material.push(material);
+        layers.push(layer_of(frame.kind[i]));
+    }
+    if !shown.pos.is_empty() {
+        shown.start.push(shown.vertices.len() as u32);
+    }
+    (snap, layers)
 }

@@ -359,7 +359,7 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         "# LAMMPS BODY package: atom_style body rounded/polygon, pair_style body/rounded/polygon.\n\
          # Units: lj with length 1 um, mass 1 kg, time 1 s (see docs/polygons.md, LAMMPS).\n\
          # Run: lmp -in in.sand. Frames: dump.sand (positions in um, quaternions); `sand import DIR`\n\
-         # replays them with the polygons' outlines from scene.json.\n",
+         # replays them with the polygons' outlines from this data file's Bodies.\n",
     );
     for n in &not_exported {
         let _ = writeln!(deck, "# NOT EXPORTED: {n}");

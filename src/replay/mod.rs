@@ -18,10 +18,18 @@
 //! in a LAMMPS frame is its angle at the export plus its rotation since LAMMPS's first frame
 //! (`q q0^-1`, a rotation about z under `enforce2d`, whatever body frame LAMMPS chose), its
 //! spin the dumped angular momentum over sand's inertia.
+//!
+//! A LAMMPS body run needs no scene for its polygons: their outlines, masses and inertias are
+//! read from the export's data file beside the dump ([`bodies`]), so that the export folder
+//! alone (or the dump with `sand_export.json` and `data.sand` beside it) replays with the
+//! polygons drawn. The scene, when given, replaces them with its own (the same polygons, with
+//! the vertices the user gave) and adds its walls, materials and probes.
+
+pub mod bodies;
 
 use crate::io::lammps::SHAPES_FILE;
 use crate::io::lammps_dump::{DumpError, DumpIndex, Frame};
-use crate::io::lammps_export::{MANIFEST_FILE, Manifest};
+use crate::io::lammps_export::{DATA_FILE, MANIFEST_FILE, Manifest};
 use crate::io::{FrameFormat, Frames};
 use crate::scene::polygons::PolygonSpec;
 use crate::scene::{DiscSpec, Scene, SceneError, StateSpec, build};
@@ -93,7 +101,8 @@ pub struct Outline {
     pub vertices: Vec<DVec2>,
     /// Rounding radius (m).
     pub rounding: f64,
-    /// Material index.
+    /// Material index in the scene (outlines read from a body export's data file: the atom
+    /// type less one, as the replay without a scene colours its discs).
     pub material: u16,
     /// Angle at the export (rad): a LAMMPS frame's angles are counted from it.
     pub angle0: f64,
@@ -145,6 +154,46 @@ fn read_shapes(path: &Path) -> Result<Vec<Outline>, ReplayError> {
     Ok(out)
 }
 
+/// The polygons of a body export's data file `path` as outlines (ids `discs + 1` to
+/// `discs + polygons` of the manifest `m`), at angle 0 in the world's orientation at the
+/// export. Material indices are the atom types' less one, as the replay without a scene
+/// colours discs.
+fn read_bodies(path: &Path, m: &Manifest, unit: f64) -> Result<Vec<Outline>, ReplayError> {
+    let text = std::fs::read_to_string(path).map_err(|e| io_err(path, e))?;
+    let bodies = bodies::read(&text, unit)
+        .map_err(|e| ReplayError::Mismatch(format!("{}: {e}", path.display())))?;
+    let first = m.discs as u64 + 1;
+    let polygons: Vec<&bodies::DataBody> = bodies
+        .iter()
+        .filter(|b| (first..first + m.polygons as u64).contains(&b.id))
+        .collect();
+    if polygons.len() != m.polygons {
+        return Err(ReplayError::Mismatch(format!(
+            "{}: {} of the manifest's {} polygons (atoms {first} to {}) are bodies of it",
+            path.display(),
+            polygons.len(),
+            m.polygons,
+            first + m.polygons as u64 - 1
+        )));
+    }
+    Ok(polygons
+        .into_iter()
+        .map(|b| {
+            let vertices = bodies::outline(&b.core, b.rounding);
+            let area = crate::sim::polygon::shape::properties(&vertices).0;
+            Outline {
+                id: b.id,
+                rounding: b.rounding,
+                material: b.kind.saturating_sub(1) as u16,
+                angle0: 0.0,
+                inertia: b.inertia,
+                density: b.mass / area,
+                vertices,
+            }
+        })
+        .collect())
+}
+
 /// The polygons of `world` as outlines, atom ids after its discs.
 fn outlines_of(world: &World) -> Vec<Outline> {
     let (d, p) = (world.discs(), world.polygons());
@@ -184,6 +233,8 @@ impl Replay {
         let mut files = Vec::new();
         let mut manifest = None;
         let mut scene = None;
+        // The export folder the manifest came from: the data file is there.
+        let mut export_dir = None;
         for p in paths {
             if p.is_dir() {
                 let m = p.join(MANIFEST_FILE);
@@ -193,6 +244,7 @@ impl Replay {
                         serde_json::from_str(&text).map_err(|e| io_err(&m, e))?;
                     files.push(p.join(&parsed.dump));
                     manifest = Some(parsed);
+                    export_dir = Some(p.clone());
                     let s = p.join(crate::io::lammps_export::SCENE_FILE);
                     if s.is_file() {
                         scene = Some(Scene::load(&s)?);
@@ -214,6 +266,7 @@ impl Replay {
                     let m = dir.join(MANIFEST_FILE);
                     let text = std::fs::read_to_string(&m).map_err(|e| io_err(&m, e))?;
                     manifest = serde_json::from_str(&text).ok();
+                    export_dir = Some(dir.to_path_buf());
                 }
             }
         }
@@ -238,6 +291,15 @@ impl Replay {
             }
             outlines = read_shapes(&shapes)?;
         }
+        // A LAMMPS body run: the outlines from the export's data file, when it is there (a
+        // scene given later brings its own).
+        if let (true, Some(m), Some(dir)) = (outlines.is_empty(), &manifest, &export_dir)
+            && m.polygons > 0
+            && dir.join(DATA_FILE).is_file()
+        {
+            let unit = m.length_unit.unwrap_or(crate::io::lammps_body::LENGTH_UNIT);
+            outlines = read_bodies(&dir.join(DATA_FILE), m, unit)?;
+        }
         let mut r = Self {
             index,
             manifest,
@@ -246,10 +308,39 @@ impl Replay {
             outlines,
             q0: Vec::new(),
         };
+        r.read_q0()?;
         if let Some(s) = scene {
             r.set_scene(s)?;
         }
         Ok(r)
+    }
+
+    /// The polygons' quaternions in the first frame of a LAMMPS body run, the reference of
+    /// their rotations (nothing to do for other dumps, or without outlines).
+    fn read_q0(&mut self) -> Result<(), ReplayError> {
+        self.q0.clear();
+        if self.outlines.is_empty() || !self.manifest.as_ref().is_some_and(|m| m.polygons > 0) {
+            return Ok(());
+        }
+        let f0 = self.index.frame(0)?;
+        let q = f0.quat.as_ref().ok_or_else(|| {
+            ReplayError::Mismatch(
+                "a LAMMPS body dump without quaternions (c_quat[1..4]): the polygons' angles \
+                 cannot be read"
+                    .into(),
+            )
+        })?;
+        self.q0 = self
+            .outlines
+            .iter()
+            .map(|o| {
+                f0.id
+                    .binary_search(&o.id)
+                    .map(|i| q[i])
+                    .unwrap_or([1.0, 0.0, 0.0, 0.0])
+            })
+            .collect();
+        Ok(())
     }
 
     /// Sets the scene the run came from (its walls, materials and probes).
@@ -273,29 +364,24 @@ impl Replay {
                 )));
             }
             self.outlines = from_scene;
-            if self.manifest.as_ref().is_some_and(|m| m.polygons > 0) {
-                let f0 = self.index.frame(0)?;
-                let q = f0.quat.as_ref().ok_or_else(|| {
-                    ReplayError::Mismatch(
-                        "a LAMMPS body dump without quaternions (c_quat[1..4]): the polygons' \
-                         angles cannot be read"
-                            .into(),
-                    )
-                })?;
-                self.q0 = self
-                    .outlines
-                    .iter()
-                    .map(|o| {
-                        f0.id
-                            .binary_search(&o.id)
-                            .map(|i| q[i])
-                            .unwrap_or([1.0, 0.0, 0.0, 0.0])
-                    })
-                    .collect();
-            }
+            self.read_q0()?;
         }
         self.scene = Some(scene);
         Ok(())
+    }
+
+    /// The outline of atom `i` of frame `f` (read with [`Self::frame`]) placed in the world,
+    /// counter-clockwise, if the atom is a polygon: its body-frame vertices turned by the
+    /// frame's angle and moved to its centroid.
+    pub fn outline_at(&self, f: &Frame, i: usize) -> Option<Vec<DVec2>> {
+        let o = &self.outlines[self.polygon_of(f.id[i])?];
+        let rot = DVec2::from_angle(f.angle.as_ref().map_or(0.0, |a| a[i]));
+        Some(
+            o.vertices
+                .iter()
+                .map(|v| f.pos[i] + rot.rotate(*v))
+                .collect(),
+        )
     }
 
     /// The polygon index of atom `id`, if it is a polygon.
