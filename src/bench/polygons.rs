@@ -299,34 +299,52 @@ pub const RACE_N: usize = 1_000;
 /// LAMMPS runs per figure (each a whole run; the median is reported with the spread).
 const LAMMPS_RUNS: usize = 3;
 
-/// The race's table into `slot`: the settled pile of `n` polygons run by sand (one thread,
-/// seven blocks) and by LAMMPS's `body/rounded/polygon` (the same pile exported by `sand
-/// export lammps`, one rank, [`LAMMPS_RUNS`] runs) for the same steps; LAMMPS runs only when
-/// `lammps` is set and `lmp` is found.
+/// The race's table into `slot`: the settled pile tiled to `n` polygons, for about `budget`
+/// particle-steps ([`race`]).
 fn tables_out_race(slot: &mut Vec<Table>, tile: &Scene, n: usize, budget: f64, lammps: bool) {
-    let scene = tiled(tile, n);
-    let mut w = world(&scene);
-    let steps = steps_for(n, budget);
+    slot.push(race(&tiled(tile, n), steps_for(n, budget), lammps));
+}
+
+/// The race with LAMMPS on the pile `scene`: sand (one thread, a warm-up, then seven timed
+/// blocks) and LAMMPS's `body/rounded/polygon` (the pile exported by `sand export lammps`, one
+/// rank, [`LAMMPS_RUNS`] runs) for `steps` steps each (rounded up to whole blocks, so that
+/// sand times as many steps as LAMMPS runs). LAMMPS runs only when `lammps` is set and `lmp`
+/// is found. Each row's N and steps are what that code ran: sand's from its world, LAMMPS's
+/// from its own output (the atoms of its group `particles`, the steps of its loop); what
+/// differs is the export's own list.
+pub fn race(scene: &Scene, steps: u64, lammps: bool) -> Table {
+    let steps = steps.div_ceil(BLOCKS as u64) * BLOCKS as u64;
+    let mut w = world(scene);
+    let n = particles(&w);
+    // The export of the pile as built, before sand runs it.
+    let export = crate::io::lammps_export::export(
+        scene,
+        &w,
+        &crate::io::lammps_export::ExportOptions {
+            duration_s: steps as f64 * w.settings().dt,
+            dump_every: steps.max(1),
+        },
+    );
     let sand = interleaved(std::slice::from_mut(&mut w), steps)[0];
-    let lmp = if lammps {
-        lammps_rates(&scene, steps)
-    } else {
-        None
+    let differs = match &export {
+        Ok(e) => e.differences().join("; "),
+        Err(e) => format!("the export failed: {e}"),
+    };
+    let lmp = match (&export, lammps) {
+        (Ok(e), true) => lammps_run(e),
+        _ => None,
     };
     let mut t = Table::new(
         "Side by side with LAMMPS: the settled pile of polygons (one core each)",
         &format!(
-            "the pile of the tables above at N = {n} (random convex polygons of 4 to 8 sides), \
-             exported by `sand export lammps` as LAMMPS BODY particles (atom_style body \
-             rounded/polygon, pair_style body/rounded/polygon: the same cores, rounding, masses \
-             and inertias, kn per contact; the floor and side walls chains of frozen rods) and \
-             run for the same steps; sand's figure the median [min - max] of seven timed blocks \
-             after a warm-up, LAMMPS's of {LAMMPS_RUNS} runs (particle-steps/s from its loop \
-             time, the rods not counted). What differs: LAMMPS's contact has no tangential \
-             spring and no Coulomb limit (a tangential dashpot c_t), one dashpot c_n for every \
-             pair (set for the mean mass), its mu stiffens the normal by (1 + mu), and it keeps \
-             two contacts per pair of bodies; sand keeps every contact point with its \
-             tangential history (docs/polygons.md, LAMMPS)"
+            "the pile of the tables above (random convex polygons of 4 to 8 sides), exported by \
+             `sand export lammps` as LAMMPS BODY particles (atom_style body rounded/polygon, \
+             pair_style body/rounded/polygon: the same cores, rounding, masses and inertias, kn \
+             per contact; the floor and side walls chains of frozen rods) and run for the same \
+             steps; sand's figure the median [min - max] of seven timed blocks after a warm-up, \
+             LAMMPS's of {LAMMPS_RUNS} runs (particle-steps/s from its loop time, the rods not \
+             counted); N and steps as each code reports them. What differs (the export's \
+             DIFFERS lines, docs/polygons.md, LAMMPS): {differs}"
         ),
         &[
             "code",
@@ -337,8 +355,8 @@ fn tables_out_race(slot: &mut Vec<Table>, tile: &Scene, n: usize, budget: f64, l
             "how",
         ],
     );
-    let ratio = lmp.map_or("-".into(), |l: Rate| {
-        format!("{:.2}", sand.median / l.median)
+    let ratio = lmp.as_ref().map_or("-".into(), |l| {
+        format!("{:.2}", sand.median / l.rate.median)
     });
     t.row(vec![
         "sand".into(),
@@ -348,11 +366,12 @@ fn tables_out_race(slot: &mut Vec<Table>, tile: &Scene, n: usize, budget: f64, l
         ratio,
         "measured in this run, one thread".into(),
     ]);
+    let cell = |f: &dyn Fn(&LammpsRun) -> String| lmp.as_ref().map_or("-".into(), f);
     t.row(vec![
         "LAMMPS body/rounded/polygon".into(),
-        n.to_string(),
-        steps.to_string(),
-        lmp.map_or("-".into(), |r| r.to_string()),
+        cell(&|l| l.particles.to_string()),
+        cell(&|l| l.steps.to_string()),
+        cell(&|l| l.rate.to_string()),
         "1".into(),
         match lmp {
             Some(_) => "measured in this run, one rank".into(),
@@ -360,27 +379,26 @@ fn tables_out_race(slot: &mut Vec<Table>, tile: &Scene, n: usize, budget: f64, l
             None => "not run (sand bench --polygons --lammps runs it)".into(),
         },
     ]);
-    slot.push(t);
+    t
 }
 
-/// LAMMPS's particle-steps/s on `scene` over `steps` steps, [`LAMMPS_RUNS`] runs of `lmp`
-/// on one rank in a scratch folder; `None` when `lmp` is absent or a run fails.
-fn lammps_rates(scene: &Scene, steps: u64) -> Option<Rate> {
-    let w = world(scene);
-    let dt = w.settings().dt;
-    let export = crate::io::lammps_export::export(
-        scene,
-        &w,
-        &crate::io::lammps_export::ExportOptions {
-            duration_s: steps as f64 * dt,
-            dump_every: steps.max(1),
-        },
-    )
-    .ok()?;
+/// What LAMMPS ran, from its screen output.
+struct LammpsRun {
+    /// Particle-steps/s over the runs.
+    rate: Rate,
+    /// Atoms of its group `particles` (the polygons and discs, not the rods).
+    particles: usize,
+    /// Steps of its loop.
+    steps: u64,
+}
+
+/// [`LAMMPS_RUNS`] runs of `lmp` on one rank of `export` in a scratch folder; `None` when
+/// `lmp` is absent or a run fails.
+fn lammps_run(export: &crate::io::lammps_export::Export) -> Option<LammpsRun> {
     let dir = std::env::temp_dir().join(format!("sand-bench-polygons-{}", std::process::id()));
     export.write(&dir).ok()?;
-    let particles = (w.polygons().len() + w.discs().len()) as f64;
     let mut rates = Vec::new();
+    let mut ran = None;
     for _ in 0..LAMMPS_RUNS {
         let out = std::process::Command::new("lmp")
             .args(["-in", "in.sand", "-log", "none", "-nocite"])
@@ -388,17 +406,33 @@ fn lammps_rates(scene: &Scene, steps: u64) -> Option<Rate> {
             .output()
             .ok()?;
         let text = String::from_utf8_lossy(&out.stdout);
-        let secs = loop_seconds(&text)?;
-        rates.push(particles * steps as f64 / secs);
+        let (secs, steps) = loop_line(&text)?;
+        let particles = group_atoms(&text, "particles")?;
+        rates.push(particles as f64 * steps as f64 / secs);
+        ran = Some((particles, steps));
     }
     let _ = std::fs::remove_dir_all(&dir);
-    Some(Rate::of(rates))
+    let (particles, steps) = ran?;
+    Some(LammpsRun {
+        rate: Rate::of(rates),
+        particles,
+        steps,
+    })
 }
 
-/// The seconds of LAMMPS's last "Loop time of T on P procs for S steps with A atoms".
-fn loop_seconds(text: &str) -> Option<f64> {
+/// The seconds and steps of LAMMPS's last "Loop time of T on P procs for S steps with A
+/// atoms".
+fn loop_line(text: &str) -> Option<(f64, u64)> {
     let line = text.lines().rev().find(|l| l.starts_with("Loop time of"))?;
-    line.split_whitespace().nth(3)?.parse().ok()
+    let w: Vec<&str> = line.split_whitespace().collect();
+    Some((w.get(3)?.parse().ok()?, w.get(8)?.parse().ok()?))
+}
+
+/// The atoms LAMMPS counted in group `name` ("N atoms in group NAME").
+fn group_atoms(text: &str, name: &str) -> Option<usize> {
+    let tail = format!("atoms in group {name}");
+    let line = text.lines().find(|l| l.trim().ends_with(&tail))?;
+    line.split_whitespace().next()?.parse().ok()
 }
 
 #[cfg(test)]
