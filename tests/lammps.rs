@@ -110,21 +110,34 @@ fn sands_dump_is_read_by_lammps_read_dump() {
     }
 }
 
+/// The example scenes of `assets/scenes/` and `assets/scenes/polygons/` (the latter export as
+/// LAMMPS BODY particles) each run 100 steps in LAMMPS, and the replay of the export folder
+/// has every particle in every frame: the discs, and the polygons with their outlines.
 #[test]
 fn every_example_scene_runs_100_steps_in_lammps() {
     if !have_lmp("every_example_scene_runs_100_steps_in_lammps") {
         return;
     }
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(&assets)
-        .unwrap()
+    let mut scenes: Vec<PathBuf> = [assets.clone(), assets.join("polygons")]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(d).unwrap())
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
     scenes.sort();
-    assert!(!scenes.is_empty());
+    let with_polygons = scenes
+        .iter()
+        .filter(|p| p.parent().is_some_and(|d| d.ends_with("polygons")))
+        .count();
+    assert!(with_polygons > 0, "the polygon examples are in: {scenes:?}");
     for path in scenes {
-        let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        let name = path
+            .strip_prefix(&assets)
+            .unwrap()
+            .with_extension("")
+            .to_string_lossy()
+            .replace('/', "-");
         let dir = Scratch::new(&format!("example-{name}"));
         let s = Scene::load(&path).unwrap();
         let w = build(&s).unwrap();
@@ -138,16 +151,29 @@ fn every_example_scene_runs_100_steps_in_lammps() {
         )
         .unwrap();
         assert_eq!(e.manifest.steps, 100, "{name}");
+        let polygons = w.polygons().len();
+        assert_eq!(e.manifest.polygons, polygons, "{name}");
+        assert_eq!(
+            e.deck.contains("atom_style body rounded/polygon"),
+            polygons > 0,
+            "{name}: bodies exactly when there are polygons"
+        );
         e.write(&dir.0).unwrap();
         let text = lmp(&dir.0, "in.sand");
         assert!(text.contains("Loop time of"), "{name}: {text}");
         let r = Replay::open(std::slice::from_ref(&dir.0)).unwrap();
         assert_eq!(r.len(), 3, "{name}: frames at steps 0, 50 and 100");
+        assert_eq!(r.outlines.len(), polygons, "{name}");
+        let last = r.frame(2).unwrap();
         assert_eq!(
-            r.frame(2).unwrap().len(),
-            w.discs().len(),
-            "{name}: no disc lost"
+            last.len(),
+            w.discs().len() + polygons,
+            "{name}: no particle lost"
         );
+        let placed = (0..last.len())
+            .filter(|&i| r.outline_at(&last, i).is_some())
+            .count();
+        assert_eq!(placed, polygons, "{name}: every polygon placed");
     }
 }
 
