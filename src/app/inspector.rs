@@ -121,6 +121,26 @@ fn optional(
     changed
 }
 
+/// Where the tools' rounding field starts when its default is unticked (m).
+const TOOL_ROUNDING_START: f64 = 2e-4;
+
+/// The rounding radius of the polygons the tools make: one value the Polygon tool and Fill
+/// (with polygons or Voronoi cells) share, the default (5% of each polygon's size) or a
+/// number; true when it changed.
+fn tool_rounding(ui: &mut Ui, rounding: &mut Option<f64>) -> bool {
+    optional(
+        ui,
+        "rounding (m)",
+        TOOL_ROUNDING_DEFAULT,
+        rounding,
+        TOOL_ROUNDING_START,
+        1e-5,
+    )
+}
+
+/// The label of [`tool_rounding`]'s default.
+const TOOL_ROUNDING_DEFAULT: &str = "default rounding (5% of the size)";
+
 /// A `[min, max]` pair of number fields, kept ordered and at least `least`.
 fn range(ui: &mut Ui, label: &str, r: &mut [f64; 2], least: f64, speed: f64) {
     ui.horizontal(|ui| {
@@ -410,14 +430,7 @@ impl SandApp {
                     2500.0,
                     10.0,
                 );
-                optional(
-                    ui,
-                    "rounding (m)",
-                    "default rounding (5% of the size)",
-                    &mut t.polygon_rounding,
-                    2e-4,
-                    1e-5,
-                );
+                tool_rounding(ui, &mut t.polygon_rounding);
                 if let Some(why) = &t.refusal {
                     ui.add(egui::Label::new(
                         egui::RichText::new(why).color(egui::Color32::LIGHT_RED),
@@ -472,14 +485,7 @@ impl SandApp {
                 t.density[0] = t.density[0].max(1e-6);
                 t.density[1] = t.density[1].max(t.density[0]);
                 if t.fill_kind != FillKind::Discs {
-                    optional(
-                        ui,
-                        "rounding (m)",
-                        "default rounding (5% of the size)",
-                        &mut t.polygon_rounding,
-                        2e-4,
-                        1e-5,
-                    );
+                    tool_rounding(ui, &mut t.polygon_rounding);
                 }
                 ui.horizontal(|ui| {
                     ui.label("seed");
@@ -655,5 +661,68 @@ impl SandApp {
         if self.run.loaded {
             ui.label("(pause and edit: edits apply to the run's state on Play)");
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+
+    /// The tools' rounding field: one value under the Polygon tool and under Fill with
+    /// polygons or Voronoi cells (unticked under one, it shows unticked with its number under
+    /// the other), and no field under Fill with discs.
+    #[test]
+    fn the_polygon_tools_share_one_rounding_field() {
+        let scene = crate::scene::Scene::from_json(
+            r#"{"version": 1, "materials": {"rock": {"density": 2500, "kn": 1e6, "kt": 5e5,
+                 "friction": 0.5, "restitution": 0.5}}}"#,
+        )
+        .unwrap();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1280.0, 800.0))
+            .with_accessibility_check(false)
+            .allow_missing_glyphs()
+            .build_ui_state(|ui, app: &mut SandApp| app.show(ui), {
+                let mut app = SandApp::new(scene);
+                app.native_dialogs = false;
+                app.tools.tool = Tool::Polygon;
+                app
+            });
+        h.run_steps(2);
+        assert_eq!(h.state().tools.polygon_rounding, None);
+        assert!(
+            h.query_by_label("rounding (m)").is_none(),
+            "the default: no number"
+        );
+        h.get_by_label(TOOL_ROUNDING_DEFAULT).click();
+        h.run_steps(2);
+        assert_eq!(h.state().tools.polygon_rounding, Some(TOOL_ROUNDING_START));
+        assert!(h.query_by_label("rounding (m)").is_some());
+        for (kind, shown) in [
+            (FillKind::Polygons, true),
+            (FillKind::Voronoi, true),
+            (FillKind::Discs, false),
+        ] {
+            h.state_mut().tools.tool = Tool::Fill;
+            h.state_mut().tools.fill_kind = kind;
+            h.run_steps(2);
+            assert_eq!(
+                h.query_by_label("rounding (m)").is_some(),
+                shown,
+                "{kind:?}: the value set under the Polygon tool"
+            );
+            assert_eq!(h.query_by_label(TOOL_ROUNDING_DEFAULT).is_some(), shown);
+        }
+        // Ticked again under Fill: the Polygon tool has its default back.
+        h.state_mut().tools.fill_kind = FillKind::Polygons;
+        h.run_steps(2);
+        h.get_by_label(TOOL_ROUNDING_DEFAULT).click();
+        h.run_steps(2);
+        h.state_mut().tools.tool = Tool::Polygon;
+        h.run_steps(2);
+        assert_eq!(h.state().tools.polygon_rounding, None);
+        assert!(h.query_by_label("rounding (m)").is_none());
     }
 }

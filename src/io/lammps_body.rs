@@ -40,7 +40,8 @@
 //!   `MAX_CONTACTS`/`EFF_CONTACTS`); sand keeps every contact point.
 
 use super::lammps_export::{
-    AtomType, DATA_FILE, DUMP_FILE, Export, ExportOptions, Manifest, describe_wall, wall_pieces,
+    AtomType, Clock, DATA_FILE, DUMP_FILE, Export, ExportOptions, Manifest, describe_wall,
+    wall_pieces,
 };
 use crate::scene::{Scene, SceneError};
 use crate::sim::walls::Shape;
@@ -94,10 +95,13 @@ type Key = (u16, u32, bool);
 /// Builds the export of a world with polygons (discs, polygons and walls as the module says).
 pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Export, SceneError> {
     let (d, p) = (world.discs(), world.polygons());
-    let dt = world.settings().dt;
-    let t0 = world.time();
-    let steps = (opts.duration_s / dt).round().max(0.0) as u64;
-    let every = opts.dump_every.max(1);
+    let clock = Clock::of(world, opts);
+    let Clock {
+        dt,
+        t0,
+        steps,
+        every,
+    } = clock;
     let mut not_exported = Vec::new();
     let mut notes = Vec::new();
 
@@ -322,7 +326,6 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         ));
     }
 
-    let n_particles = bodies.len();
     let vmax = bodies
         .iter()
         .map(|b| b.vertices.len())
@@ -436,20 +439,15 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         data,
         deck,
         late: Vec::new(),
-        manifest: Manifest {
-            discs: d.len(),
-            wall_atoms: wall_atoms.len(),
+        manifest: Manifest::new(
+            world,
+            clock,
             types,
-            dt,
-            dump_every: every,
-            start_time: t0,
-            steps,
-            dump: DUMP_FILE.into(),
+            wall_atoms.len(),
             not_exported,
-            differences: notes,
-            polygons: n_particles - d.len(),
-            length_unit: Some(LENGTH_UNIT),
-        },
+            notes,
+            Some(LENGTH_UNIT),
+        ),
         scene: scene.to_json(),
     })
 }

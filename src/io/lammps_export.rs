@@ -124,6 +124,63 @@ pub struct Manifest {
     pub length_unit: Option<f64>,
 }
 
+/// The run's clock: the step, the scene time LAMMPS's step 0 is, the steps the deck runs and
+/// the dump's period, from the world and the options (one rule for both exports).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clock {
+    /// Time step (s).
+    pub dt: f64,
+    /// Scene time at LAMMPS's step 0 (s).
+    pub t0: f64,
+    /// Steps of the run: the duration in whole steps.
+    pub steps: u64,
+    /// Steps between frames (at least 1).
+    pub every: u64,
+}
+
+impl Clock {
+    /// The clock of `world` run for `opts`.
+    pub fn of(world: &World, opts: &ExportOptions) -> Self {
+        let dt = world.settings().dt;
+        Self {
+            dt,
+            t0: world.time(),
+            steps: (opts.duration_s / dt).round().max(0.0) as u64,
+            every: opts.dump_every.max(1),
+        }
+    }
+}
+
+impl Manifest {
+    /// The manifest of an export of `world` on `clock`: its discs (atoms 1 to `discs`) and
+    /// polygons (the bodies after them), `wall_atoms` after those, the atom types, what was not
+    /// exported and what differs, and the deck's length unit when it is not the metre.
+    pub fn new(
+        world: &World,
+        clock: Clock,
+        types: Vec<AtomType>,
+        wall_atoms: usize,
+        not_exported: Vec<String>,
+        differences: Vec<String>,
+        length_unit: Option<f64>,
+    ) -> Self {
+        Self {
+            discs: world.discs().len(),
+            wall_atoms,
+            types,
+            dt: clock.dt,
+            dump_every: clock.every,
+            start_time: clock.t0,
+            steps: clock.steps,
+            dump: DUMP_FILE.into(),
+            not_exported,
+            differences,
+            polygons: world.polygons().len(),
+            length_unit,
+        }
+    }
+}
+
 /// A scene made into LAMMPS input.
 #[derive(Clone, Debug)]
 pub struct Export {
@@ -381,20 +438,20 @@ pub fn export(scene: &Scene, world: &World, opts: &ExportOptions) -> Result<Expo
         data,
         deck,
         late,
-        manifest: Manifest {
-            discs: world.discs().len(),
-            wall_atoms: wall_atoms.len(),
+        manifest: Manifest::new(
+            world,
+            Clock {
+                dt,
+                t0,
+                steps,
+                every,
+            },
             types,
-            dt,
-            dump_every: every,
-            start_time: t0,
-            steps,
-            dump: DUMP_FILE.into(),
+            wall_atoms.len(),
             not_exported,
-            differences: notes,
-            polygons: 0,
-            length_unit: None,
-        },
+            notes,
+            None,
+        ),
         scene: scene.to_json(),
     })
 }
@@ -403,7 +460,7 @@ impl<'a> Plan<'a> {
     /// The atom types, the wall atoms and how each wall goes.
     fn new(scene: &'a Scene, world: &'a World, opts: &ExportOptions) -> Self {
         let d = world.discs();
-        let dt = world.settings().dt;
+        let clock = Clock::of(world, opts);
         let atom_walls: Vec<bool> = world
             .walls()
             .iter()
@@ -439,10 +496,10 @@ impl<'a> Plan<'a> {
         Self {
             scene,
             world,
-            dt,
-            t0: world.time(),
-            steps: (opts.duration_s / dt).round().max(0.0) as u64,
-            every: opts.dump_every.max(1),
+            dt: clock.dt,
+            t0: clock.t0,
+            steps: clock.steps,
+            every: clock.every,
             model: world.settings().model,
             types,
             disc_types,
@@ -1322,6 +1379,52 @@ mod tests {
             assert!((tsuji_alpha(e) - 2.0 * zeta).abs() < 1e-12, "zeta {zeta}");
         }
         assert_eq!(tsuji_coefficient(0.7), None);
+    }
+
+    /// Both exports (discs; with polygons, the bodies) make their manifests by one rule: for
+    /// the same clock (a saved state at t = 0.25 s, dt 1e-6 s, 0.0033 s of run, a frame every
+    /// 700 steps) the same `dt`, start time, steps and period, the counts of what each holds,
+    /// the deck's unit, and a manifest that reads back as written.
+    #[test]
+    fn both_exports_make_their_manifest_by_one_rule() {
+        let scene = |polygons: &str| {
+            Scene::from_json(&format!(
+                r#"{{"version": 1, "settings": {{"dt": 1e-6}},
+                  "materials": {{"a": {{"density": 2500, "kn": 1e5, "kt": 5e4, "friction": 0.5,
+                                       "restitution": 0.5}}}},
+                  "walls": [{{"type": "plane", "point": [0, 0], "normal": [0, 1],
+                             "material": "a"}}],
+                  "discs": [{{"pos": [0.0, 0.01], "radius": 0.005, "material": "a"}}],
+                  "polygons": [{polygons}],
+                  "state": {{"time": 0.25, "step": 250000}}}}"#
+            ))
+            .unwrap()
+        };
+        let opts = ExportOptions {
+            duration_s: 0.0033,
+            dump_every: 700,
+        };
+        let manifest = |s: &Scene| export(s, &crate::scene::build(s).unwrap(), &opts).unwrap();
+        let discs = manifest(&scene("")).manifest;
+        let bodies = manifest(&scene(
+            r#"{"vertices": [[0.02, 0.001], [0.024, 0.001], [0.022, 0.004]], "material": "a"}"#,
+        ))
+        .manifest;
+        for m in [&discs, &bodies] {
+            assert_eq!(
+                (m.dt, m.start_time, m.steps, m.dump_every, m.dump.as_str()),
+                (1e-6, 0.25, 3300, 700, DUMP_FILE)
+            );
+            assert_eq!(m.discs, 1);
+            let back: Manifest = serde_json::from_str(&serde_json::to_string(m).unwrap()).unwrap();
+            assert_eq!(&back, m);
+        }
+        assert_eq!((discs.polygons, bodies.polygons), (0, 1));
+        assert_eq!(
+            (discs.length_unit, bodies.length_unit),
+            (None, Some(super::super::lammps_body::LENGTH_UNIT))
+        );
+        assert!(bodies.wall_atoms > 0, "the floor's rods");
     }
 
     /// A scene of two discs of `restitution` on a plane and a segment.
