@@ -6,7 +6,7 @@
 mod common;
 use glam::DVec2;
 use sand::scene::{Scene, SplineEndSpec, WallKind, WallShape, build, validate::validate};
-use sand::script::{ErrorKind, Limits, ScriptError, ScriptHost, StopReason};
+use sand::script::{Clock, ErrorKind, Limits, ScriptError, ScriptHost, StopReason};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::Ordering;
@@ -648,15 +648,17 @@ fn stop_handle_stops_a_script_and_a_run() {
     still_usable(&mut h);
 }
 
-/// Time spent in `sand.run` does not count against the script's time limit (0.5 s here): the
-/// runs take 0.8 s of wall time together, so a limit that counted them would stop the chunk at
-/// its first check after them, on any machine. No verdict here races the clock: were the chunk
-/// stopped by the limit all the same, its own time (the chunk's, less what its runs printed
-/// they took, which the limit's extension covers) must have reached the limit, which a loaded
-/// machine may make happen, and a stop before that is the failure.
+/// Time spent in `sand.run` does not count against the script's time limit. The limit is read
+/// on a ticking clock (`Clock::ticking`: 1 ms at each reading), so that every figure here is a
+/// count of readings, the same on any machine and load: the guard reads it once per check
+/// (every 1,000 Lua instructions), `sand.run` once per batch of 64 steps. Four runs of 3,200
+/// steps take 4 x 52 readings, twice the 100 ms limit, and the loop after them about 40
+/// checks: a limit that counted the runs would stop the chunk in that loop. The control: on
+/// the same clock, a loop of 400,000 instructions alone is stopped by the limit (the clock
+/// does move the deadline past).
 #[test]
 fn simulation_time_is_not_script_time() {
-    let limit = Duration::from_millis(500);
+    let limit = Duration::from_millis(100);
     let mut h = ScriptHost::new(
         Scene::empty(),
         Limits {
@@ -667,38 +669,38 @@ fn simulation_time_is_not_script_time() {
     )
     .unwrap();
     h.run_chunk("materials", MATERIALS).expect("materials");
+    let clock = Clock::ticking(Duration::from_millis(1));
+    let Clock::Ticking { readings, .. } = &clock else {
+        unreachable!()
+    };
+    let readings = readings.clone();
+    h.set_clock(clock);
     let printed = std::rc::Rc::new(std::cell::RefCell::new(Vec::<String>::new()));
     let sink = printed.clone();
     h.set_print_sink(Some(Box::new(move |line: &str| {
         sink.borrow_mut().push(line.to_string())
     })));
-    let start = std::time::Instant::now();
-    let result = h.run_chunk(
+    h.run_chunk(
         "runs",
-        "sand.lattice{n=30, m=30, x0=0, y0=0, rmin=0.004, rmax=0.005, material='sand'}\n\
+        "sand.lattice{n=5, m=5, x0=0, y0=0, rmin=0.004, rmax=0.005, material='sand'}\n\
          sand.plane{point={0, -0.01}, normal={0, 1}, material='steel'}\n\
-         local total = 0 while total < 0.8 do\n\
-           total = total + sand.run{steps=2000}.wall_s print(total) end\n\
-         local x = 0 for i = 1, 100000 do x = x + i end\n\
-         print(total >= 0.8, x)",
+         for k = 1, 4 do sand.run{steps=3200} end\n\
+         local x = 0 for i = 1, 20000 do x = x + i end\n\
+         print(x)",
+    )
+    .expect("the runs' time is not the script's");
+    assert_eq!(
+        printed.borrow().last().map(String::as_str),
+        Some("200010000")
     );
-    let elapsed = start.elapsed().as_secs_f64();
-    let printed = printed.borrow();
-    let runs: f64 = printed
-        .iter()
-        .filter_map(|l| l.parse().ok())
-        .fold(0.0, f64::max);
-    match result {
-        Ok(_) => assert_eq!(printed.last().map(String::as_str), Some("true\t5000050000")),
-        Err(e) => {
-            assert_eq!(e.kind, ErrorKind::Stopped(StopReason::Time), "{e}");
-            let own = elapsed - runs;
-            assert!(
-                own >= limit.as_secs_f64(),
-                "stopped after {own} s of the script's own time (runs {runs} s of {elapsed} s)"
-            );
-        }
-    }
+    // The chunk's whole time on the clock passed the limit twice: the runs were not counted.
+    let total = Duration::from_millis(1) * readings.get();
+    assert!(total > 2 * limit, "{total:?} on the clock");
+
+    let e = h
+        .run_chunk("alone", "local x = 0 for i = 1, 200000 do x = x + i end")
+        .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Stopped(StopReason::Time), "{e}");
 }
 
 // ---------------------------------------------------------------- the command

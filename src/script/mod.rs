@@ -28,7 +28,7 @@ mod show;
 mod walls;
 
 pub use api::{all_discs, bounds_of};
-pub use sandbox::StopReason;
+pub use sandbox::{Clock, StopReason};
 
 use crate::scene::Scene;
 use args::ApiError;
@@ -506,6 +506,12 @@ impl ScriptHost {
     /// check; each chunk starts with it cleared.
     pub fn stop_handle(&self) -> Arc<AtomicBool> {
         self.ctx.guard.stop.clone()
+    }
+
+    /// Reads the time limit on `clock` (the system's by default; a ticking one for tests that
+    /// must not depend on the machine's speed).
+    pub fn set_clock(&mut self, clock: Clock) {
+        self.ctx.guard.set_clock(clock);
     }
 
     /// The limits the host was made with.

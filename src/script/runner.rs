@@ -11,7 +11,6 @@ use crate::scene::{Scene, SceneError, build, state};
 use crate::sim::SimError;
 use mlua::{Lua, Table, Value};
 use std::path::Path;
-use std::time::Instant;
 
 /// Steps between two looks at the stop flag during a run.
 const STOP_EVERY: u64 = 64;
@@ -70,8 +69,15 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
         }
     };
     let n = goal.steps_from(&world);
-    let start = Instant::now();
     let guard = &ctx.guard;
+    // The simulation's time is not the script's: the deadline moves on with each batch, read
+    // on the guard's clock (on the tests' ticking clock a run lasts as many readings as it
+    // has batches).
+    let last = std::cell::Cell::new(guard.now());
+    let extend = || {
+        let now = guard.now();
+        guard.extend(now.saturating_duration_since(last.replace(now)));
+    };
     let settled = |w: &crate::sim::World| {
         ratio.is_some_and(|x| crate::sim::probes::unbalanced_ratio(w).is_some_and(|r| r < x))
     };
@@ -81,6 +87,7 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
         STOP_EVERY,
         settled,
         |_, _| {
+            extend();
             if guard.stop_requested() {
                 Err(RunEnd::Stopped)
             } else {
@@ -89,8 +96,7 @@ fn run(lua: &Lua, ctx: &Ctx, v: Value) -> mlua::Result<Table> {
         },
         |_| {},
     );
-    // The simulation's time is not the script's.
-    guard.extend(start.elapsed());
+    extend();
     let summary = match result {
         Ok(s) => s,
         Err(RunEnd::Stopped) => {

@@ -47,6 +47,52 @@ pub struct Trip {
     pub line: Option<usize>,
 }
 
+/// The clock the time limit reads.
+#[derive(Clone, Debug, Default)]
+pub enum Clock {
+    /// The system's monotonic clock.
+    #[default]
+    System,
+    /// A clock that starts at `origin` and advances by `tick` at each reading: the time a
+    /// stretch of a script takes on it is the number of readings within it (the guard's
+    /// checks, one every [`HOOK_EVERY`] instructions; `sand.run`'s, one per batch of steps),
+    /// the same on every machine and under any load. What tests of the time limit run on.
+    Ticking {
+        /// The first reading.
+        origin: Instant,
+        /// The advance at each reading.
+        tick: Duration,
+        /// Readings so far.
+        readings: Rc<Cell<u32>>,
+    },
+}
+
+impl Clock {
+    /// A [`Clock::Ticking`] of `tick` from now.
+    pub fn ticking(tick: Duration) -> Self {
+        Self::Ticking {
+            origin: Instant::now(),
+            tick,
+            readings: Rc::new(Cell::new(0)),
+        }
+    }
+
+    /// The time now on this clock.
+    pub fn now(&self) -> Instant {
+        match self {
+            Self::System => Instant::now(),
+            Self::Ticking {
+                origin,
+                tick,
+                readings,
+            } => {
+                readings.set(readings.get() + 1);
+                *origin + *tick * readings.get()
+            }
+        }
+    }
+}
+
 /// The state of the limits of the chunk that runs.
 pub struct Guard {
     /// Set from any thread to stop the running chunk.
@@ -58,6 +104,8 @@ pub struct Guard {
     /// Set once a limit is hit; cleared by [`Guard::reset`].
     tripped: RefCell<Option<Trip>>,
     limits: Limits,
+    /// What the time limit is read on.
+    clock: RefCell<Clock>,
 }
 
 impl Guard {
@@ -68,7 +116,18 @@ impl Guard {
             executed: Cell::new(0),
             tripped: RefCell::new(None),
             limits,
+            clock: RefCell::new(Clock::System),
         }
+    }
+
+    /// Reads the time limit on `clock` from the next chunk on.
+    pub fn set_clock(&self, clock: Clock) {
+        self.clock.replace(clock);
+    }
+
+    /// The time now on the guard's clock.
+    pub fn now(&self) -> Instant {
+        self.clock.borrow().now()
     }
 
     /// Starts the clock of a new chunk and forgets a previous trip and stop request.
@@ -78,7 +137,7 @@ impl Guard {
         self.executed.set(0);
         // A limit too far for an Instant (1e19 s) is no limit: it would never pass.
         self.deadline
-            .set(self.limits.time.and_then(|t| Instant::now().checked_add(t)));
+            .set(self.limits.time.and_then(|t| self.now().checked_add(t)));
     }
 
     /// Moves the deadline later by `d`: the time spent in the simulation is not the script's.
@@ -133,7 +192,7 @@ impl Guard {
             t
         } else if self.stop_requested() {
             self.set_trip(StopReason::Stopped, chunk, line)
-        } else if self.deadline.get().is_some_and(|d| Instant::now() >= d) {
+        } else if self.deadline.get().is_some_and(|d| self.now() >= d) {
             self.set_trip(StopReason::Time, chunk, line)
         } else if self.out_of_instructions() {
             self.set_trip(StopReason::Instructions, chunk, line)
@@ -155,7 +214,7 @@ impl Guard {
     fn passed(&self) -> bool {
         self.trip().is_some()
             || self.stop_requested()
-            || self.deadline.get().is_some_and(|d| Instant::now() >= d)
+            || self.deadline.get().is_some_and(|d| self.now() >= d)
             || self.out_of_instructions()
     }
 
