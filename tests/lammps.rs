@@ -878,9 +878,8 @@ fn lammps_body_dumps_replay_their_polygons_without_the_scene() {
     assert_eq!(polygons, 5);
 
     let mut turned = 0.0f64;
-    for k in 0..r.len() {
+    for (k, (step, lammps)) in theirs.iter().enumerate() {
         let f = r.frame(k).unwrap();
-        let (step, lammps) = &theirs[k];
         assert_eq!(*step, f.step, "frame {k}");
         let mut seen = 0;
         for i in 0..f.len() {

@@ -319,7 +319,7 @@ impl Replay {
     /// their rotations (nothing to do for other dumps, or without outlines).
     fn read_q0(&mut self) -> Result<(), ReplayError> {
         self.q0.clear();
-        if self.outlines.is_empty() || !self.manifest.as_ref().is_some_and(|m| m.polygons > 0) {
+        if self.outlines.is_empty() || self.manifest.as_ref().is_none_or(|m| m.polygons == 0) {
             return Ok(());
         }
         let f0 = self.index.frame(0)?;
