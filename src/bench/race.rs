@@ -72,7 +72,7 @@ pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
         ],
     );
     const REPEATS: usize = 5;
-    let dir = super::users::scratch_dir();
+    let dir = super::users::scratch();
     for &n in sizes {
         let steps = steps_for(n, budget / REPEATS as f64).max(100);
         let (atoms, width) = pile.sized(n);
@@ -131,6 +131,10 @@ pub fn threads(pile: &Pile, sizes: &[usize], budget: f64) -> Table {
             format!("{:.2}", speed_up / ceiling),
             same.to_string(),
         ]);
+    }
+    // The scene files (some 30 MB at 1e5 discs) go with the run.
+    if let Some(d) = dir {
+        let _ = std::fs::remove_dir_all(d);
     }
     t
 }

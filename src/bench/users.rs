@@ -52,7 +52,7 @@ pub struct Outcome {
 }
 
 /// A scratch folder for the scene files and LAMMPS's inputs of one bench run.
-fn scratch() -> Option<PathBuf> {
+pub(super) fn scratch() -> Option<PathBuf> {
     let dir = std::env::temp_dir().join(format!("sand-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).ok()?;
     Some(dir)
@@ -108,11 +108,6 @@ pub fn sand_run_to(
         cpu_rate,
     };
     Some((outcome, super::race::bits(&w)))
-}
-
-/// A scratch folder of this bench run (its process's), for scene files.
-pub(super) fn scratch_dir() -> Option<PathBuf> {
-    scratch()
 }
 
 /// LAMMPS's input for a case: `in.bench_10k` reading the data file in place of the restart,
